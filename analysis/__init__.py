@@ -1,0 +1,1 @@
+"""Analytic model of the spheroidal squirmer, observables, aggregation and figures."""
