@@ -1,0 +1,242 @@
+"""Run output: one CF-style netCDF file per run, written atomically and reproducibly.
+
+The file holds the sampled time series (one entry per sampling interval) and, as global
+attributes, the scene (``Scene.attrs()``, including the full normalised YAML) and the engine's
+provenance. There are no timestamps or history: the same inputs give the same bytes.
+
+Variables are declared once in a small registry (name -> dims, units, long_name), so a new
+observable is one ``register_variable`` line. Dimension sizes follow from the scene:
+``component`` 3 (x, y, z), ``quaternion_component`` 4, ``y`` Ly bins one cell wide, ``body`` the
+number of bodies; ``time`` from ``samples["time"]``; any other dimension from the data.
+
+Units are words in MPC units (a = cell size, m = particle mass, time unit sqrt(m a^2 / kT)).
+Simulation time is deliberately *not* written as "X since <date>": CF would read that as a
+calendar time.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import xarray as xr
+import yaml
+
+from engine.scene import MPCWarning, Scene, scene_from_dict
+
+__all__ = [
+    "VariableSpec",
+    "VARIABLES",
+    "REQUIRED_SAMPLES",
+    "register_variable",
+    "write_run",
+    "read_run",
+    "scene_of_run",
+]
+
+# Units in words (CF allows any string; udunits would misread "a" and "m").
+LENGTH = "a (MPC cell size)"
+TIME = "MPC time unit sqrt(m a^2 / kT)"
+VELOCITY = "a per MPC time unit"
+MOMENTUM = "m a per MPC time unit"
+ANGULAR_VELOCITY = "radian per MPC time unit"
+ENERGY = "kT units (m a^2 per MPC time unit^2)"
+DIMENSIONLESS = "1"
+
+
+@dataclass(frozen=True)
+class VariableSpec:
+    dims: tuple[str, ...]
+    units: str
+    long_name: str
+
+
+VARIABLES: dict[str, VariableSpec] = {}
+
+
+def register_variable(name: str, dims: tuple[str, ...], units: str, long_name: str) -> None:
+    """Declare a sampled variable that write_run accepts (first dimension: "time")."""
+    spec = VariableSpec(tuple(dims), units, long_name)
+    if not spec.dims or spec.dims[0] != "time":
+        raise ValueError(f"variable {name!r}: dims = {spec.dims}: the first dimension must be 'time'")
+    if not units or not long_name:
+        raise ValueError(f"variable {name!r}: units and long_name must both be given")
+    if name in VARIABLES and VARIABLES[name] != spec:
+        raise ValueError(f"variable {name!r} is already registered as {VARIABLES[name]}")
+    VARIABLES[name] = spec
+
+
+register_variable("time", ("time",), TIME, "simulation time at the end of each sampling interval")
+register_variable(
+    "temperature",
+    ("time",),
+    ENERGY,
+    "fluid temperature, kT units (from fluid velocities relative to the local cell mean)",
+)
+register_variable("momentum", ("time", "component"), MOMENTUM, "total momentum of fluid plus bodies")
+register_variable(
+    "velocity_profile",
+    ("time", "y", "component"),
+    VELOCITY,
+    "fluid velocity averaged over the sampling interval in bins one cell wide along y",
+)
+register_variable("position", ("time", "body", "component"), LENGTH, "body centre")
+register_variable("orientation", ("time", "body", "component"), DIMENSIONLESS, "body axis unit vector e")
+register_variable("velocity", ("time", "body", "component"), VELOCITY, "body centre-of-mass velocity")
+register_variable(
+    "angular_velocity", ("time", "body", "component"), ANGULAR_VELOCITY, "body angular velocity, lab frame"
+)
+register_variable(
+    "quaternion",
+    ("time", "body", "quaternion_component"),
+    DIMENSIONLESS,
+    "body orientation quaternion (q0, q1, q2, q3); D(q) maps lab to body frame",
+)
+
+REQUIRED_SAMPLES = ("time", "temperature", "momentum", "velocity_profile")
+
+
+def _dimension_sizes(scene: Scene, n_samples: int) -> dict[str, int]:
+    return {
+        "time": n_samples,
+        "component": 3,
+        "quaternion_component": 4,
+        "y": scene.box[1],
+        "body": len(scene.bodies),
+    }
+
+
+def _coordinate(dim: str, scene: Scene) -> xr.Variable:
+    """The coordinate of a scene-defined dimension, with units and long_name."""
+    if dim == "component":
+        return xr.Variable(dim, np.array(["x", "y", "z"]), {"units": DIMENSIONLESS, "long_name": "Cartesian component"})
+    if dim == "quaternion_component":
+        values = np.array(["q0", "q1", "q2", "q3"])
+        return xr.Variable(dim, values, {"units": DIMENSIONLESS, "long_name": "quaternion component"})
+    if dim == "y":
+        centres = np.arange(scene.box[1], dtype=float) + 0.5
+        return xr.Variable(dim, centres, {"units": LENGTH, "long_name": "bin centre along y"})
+    if dim == "body":
+        index = np.arange(len(scene.bodies), dtype=np.int64)
+        return xr.Variable(dim, index, {"units": DIMENSIONLESS, "long_name": "body index in the scene's bodies list"})
+    raise KeyError(dim)
+
+
+def _checked_samples(scene: Scene, samples: Mapping[str, Any]) -> dict[str, np.ndarray]:
+    missing = [name for name in REQUIRED_SAMPLES if name not in samples]
+    if missing:
+        raise ValueError(f"samples lack the required variables {missing}")
+    unknown = [name for name in samples if name not in VARIABLES]
+    if unknown:
+        raise ValueError(
+            f"unknown samples {unknown}: declare them with engine.io.register_variable(name, dims, units, long_name)"
+        )
+    arrays = {name: np.asarray(value) for name, value in samples.items()}
+    time = arrays["time"]
+    if time.ndim != 1:
+        raise ValueError(f"samples['time'] has shape {time.shape}; expected one dimension (time)")
+    if np.any(np.diff(time) <= 0):
+        raise ValueError(f"samples['time'] = {time}: must increase strictly")
+    sizes = _dimension_sizes(scene, len(time))
+    for name, array in arrays.items():
+        dims = VARIABLES[name].dims
+        if "body" in dims and not scene.has_bodies:
+            raise ValueError(f"samples[{name!r}] is a body variable but the scene has no bodies")
+        if array.dtype.kind not in "biuf":
+            raise ValueError(f"samples[{name!r}] has dtype {array.dtype}; expected a numeric array")
+        expected = tuple(sizes.get(dim, size) for dim, size in zip(dims, array.shape))
+        if array.ndim != len(dims) or array.shape != expected:
+            wanted = ", ".join(f"{dim}={sizes.get(dim, '?')}" for dim in dims)
+            raise ValueError(f"samples[{name!r}] has shape {array.shape}; expected ({wanted})")
+    return arrays
+
+
+def _netcdf_attr(key: str, value) -> Any:
+    """str, int, float or a 1-D numeric array; booleans become 0/1."""
+    if isinstance(value, (bool, np.bool_)):
+        return int(value)
+    if isinstance(value, (str, int, float, np.integer, np.floating)):
+        return value
+    array = np.asarray(value)
+    if array.ndim == 1 and array.dtype.kind in "biuf":
+        return array.astype(np.int64) if array.dtype.kind == "b" else array
+    raise ValueError(f"attribute {key!r} = {value!r}: netCDF attributes must be str, int, float or 1-D numeric arrays")
+
+
+def _dataset(scene, arrays, engine_version, git_revision, extra_attrs) -> xr.Dataset:
+    data_vars = {}
+    for name, array in arrays.items():
+        spec = VARIABLES[name]
+        data_vars[name] = xr.Variable(spec.dims, array, {"units": spec.units, "long_name": spec.long_name})
+    time = data_vars.pop("time")
+    used_dims = {dim for var in data_vars.values() for dim in var.dims}
+    coords = {"time": time}
+    coords |= {dim: _coordinate(dim, scene) for dim in sorted(used_dims & set(_dimension_sizes(scene, 0)) - {"time"})}
+
+    walls = "slit" if scene.has_walls else "periodic box"
+    attrs = {
+        "Conventions": "CF-1.10",
+        "title": (
+            f"squirmer-mpc run: {walls} {scene.box[0]}x{scene.box[1]}x{scene.box[2]} cells, "
+            f"{scene.fluid.collision} fluid, {len(scene.bodies)} bodies"
+        ),
+        "source": f"squirmer-mpc engine {engine_version}",
+        "engine_version": str(engine_version),
+        "git_revision": str(git_revision),
+    }
+    for key, value in {**scene.attrs(), **(extra_attrs or {})}.items():
+        if key in attrs:
+            raise ValueError(f"extra_attrs[{key!r}] would override a scene or provenance attribute")
+        attrs[key] = _netcdf_attr(key, value)
+    return xr.Dataset(data_vars, coords=coords, attrs=attrs)
+
+
+def write_run(
+    path: str | os.PathLike,
+    scene: Scene,
+    samples: Mapping[str, Any],
+    *,
+    engine_version: str,
+    git_revision: str,
+    extra_attrs: Mapping[str, Any] | None = None,
+) -> None:
+    """Write a run's samples and provenance to `path`, atomically (`path`.tmp, then os.replace).
+
+    `samples` maps registered variable names to arrays whose first axis is time; see
+    VARIABLES for their dims. Raises ValueError for missing, unknown or misshapen samples.
+    """
+    dataset = _dataset(scene, _checked_samples(scene, samples), engine_version, git_revision, extra_attrs)
+    # no _FillValue: every sample is defined, and CF readers should not look for missing data
+    encoding = {name: {"_FillValue": None} for name in dataset.variables}
+    path = os.fspath(path)
+    tmp = path + ".tmp"
+    try:
+        dataset.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+        with open(tmp, "rb") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def read_run(path: str | os.PathLike) -> xr.Dataset:
+    """Open a run file and load it into memory (the file is closed again)."""
+    with xr.open_dataset(path, engine="netcdf4") as dataset:
+        return dataset.load()
+
+
+def scene_of_run(run: xr.Dataset | str | os.PathLike) -> Scene:
+    """Re-create the Scene of a run from its `scene_yaml` attribute (a dataset or a path).
+
+    The scene's MPCWarnings were shown when the run was set up and are not repeated here.
+    """
+    dataset = run if isinstance(run, xr.Dataset) else read_run(Path(run))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MPCWarning)
+        return scene_from_dict(yaml.safe_load(dataset.attrs["scene_yaml"]))

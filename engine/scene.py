@@ -1,0 +1,663 @@
+"""The scene file: the user's description of one MPC run, validated and normalised.
+
+A scene is a YAML mapping (see docs/scene.md and engine/scene.schema.json). Loading goes
+
+    YAML text -> plain dict -> finiteness check -> JSON schema (Draft 2020-12, unknown keys are
+    errors) -> frozen dataclasses with defaults filled in -> semantic checks -> warnings
+
+Every error is a ``SceneError`` (a ``ValueError``) whose message names the key path and the
+offending value; every warning is an ``MPCWarning`` that says why and names the number.
+The defaults live in the schema only, so the schema, the docs and the code cannot disagree.
+
+Units: MPC units, cell size a = 1, particle mass m = 1, time unit sqrt(m a^2 / kT).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import json
+import math
+import re
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import numpy as np
+import yaml
+from scipy.optimize import minimize_scalar
+
+__all__ = [
+    "SceneError",
+    "MPCWarning",
+    "Fluid",
+    "Run",
+    "Body",
+    "Steric",
+    "Scene",
+    "load_scene",
+    "scene_from_dict",
+    "scene_schema",
+]
+
+AXES = "xyz"
+
+
+class SceneError(ValueError):
+    """A scene that cannot be run; the message names the key path and the value."""
+
+
+class MPCWarning(UserWarning):
+    """A scene that runs but is likely to give poor physics; the message says why."""
+
+
+# --------------------------------------------------------------------------------------------
+# The scene as frozen dataclasses. Build them through scene_from_dict / load_scene, which
+# validate and fill in the defaults; the constructors themselves check nothing.
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Fluid:
+    density: float  # mean particles per cell
+    collision: str  # "srd" or "srd+a"
+    angle: float  # rotation angle alpha in degrees
+    dt: float  # collision time step h
+    kT: float
+    thermostat: str  # "mbs" or "none"
+    force: tuple[float, float, float]  # constant body force on every fluid particle
+
+    @property
+    def angle_rad(self) -> float:
+        return math.radians(self.angle)
+
+    @property
+    def mean_free_path(self) -> float:
+        """lambda = h sqrt(kT/m), in cells (m = 1)."""
+        return self.dt * math.sqrt(self.kT)
+
+
+@dataclass(frozen=True)
+class Run:
+    steps: int
+    seed: int
+    sample_every: int
+
+
+@dataclass(frozen=True)
+class Body:
+    bz: float  # semi-axis along the body axis
+    bx: float  # semi-axis perpendicular to it (bx <= bz)
+    B1: float  # first squirming mode; 0 for a passive body
+    beta: float  # B2/B1
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float]  # unit vector e along the body axis
+
+    @property
+    def B2(self) -> float:
+        return self.beta * self.B1
+
+    @property
+    def is_sphere(self) -> bool:
+        return self.bz == self.bx
+
+    @property
+    def is_squirmer(self) -> bool:
+        return self.B1 != 0.0
+
+    @property
+    def eccentricity(self) -> float:
+        """e = sqrt(bz^2 - bx^2)/bz; 0 for a sphere."""
+        return math.sqrt(max(self.bz**2 - self.bx**2, 0.0)) / self.bz
+
+    def inverse_shape_matrix(self, enlarge: float = 0.0) -> np.ndarray:
+        """A^-1 = bx^2 (1 - e e^T) + bz^2 e e^T (lab frame), semi-axes enlarged by `enlarge`.
+
+        The surface is (x - C)^T A (x - C) = 1; sqrt((A^-1)_kk) is the half-extent along k.
+        """
+        bx, bz = self.bx + enlarge, self.bz + enlarge
+        e = np.asarray(self.orientation)
+        return bx**2 * (np.eye(3) - np.outer(e, e)) + bz**2 * np.outer(e, e)
+
+
+@dataclass(frozen=True)
+class Steric:
+    safety_distance: float  # dv, added to both semi-axes of the steric shape
+    walls: bool  # wall potential at y = 0 and y = Ly
+
+
+@dataclass(frozen=True)
+class Scene:
+    box: tuple[int, int, int]
+    walls: str  # "none" or "slit"
+    fluid: Fluid
+    run: Run
+    bodies: tuple[Body, ...]
+    steric: Steric
+
+    @property
+    def has_walls(self) -> bool:
+        return self.walls == "slit"
+
+    @property
+    def has_bodies(self) -> bool:
+        return len(self.bodies) > 0
+
+    def to_dict(self) -> dict[str, Any]:
+        """The normalised scene as plain Python data (every key present, defaults filled in).
+
+        ``scene_from_dict(yaml.safe_load(yaml.safe_dump(s.to_dict()))) == s``.
+        """
+        return {
+            "box": list(self.box),
+            "walls": self.walls,
+            "fluid": {
+                "density": self.fluid.density,
+                "collision": self.fluid.collision,
+                "angle": self.fluid.angle,
+                "dt": self.fluid.dt,
+                "kT": self.fluid.kT,
+                "thermostat": self.fluid.thermostat,
+                "force": list(self.fluid.force),
+            },
+            "run": dataclasses.asdict(self.run),
+            "bodies": [
+                {
+                    "bz": b.bz,
+                    "bx": b.bx,
+                    "B1": b.B1,
+                    "beta": b.beta,
+                    "position": list(b.position),
+                    "orientation": list(b.orientation),
+                }
+                for b in self.bodies
+            ],
+            "steric": dataclasses.asdict(self.steric),
+        }
+
+    def to_yaml(self) -> str:
+        """The normalised scene as YAML text (fixed key order: same scene, same text)."""
+        return yaml.safe_dump(self.to_dict(), sort_keys=False, default_flow_style=None)
+
+    def fingerprint(self) -> str:
+        """sha256 hex digest of the canonical normalised scene (refuses resuming another scene)."""
+        canonical = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(canonical.encode()).hexdigest()
+
+    def attrs(self) -> dict[str, Any]:
+        """Flat, netCDF-safe global attributes (str, int, float, 1-D numeric arrays).
+
+        Booleans become 0/1 (netCDF has no boolean attribute). Body vectors are flattened
+        body by body: bodies_position = [x0, y0, z0, x1, y1, z1, ...]. ``scene_yaml`` holds
+        the full normalised scene, so a run can be re-created from its output file.
+        """
+        def column(get, dtype=float) -> np.ndarray:
+            return np.array([get(b) for b in self.bodies], dtype=dtype).reshape(-1)
+
+        f = self.fluid
+        return {
+            "box": np.array(self.box, dtype=np.int64),
+            "walls": self.walls,
+            "fluid_density": float(f.density),
+            "fluid_collision": f.collision,
+            "fluid_angle": float(f.angle),
+            "fluid_dt": float(f.dt),
+            "fluid_kT": float(f.kT),
+            "fluid_thermostat": f.thermostat,
+            "fluid_force": np.array(f.force, dtype=float),
+            "run_steps": int(self.run.steps),
+            "run_seed": int(self.run.seed),
+            "run_sample_every": int(self.run.sample_every),
+            "n_bodies": len(self.bodies),
+            "bodies_bz": column(lambda b: b.bz),
+            "bodies_bx": column(lambda b: b.bx),
+            "bodies_B1": column(lambda b: b.B1),
+            "bodies_beta": column(lambda b: b.beta),
+            "bodies_position": column(lambda b: b.position),
+            "bodies_orientation": column(lambda b: b.orientation),
+            "steric_safety_distance": float(self.steric.safety_distance),
+            "steric_walls": int(self.steric.walls),
+            "scene_sha256": self.fingerprint(),
+            "scene_yaml": self.to_yaml(),
+        }
+
+
+# --------------------------------------------------------------------------------------------
+# Reading YAML
+# --------------------------------------------------------------------------------------------
+
+
+class _SceneLoader(yaml.SafeLoader):
+    """SafeLoader that rejects duplicate keys and reads 1e-3 as a float.
+
+    PyYAML follows YAML 1.1, where a float needs a dot ("1e-3" would be the string '1e-3')
+    and a repeated key silently overwrites the first one; both surprise users.
+    """
+
+
+def _mapping_without_duplicates(loader, node, deep=False):
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise SceneError(f"duplicate key {key!r} (line {key_node.start_mark.line + 1})")
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_SceneLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_without_duplicates)
+_SceneLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read, validate and normalise the scene file at `path` (errors name the file)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise SceneError(f"{path}: cannot read scene file ({err.strerror})") from err
+    try:
+        data = yaml.load(text, Loader=_SceneLoader)  # noqa: S506 - a SafeLoader subclass
+        return scene_from_dict(data)
+    except SceneError as err:
+        raise SceneError(f"{path}: {err}") from err
+    except yaml.YAMLError as err:
+        raise SceneError(f"{path}: not valid YAML: {err}") from err
+
+
+# --------------------------------------------------------------------------------------------
+# Schema validation, with messages that name the key path and the value
+# --------------------------------------------------------------------------------------------
+
+
+@cache
+def scene_schema() -> dict:
+    """The JSON schema of a scene (engine/scene.schema.json)."""
+    text = resources.files("engine").joinpath("scene.schema.json").read_text()
+    schema = json.loads(text)
+    jsonschema.Draft202012Validator.check_schema(schema)
+    return schema
+
+
+def _key_path(parts) -> str:
+    out = ""
+    for p in parts:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out or "scene"
+
+
+def _show(value) -> str:
+    """A value as the user would recognise it: 'text', 190, 0.02, [0, 0, 0]."""
+    if isinstance(value, str):
+        return repr(value)
+    if isinstance(value, (list, dict)):
+        return json.dumps(value)
+    return str(value)
+
+
+_TYPE_WORDS = {
+    "number": "a number",
+    "integer": "an integer",
+    "array": "a list",
+    "object": "a mapping",
+    "boolean": "true or false",
+    "string": "a string",
+    "null": "empty",
+}
+
+
+def _bounds_text(schema: Mapping) -> str:
+    lo = schema.get("minimum", schema.get("exclusiveMinimum"))
+    hi = schema.get("maximum", schema.get("exclusiveMaximum"))
+    units = f" {schema['x-units']}" if "x-units" in schema else ""
+    if lo is not None and hi is not None:
+        left = "(" if "exclusiveMinimum" in schema else "["
+        right = ")" if "exclusiveMaximum" in schema else "]"
+        return f"must lie in {left}{lo}, {hi}{right}{units}"
+    if lo is not None:
+        return f"must be {'>' if 'exclusiveMinimum' in schema else '>='} {lo}{units}"
+    return f"must be {'<' if 'exclusiveMaximum' in schema else '<='} {hi}{units}"
+
+
+def _did_you_mean(word, choices, prefix: str = "") -> str:
+    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
+    return f" (did you mean '{prefix}{close[0]}'?)" if close else ""
+
+
+def _schema_error_messages(err: jsonschema.ValidationError) -> list[str]:
+    where = _key_path(err.absolute_path)
+    value, kind, schema = err.instance, err.validator, err.schema
+    if kind == "additionalProperties":
+        known = list(schema.get("properties", {}))
+        prefix = "" if where == "scene" else where + "."
+        return [f"unknown key '{prefix}{key}'" + _did_you_mean(key, known, prefix) for key in value if key not in known]
+    if kind == "required":
+        prefix = "" if where == "scene" else where + "."
+        return [f"missing required key '{prefix}{key}'" for key in err.validator_value if key not in value]
+    if kind == "type":
+        wanted = err.validator_value if isinstance(err.validator_value, list) else [err.validator_value]
+        return [f"{where} = {_show(value)}: must be " + " or ".join(_TYPE_WORDS.get(t, t) for t in wanted)]
+    if kind == "enum":
+        allowed = ", ".join(_show(v) for v in err.validator_value)
+        return [f"{where} = {_show(value)}: must be one of {allowed}" + _did_you_mean(value, err.validator_value)]
+    if kind in ("minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum"):
+        return [f"{where} = {_show(value)}: {_bounds_text(schema)}"]
+    if kind in ("minItems", "maxItems"):
+        return [f"{where} = {_show(value)}: must have {schema['minItems']} entries"]
+    return [f"{where} = {_show(value)}: {err.message}"]
+
+
+def _raise_if_any(problems: list[str]) -> None:
+    if len(problems) == 1:
+        raise SceneError(problems[0])
+    if problems:
+        raise SceneError(f"{len(problems)} problems in the scene:\n  " + "\n  ".join(problems))
+
+
+def _reject_non_finite(value, parts=()) -> None:
+    """NaN and inf pass a JSON schema's bounds (every comparison with NaN is false)."""
+    if isinstance(value, Mapping):
+        for key, item in value.items():
+            _reject_non_finite(item, (*parts, key))
+    elif isinstance(value, (list, tuple)):
+        for i, item in enumerate(value):
+            _reject_non_finite(item, (*parts, i))
+    elif isinstance(value, float) and not math.isfinite(value):
+        raise SceneError(f"{_key_path(parts)} = {value}: must be a finite number")
+
+
+def _validate_against_schema(data) -> None:
+    validator = jsonschema.Draft202012Validator(scene_schema())
+    errors = sorted(validator.iter_errors(data), key=lambda e: [str(p) for p in e.absolute_path])
+    _raise_if_any([msg for err in errors for msg in _schema_error_messages(err)])
+
+
+# --------------------------------------------------------------------------------------------
+# From a validated dict to the dataclasses
+# --------------------------------------------------------------------------------------------
+
+
+def _defaults(*where: str) -> dict[str, Any]:
+    """The `default` of every property of the schema object at `where` (e.g. "fluid")."""
+    schema = scene_schema()
+    node = schema
+    for name in where:
+        node = node["properties"][name] if name in node.get("properties", {}) else schema["$defs"][name]
+    return {k: p["default"] for k, p in node["properties"].items() if "default" in p}
+
+
+def _unit_vector(v) -> tuple[float, float, float]:
+    a = np.asarray(v, dtype=float)
+    a = a / np.max(np.abs(a))  # scale first so that tiny vectors do not underflow
+    n = float(np.linalg.norm(a))
+    # a vector that is already unit to rounding keeps its bits, so to_dict round-trips exactly
+    if abs(n - 1.0) > 4 * np.finfo(float).eps:
+        a = a / n
+    return tuple(float(x) for x in a)
+
+
+def _floats(v) -> tuple[float, ...]:
+    return tuple(float(x) for x in v)
+
+
+def scene_from_dict(data: Mapping[str, Any]) -> Scene:
+    """Validate a scene given as plain data (e.g. parsed YAML) and return it normalised.
+
+    Raises SceneError naming the key path and the value; warns MPCWarning for scenes that
+    run but are likely to give poor physics.
+    """
+    if not isinstance(data, Mapping):
+        raise SceneError(f"a scene must be a mapping of keys to values, got {_show(data)}")
+    _reject_non_finite(data)
+    _validate_against_schema(data)
+
+    walls = data.get("walls", _defaults()["walls"])
+    fluid = {**_defaults("fluid"), **data.get("fluid", {})}
+    run = {**_defaults("run"), **data["run"]}
+    steric = {**_defaults("steric"), **(data.get("steric") or {})}
+    steric.setdefault("walls", walls == "slit")
+    bodies_data = data.get("bodies") or []
+
+    problems = []
+    if run["sample_every"] > run["steps"]:
+        default = "" if "sample_every" in data["run"] else " (the default; set run.sample_every)"
+        problems.append(f"run.sample_every = {run['sample_every']}{default}: must lie in [1, run.steps = {run['steps']}]")
+    bodies = []
+    for i, raw in enumerate(bodies_data):
+        b = {**_defaults("body"), **raw}
+        if b["bz"] < b["bx"]:
+            problems.append(
+                f"bodies[{i}].bz = {_show(b['bz'])} < bx = {_show(b['bx'])}: "
+                "bz is the semi-axis along the body axis and must be >= bx"
+            )
+        if not any(b["orientation"]):
+            problems.append(f"bodies[{i}].orientation = {_show(b['orientation'])}: the zero vector has no direction")
+            continue
+        bodies.append(
+            Body(
+                bz=float(b["bz"]),
+                bx=float(b["bx"]),
+                B1=float(b["B1"]),
+                beta=float(b["beta"]),
+                position=_floats(b["position"]),
+                orientation=_unit_vector(b["orientation"]),
+            )
+        )
+    _raise_if_any(problems)
+
+    scene = Scene(
+        box=tuple(int(n) for n in data["box"]),
+        walls=walls,
+        fluid=Fluid(
+            density=float(fluid["density"]),
+            collision=fluid["collision"],
+            angle=float(fluid["angle"]),
+            dt=float(fluid["dt"]),
+            kT=float(fluid["kT"]),
+            thermostat=fluid["thermostat"],
+            force=_floats(fluid["force"]),
+        ),
+        run=Run(steps=int(run["steps"]), seed=int(run["seed"]), sample_every=int(run["sample_every"])),
+        bodies=tuple(bodies),
+        steric=Steric(safety_distance=float(steric["safety_distance"]), walls=bool(steric["walls"])),
+    )
+    _raise_if_any(_semantic_problems(scene))
+    for message in _warnings(scene):
+        warnings.warn(message, MPCWarning, stacklevel=2)
+    return scene
+
+
+# --------------------------------------------------------------------------------------------
+# Semantic checks: what the schema cannot express
+# --------------------------------------------------------------------------------------------
+
+# Range of the truncated, shifted LJ potential beyond contact: (2^(1/6) - 1) sigma0, sigma0 = 2 dv.
+_LJ_RANGE_PER_DV = 2.0 * (2.0 ** (1.0 / 6.0) - 1.0)
+
+
+def _wall_confined(scene: Scene) -> bool:
+    """Bodies are kept inside (0, Ly) by walls or by the wall potential alone."""
+    return scene.has_walls or scene.steric.walls
+
+
+def _body_periodic_axes(scene: Scene) -> tuple[int, ...]:
+    """Directions in which bodies see periodic images (minimum image applies)."""
+    return (0, 2) if _wall_confined(scene) else (0, 1, 2)
+
+
+def _semantic_problems(scene: Scene) -> list[str]:
+    problems = []
+    box = scene.box
+    dv = scene.steric.safety_distance
+    for i, body in enumerate(scene.bodies):
+        for k in range(3):
+            if not 0.0 <= body.position[k] < box[k]:
+                problems.append(
+                    f"bodies[{i}].position[{k}] = {body.position[k]}: "
+                    f"outside the box, must lie in [0, L{AXES[k]} = {box[k]})"
+                )
+        if _wall_confined(scene):
+            half_height = math.sqrt(body.inverse_shape_matrix()[1, 1])
+            y = body.position[1]
+            if not (y - half_height - dv > 0.0 and y + half_height + dv < box[1]):
+                problems.append(
+                    f"bodies[{i}] does not fit between the walls: y = {y} with half-height "
+                    f"sqrt((A^-1)_yy) = {half_height:.6g} plus safety distance {dv} "
+                    f"must lie inside (0, Ly = {box[1]})"
+                )
+        reach = 2.0 * (body.bz + dv) + _LJ_RANGE_PER_DV * dv
+        for k in _body_periodic_axes(scene):
+            if reach > box[k] / 2:
+                problems.append(
+                    f"bodies[{i}]: steric diameter 2 (bz + dv) + LJ range = {reach:.6g} exceeds half "
+                    f"the box side L{AXES[k]}/2 = {box[k] / 2:g} in the periodic {AXES[k]} direction "
+                    "(minimum image would break)"
+                )
+    if problems:
+        return problems
+
+    for i in range(len(scene.bodies)):
+        for j in range(i + 1, len(scene.bodies)):
+            contact = _contact_function(scene, scene.bodies[i], scene.bodies[j])
+            if contact < 1.0:
+                problems.append(
+                    f"bodies[{i}] and bodies[{j}] overlap: Perram-Wertheim contact function "
+                    f"max F = {contact:.6g} < 1 for the steric shapes (semi-axes + safety distance {dv})"
+                )
+    return problems
+
+
+def _separation(scene: Scene, a: Body, b: Body) -> np.ndarray:
+    """C_b - C_a, minimum image in the directions where bodies see periodic images."""
+    r = np.subtract(b.position, a.position)
+    for k in _body_periodic_axes(scene):
+        r[k] -= scene.box[k] * round(r[k] / scene.box[k])
+    return r
+
+
+def _contact_function(scene: Scene, a: Body, b: Body) -> float:
+    """max over lambda in [0, 1] of the Perram-Wertheim contact function of the steric shapes.
+
+    F(lambda) = lambda (1 - lambda) r^T [(1 - lambda) A_a^-1 + lambda A_b^-1]^-1 r is concave in
+    lambda; the shapes overlap iff its maximum is < 1. Far pairs return a bound > 1 unsolved.
+    """
+    dv = scene.steric.safety_distance
+    r = _separation(scene, a, b)
+    distance = float(np.linalg.norm(r))
+    if distance > a.bz + b.bz + 2 * dv:  # circumscribed spheres apart: F > 1
+        return (distance / (a.bz + b.bz + 2 * dv)) ** 2
+    inv_a, inv_b = a.inverse_shape_matrix(dv), b.inverse_shape_matrix(dv)
+
+    def minus_f(lam: float) -> float:
+        return -lam * (1 - lam) * float(r @ np.linalg.solve((1 - lam) * inv_a + lam * inv_b, r))
+
+    best = minimize_scalar(minus_f, bounds=(0.0, 1.0), method="bounded", options={"xatol": 1e-10})
+    return -float(best.fun)
+
+
+# --------------------------------------------------------------------------------------------
+# Warnings: rough estimates, only to tell the user that a scene is outside the paper's regime.
+# The analysis package has the real theory; these private helpers must not be used for physics.
+# --------------------------------------------------------------------------------------------
+
+_SRDA_DENSITY_MIN = 3.0
+_REYNOLDS_MAX = 0.5
+_BX_MIN_CELLS = 3.0
+# Ratio of the paper's SRD+a viscosity (17.8) to the plain-SRD formula (41.17) at the paper's
+# parameters (density 10, 130 degrees, h = 0.02). SRD+a has no verified closed form; scaling the
+# SRD formula by this ratio elsewhere is a rough estimate, used only to decide on a warning.
+_SRDA_OVER_SRD_VISCOSITY = 17.8 / 41.17
+
+
+def _srd_viscosity(fluid: Fluid) -> float:
+    """Plain-SRD shear viscosity (kinetic + collisional; Kikuchi et al. 2003), m = a = 1."""
+    n, h, alpha = fluid.density, fluid.dt, fluid.angle_rad
+    f = n - 1.0 + math.exp(-n)
+    kinetic = (n * fluid.kT * h / 2.0) * (5.0 * n / (f * (2.0 - math.cos(alpha) - math.cos(2.0 * alpha))) - 1.0)
+    collisional = (1.0 - math.cos(alpha)) * f / (18.0 * h)
+    return kinetic + collisional
+
+
+def _rough_viscosity(fluid: Fluid) -> float:
+    eta = _srd_viscosity(fluid)
+    return eta * _SRDA_OVER_SRD_VISCOSITY if fluid.collision == "srd+a" else eta
+
+
+def _swim_speed_per_B1(e: float) -> float:
+    """Keller-Wu U0/B1 = tau0 (tau0 - (tau0^2 - 1) coth^-1 tau0), tau0 = 1/e.
+
+    The closed form cancels catastrophically as e -> 0; below e = 0.3 use the series
+    U0/B1 = sum_k 2 e^(2k-2)/(4k^2 - 1) (-> 2/3 for a sphere; 40 terms reach 1e-16 there).
+    """
+    if e < 0.3:
+        return sum(2.0 * e ** (2 * k - 2) / (4 * k * k - 1) for k in range(1, 40))
+    if e >= 1.0:
+        return 1.0
+    tau0 = 1.0 / e
+    return tau0 * (tau0 - (tau0**2 - 1.0) * math.atanh(e))  # coth^-1(1/e) = atanh(e)
+
+
+def _reynolds(scene: Scene, body: Body) -> float:
+    """Re = rho U0 bz / eta with rho = density (m = 1) and the rough viscosity."""
+    u0 = abs(body.B1) * _swim_speed_per_B1(body.eccentricity)
+    return scene.fluid.density * u0 * body.bz / _rough_viscosity(scene.fluid)
+
+
+def _warnings(scene: Scene) -> list[str]:
+    fluid = scene.fluid
+    out = []
+    if fluid.collision == "srd+a" and fluid.density < _SRDA_DENSITY_MIN:
+        out.append(
+            f"fluid.density = {fluid.density} < {_SRDA_DENSITY_MIN:g} with collision srd+a: "
+            "angular-momentum correction ill-conditioned: cell inertia tensors near singular "
+            "(many cells hold one to three particles)"
+        )
+    if fluid.mean_free_path > 1.0:
+        out.append(
+            f"mean free path dt*sqrt(kT) = {fluid.mean_free_path:.3g} > 1 cell: particles cross "
+            "several cells per step, so collisions no longer exchange momentum locally and walls "
+            "and bodies are crossed within a single step"
+        )
+    if any(fluid.force):
+        if not scene.has_walls:
+            out.append(
+                f"fluid.force = {list(fluid.force)} with walls: none: nothing balances the force, "
+                "so the whole fluid accelerates without bound"
+            )
+        if fluid.thermostat == "none":
+            out.append(
+                f"fluid.force = {list(fluid.force)} with thermostat none: viscous heating raises "
+                "the temperature throughout the run"
+            )
+    if scene.has_bodies and fluid.thermostat == "none":
+        out.append(
+            f"thermostat none with {len(scene.bodies)} bodies: the body coupling (bounce-back, ghost "
+            "particles, squirming) feeds energy into the fluid, which heats up without a thermostat"
+        )
+    if scene.has_bodies and scene.has_walls and not scene.steric.walls:
+        out.append("walls: slit with steric.walls: false: nothing keeps the bodies from entering the walls")
+    for i, body in enumerate(scene.bodies):
+        if body.bx < _BX_MIN_CELLS:
+            out.append(
+                f"bodies[{i}].bx = {body.bx} < {_BX_MIN_CELLS:g} cells: the body is resolved by too "
+                "few cells (equipartition and friction errors grow; the paper uses bx >= 2-4)"
+            )
+        if body.is_squirmer:
+            re_number = _reynolds(scene, body)
+            if re_number > _REYNOLDS_MAX:
+                out.append(
+                    f"bodies[{i}]: Reynolds number rho U0 bz / eta = {re_number:.3g} > {_REYNOLDS_MAX:g} "
+                    "(rough estimate of eta): inertia is no longer negligible, the squirmer leaves the "
+                    "Stokes regime of the theory (the paper keeps Re <~ 0.1)"
+                )
+    return out
