@@ -1,0 +1,154 @@
+"""Counter-based random numbers: Philox4x32-10 (Salmon et al., SC'11).
+
+Every random number of a run is a pure function of (seed, purpose, step, index, draw):
+the key is (seed, purpose), the counter is (index, step, draw, 0). Nothing is carried
+between calls, so a run's output does not depend on how many threads draw the numbers
+or in which order, and a resumed run continues the same stream without saving any
+generator state.
+
+``index`` is a cell, particle or body number; ``draw`` counts the 4-word blocks that one
+(purpose, step, index) consumes (rejection samplers walk it upwards).
+"""
+
+import math
+
+import numpy as np
+from numba import njit, uint32, uint64
+
+# Purposes: one key per use, so that no two uses ever share a counter.
+GRID_SHIFT = 1
+ROTATION_AXIS = 2
+THERMOSTAT = 3
+WALL_GHOSTS = 4
+BODY_GHOSTS = 5
+INITIAL_FLUID = 6
+INITIAL_BODIES = 7
+
+_M0 = uint64(0xD2511F53)
+_M1 = uint64(0xCD9E8D57)
+_W0 = uint32(0x9E3779B9)
+_W1 = uint32(0xBB67AE85)
+_LO = uint64(0xFFFFFFFF)
+_S32 = uint64(32)
+
+
+@njit(cache=True, inline="always")
+def philox4x32(c0, c1, c2, c3, k0, k1):
+    """Ten Philox rounds on the 128-bit counter (c0..c3) under the 64-bit key (k0, k1)."""
+    c0 = uint32(c0)
+    c1 = uint32(c1)
+    c2 = uint32(c2)
+    c3 = uint32(c3)
+    k0 = uint32(k0)
+    k1 = uint32(k1)
+    for _ in range(10):
+        p0 = _M0 * uint64(c0)
+        p1 = _M1 * uint64(c2)
+        hi0 = uint32(p0 >> _S32)
+        lo0 = uint32(p0 & _LO)
+        hi1 = uint32(p1 >> _S32)
+        lo1 = uint32(p1 & _LO)
+        c0 = hi1 ^ c1 ^ k0
+        c1 = lo1
+        c2 = hi0 ^ c3 ^ k1
+        c3 = lo0
+        k0 = uint32(k0 + _W0)
+        k1 = uint32(k1 + _W1)
+    return c0, c1, c2, c3
+
+
+_TWO_M53 = 1.0 / 9007199254740992.0  # 2**-53
+
+
+@njit(cache=True, inline="always")
+def _to_unit(a, b):
+    """Two 32-bit words -> a double in [0, 1) with 53 random bits."""
+    return (float(a >> uint32(5)) * 67108864.0 + float(b >> uint32(6))) * _TWO_M53
+
+
+@njit(cache=True, inline="always")
+def uniform2(seed, purpose, step, index, draw):
+    """Two independent uniform numbers in [0, 1)."""
+    r0, r1, r2, r3 = philox4x32(index, step, draw, 0, seed, purpose)
+    return _to_unit(r0, r1), _to_unit(r2, r3)
+
+
+@njit(cache=True, inline="always")
+def normal2(seed, purpose, step, index, draw):
+    """Two independent standard normal numbers (Box-Muller)."""
+    u1, u2 = uniform2(seed, purpose, step, index, draw)
+    radius = math.sqrt(-2.0 * math.log(1.0 - u1))  # 1 - u1 lies in (0, 1]
+    angle = 2.0 * math.pi * u2
+    return radius * math.cos(angle), radius * math.sin(angle)
+
+
+@njit(cache=True, inline="always")
+def unit_vector(seed, purpose, step, index, draw):
+    """A direction drawn uniformly on the unit sphere."""
+    u1, u2 = uniform2(seed, purpose, step, index, draw)
+    cos_t = 2.0 * u1 - 1.0
+    sin_t = math.sqrt(max(0.0, 1.0 - cos_t * cos_t))
+    phi = 2.0 * math.pi * u2
+    return sin_t * math.cos(phi), sin_t * math.sin(phi), cos_t
+
+
+@njit(cache=True)
+def gamma(shape, seed, purpose, step, index, first_draw):
+    """A Gamma(shape, scale 1) number by Marsaglia & Tsang (2000).
+
+    Each rejection attempt uses fresh counters ``first_draw, first_draw + 2, ...``;
+    shapes below 1 use the boost Gamma(shape + 1) * U**(1/shape).
+    """
+    boost = 1.0
+    draw = first_draw
+    if shape < 1.0:
+        u, _ = uniform2(seed, purpose, step, index, draw)
+        draw += 1
+        boost = (1.0 - u) ** (1.0 / shape)
+        shape += 1.0
+    d = shape - 1.0 / 3.0
+    c = 1.0 / math.sqrt(9.0 * d)
+    while True:
+        x, _ = normal2(seed, purpose, step, index, draw)
+        u, _ = uniform2(seed, purpose, step, index, draw + 1)
+        draw += 2
+        t = 1.0 + c * x
+        if t <= 0.0:
+            continue
+        v = t * t * t
+        if math.log(1.0 - u) < 0.5 * x * x + d - d * v + d * math.log(v):
+            return d * v * boost
+
+
+@njit(cache=True)
+def poisson(mean, seed, purpose, step, index, first_draw):
+    """A Poisson(mean) count by sequential inversion (fine for means of order 10).
+
+    Returns (count, next_draw): the caller continues its own draws from next_draw.
+    """
+    draw = first_draw
+    target = math.exp(-mean)
+    k = 0
+    prob = target
+    cum = target
+    u, _ = uniform2(seed, purpose, step, index, draw)
+    draw += 1
+    while u > cum and k < 1000:
+        k += 1
+        prob *= mean / k
+        cum += prob
+        if prob < 1e-300:  # past any double's resolution of the tail
+            break
+    return k, draw
+
+
+@njit(cache=True)
+def philox_block(c0, c1, c2, c3, k0, k1):
+    """Array form of one Philox block, for tests against known-answer vectors."""
+    out = np.empty(4, dtype=np.uint32)
+    r0, r1, r2, r3 = philox4x32(c0, c1, c2, c3, k0, k1)
+    out[0] = r0
+    out[1] = r1
+    out[2] = r2
+    out[3] = r3
+    return out

@@ -1,0 +1,135 @@
+"""A run: the fluid state and the operations of one MPC step, assembled from a scene.
+
+One step is
+
+    grid shift -> stream + bin -> cell lists (counting sort) -> collide (+ thermostat)
+
+with the collision-cell grid shifted at random every step, and the particles physically
+reordered by cell every `SORT_EVERY` steps so that a cell's particles sit close in memory.
+A component exists only if the scene asks for it (walls, the angular-momentum term,
+the thermostat); `Simulation.components` names the ones assembled.
+"""
+
+import logging
+import math
+
+import numba
+import numpy as np
+
+from . import cells, collision, diagnostics, fluid, streaming
+
+log = logging.getLogger(__name__)
+
+SORT_EVERY = 20  # steps between physical reorders by cell
+
+
+class Simulation:
+    """The state of a run and its step."""
+
+    def __init__(self, scene):
+        self.scene = scene
+        fl = scene.fluid
+        self.box = np.asarray(scene.box, dtype=np.float64)
+        self.walls = bool(scene.has_walls)
+        if self.walls and fl.force[1] != 0.0:
+            raise ValueError(f"fluid.force = {list(fl.force)}: a force along y (normal to the walls) "
+                             "is not supported with walls: slit")
+        self.dt = float(fl.dt)
+        self.kT = float(fl.kT)
+        self.density = float(fl.density)
+        self.seed = np.uint32(scene.run.seed)
+        self.angular = fl.collision == "srd+a"
+        self.thermostat = fl.thermostat == "mbs"
+        self.force = np.asarray(fl.force, dtype=np.float64)
+        alpha = math.radians(fl.angle)
+        self.cos_a, self.sin_a = math.cos(alpha), math.sin(alpha)
+        self.grid = cells.CellGrid(scene.box, self.walls)
+        self.step = 0
+        self.x, self.v = fluid.initial_fluid(self.box, self.density, self.kT, self.seed)
+        self._allocate()
+        self.components = self._component_names()
+        log.info("assembled: %s", ", ".join(self.components))
+
+    def _component_names(self):
+        names = ["streaming", "random grid shift", "srd+a collision" if self.angular else "srd collision"]
+        if self.thermostat:
+            names.append("mbs thermostat")
+        if self.walls:
+            names += ["slit bounce-back", "wall ghost particles"]
+        else:
+            names.append("periodic y")
+        if np.any(self.force != 0.0):
+            names.append("body force")
+        return names
+
+    def _allocate(self):
+        n = self.x.shape[0]
+        ncells = self.grid.ncells
+        self.nranges = numba.get_num_threads()
+        self.cell = np.empty(n, dtype=np.int32)
+        self.perm = np.empty(n, dtype=np.int32)
+        self.cell_start = np.empty(ncells + 1, dtype=np.int32)
+        self.counts = np.zeros((self.nranges, ncells), dtype=np.int32)
+        self.cell_e2 = np.zeros(ncells)
+        self.cell_dof = np.zeros(ncells)
+        nchunks = (n + cells.CHUNK - 1) // cells.CHUNK
+        self.profile_partial = np.zeros((nchunks, int(self.box[1]), 4))
+        self._x_spare = np.empty_like(self.x)
+        self._v_spare = np.empty_like(self.v)
+
+    @property
+    def n_particles(self):
+        return self.x.shape[0]
+
+    @property
+    def time(self):
+        return self.step * self.dt
+
+    def do_step(self, sample=False):
+        """Advance by one MPC step; with `sample`, record the cells' kinetic energies."""
+        if numba.get_num_threads() != self.nranges:
+            self.nranges = numba.get_num_threads()
+            self.counts = np.zeros((self.nranges, self.grid.ncells), dtype=np.int32)
+        shift = cells.grid_shift(self.seed, self.step)
+        ncx, ncy, ncz = self.grid.shape
+        streaming.stream_and_bin(self.x, self.v, self.dt, self.force, self.box, self.walls, shift,
+                                 ncx, ncy, ncz, self.cell, self.counts, self.profile_partial)
+        cells.build_cell_lists(self.cell, self.counts, self.cell_start, self.perm)
+        collision.collide(self.x, self.v, self.perm, self.cell_start, shift, ncx, ncy, self.box[1],
+                          self.walls, self.angular, self.thermostat, self.cos_a, self.sin_a,
+                          self.density, self.kT, self.seed, self.step, sample,
+                          self.cell_e2, self.cell_dof)
+        self.step += 1
+        if self.step % SORT_EVERY == 0:
+            cells.reorder(self.perm, self.x, self.v, self._x_spare, self._v_spare)
+            self.x, self._x_spare = self._x_spare, self.x
+            self.v, self._v_spare = self._v_spare, self.v
+
+    # --- samples -------------------------------------------------------------------------
+
+    def temperature(self):
+        """kT of the last sampled step (see diagnostics.cell_temperature)."""
+        return diagnostics.cell_temperature(self.cell_e2, self.cell_dof)
+
+    def momentum(self):
+        return diagnostics.fluid_momentum(self.v)
+
+    def take_velocity_profile(self):
+        """Mean fluid velocity per y bin since the last call; resets the running sums."""
+        prof = diagnostics.reduce_profile(self.profile_partial)
+        self.profile_partial[:] = 0.0
+        return prof
+
+    # --- checkpoint state ----------------------------------------------------------------
+
+    def state_arrays(self):
+        return {"x": self.x, "v": self.v, "profile_partial": self.profile_partial,
+                "step": np.array(self.step, dtype=np.int64)}
+
+    def restore(self, arrays):
+        if arrays["x"].shape != self.x.shape:
+            raise ValueError(f"checkpoint holds {arrays['x'].shape[0]} particles, the scene {self.x.shape[0]}")
+        self.x = np.ascontiguousarray(arrays["x"], dtype=np.float64)
+        self.v = np.ascontiguousarray(arrays["v"], dtype=np.float64)
+        self.profile_partial = np.ascontiguousarray(arrays["profile_partial"], dtype=np.float64)
+        self.step = int(arrays["step"])

@@ -1,0 +1,57 @@
+"""The MPC streaming step (Eq. 34), fused with the binning of the following collision.
+
+Each particle flies ballistically for one step h under the constant body force f
+(exact for a constant force: r += v h + f h^2/2, v += f h), bounces back from slit walls,
+wraps through periodic faces, and is assigned to its cell of the next (shifted) grid.
+The same pass adds its velocity to the running y-profile of the sampling interval.
+
+Work is split in fixed chunks of particles: the partial sums of the profile belong to a
+chunk, not to a thread, so every sum is added in the same order whatever the thread count.
+"""
+
+import math
+
+from numba import njit, prange
+
+from .cells import CHUNK, cell_of, index_range
+from .walls import bounce_back
+
+@njit(cache=True, parallel=True)
+def stream_and_bin(x, v, h, force, box, walls, shift, ncx, ncy, ncz,
+                   cell, counts, profile_partial):
+    """Stream every particle and bin it.
+
+    cell[i] receives the particle's cell, counts[t, c] the histogram of index range t (the
+    ranges of `cells.build_cell_lists`), profile_partial[chunk, y bin] the sums
+    (v_x, v_y, v_z, 1) of the particles of a chunk per y bin of width 1.
+    """
+    n = x.shape[0]
+    nranges = counts.shape[0]
+    nbins = profile_partial.shape[1]
+    lx, ly, lz = box[0], box[1], box[2]
+    f0, f1, f2 = force[0], force[1], force[2]
+    hh = 0.5 * h * h
+    for t in prange(nranges):
+        lo, hi = index_range(t, nranges, n)
+        for i in range(lo, hi):
+            for a in range(3):
+                f = f0 if a == 0 else (f1 if a == 1 else f2)
+                x[i, a] += v[i, a] * h + f * hh
+                v[i, a] += f * h
+            if walls:
+                bounce_back(x, v, i, h, f0, f1, f2, ly)
+            else:
+                x[i, 1] -= ly * math.floor(x[i, 1] / ly)
+            x[i, 0] -= lx * math.floor(x[i, 0] / lx)
+            x[i, 2] -= lz * math.floor(x[i, 2] / lz)
+            c = cell_of(x[i, 0], x[i, 1], x[i, 2], shift, ncx, ncy, ncz, walls)
+            cell[i] = c
+            counts[t, c] += 1
+            b = int(x[i, 1])
+            if b >= nbins:
+                b = nbins - 1
+            ch = i // CHUNK
+            profile_partial[ch, b, 0] += v[i, 0]
+            profile_partial[ch, b, 1] += v[i, 1]
+            profile_partial[ch, b, 2] += v[i, 2]
+            profile_partial[ch, b, 3] += 1.0
