@@ -45,6 +45,7 @@ class Simulation:
         self.cos_a, self.sin_a = math.cos(alpha), math.sin(alpha)
         self.grid = cells.CellGrid(scene.box, self.walls)
         self.step = 0
+        self.bodies = None  # no bodies yet in this engine version
         self.x, self.v = fluid.initial_fluid(self.box, self.density, self.kT, self.seed)
         self._allocate()
         self.components = self._component_names()

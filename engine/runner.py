@@ -1,0 +1,93 @@
+"""Drives a Simulation through a scene's run: sampling, progress, checkpoints, output."""
+
+import logging
+import sys
+import time
+
+import numpy as np
+
+from . import checkpoint, io, provenance
+from .simulation import Simulation
+
+log = logging.getLogger("engine")
+
+PROGRESS_LOG_SECONDS = 30.0  # period of progress lines when not on a terminal
+
+
+class Runner:
+    def __init__(self, scene, threads=1):
+        self.scene = scene
+        self.threads = threads
+        self.sim = Simulation(scene)
+        self.samples = {name: [] for name in self._sample_names()}
+
+    def _sample_names(self):
+        names = ["time", "temperature", "momentum", "velocity_profile"]
+        if self.sim.bodies is not None:
+            names += ["position", "orientation", "velocity", "angular_velocity", "quaternion"]
+        return names
+
+    def _take_sample(self):
+        sim = self.sim
+        self.samples["time"].append(sim.time)
+        self.samples["temperature"].append(sim.temperature())
+        self.samples["momentum"].append(sim.momentum())
+        self.samples["velocity_profile"].append(sim.take_velocity_profile())
+        if sim.bodies is not None:
+            for name, value in sim.bodies.sample().items():
+                self.samples[name].append(value)
+
+    def run(self, progress=True, checkpoint_every=0, checkpoint_path=None):
+        run = self.scene.run
+        sim = self.sim
+        bar = None
+        if progress and sys.stderr.isatty():
+            from tqdm import tqdm
+
+            bar = tqdm(total=run.steps, initial=sim.step, unit="step", file=sys.stderr)
+        t_start = time.perf_counter()
+        step_start = sim.step
+        last_log = t_start
+        while sim.step < run.steps:
+            sample = (sim.step + 1) % run.sample_every == 0
+            sim.do_step(sample=sample)
+            if sample:
+                self._take_sample()
+            if checkpoint_every and sim.step % checkpoint_every == 0 and sim.step < run.steps:
+                self.save_checkpoint(checkpoint_path)
+            if bar is not None:
+                bar.update(1)
+            elif progress and time.perf_counter() - last_log > PROGRESS_LOG_SECONDS:
+                last_log = time.perf_counter()
+                rate = (sim.step - step_start) / (last_log - t_start)
+                log.info("step %d / %d (%.0f %%), %.1f steps/s, %.1f ns per particle-step",
+                         sim.step, run.steps, 100.0 * sim.step / run.steps, rate,
+                         1e9 / (rate * sim.n_particles))
+        if bar is not None:
+            bar.close()
+        elapsed = time.perf_counter() - t_start
+        done = sim.step - step_start
+        if done and progress:
+            log.info("%d steps in %.1f s: %.1f ns per particle-step with %d threads",
+                     done, elapsed, 1e9 * elapsed / (done * sim.n_particles), self.threads)
+
+    def sample_arrays(self):
+        return {name: np.asarray(values) for name, values in self.samples.items()}
+
+    def save_checkpoint(self, path):
+        arrays = dict(self.sim.state_arrays())
+        for name, values in self.samples.items():
+            arrays["sample_" + name] = np.asarray(values)
+        meta = {"scene_fingerprint": self.scene.fingerprint(), "step": self.sim.step,
+                "engine_version": provenance.engine_version()}
+        checkpoint.save_checkpoint(path, arrays, meta)
+
+    def restore(self, arrays, meta):
+        self.sim.restore({k: v for k, v in arrays.items() if not k.startswith("sample_")})
+        for name in self.samples:
+            stored = arrays["sample_" + name]
+            self.samples[name] = list(stored) if stored.size else []
+
+    def write(self, path):
+        io.write_run(path, self.scene, self.sample_arrays(),
+                     engine_version=provenance.engine_version(), git_revision=provenance.git_revision())
