@@ -330,7 +330,8 @@ def _bounds_text(schema: Mapping) -> str:
 
 
 def _did_you_mean(word, choices, prefix: str = "") -> str:
-    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
+    choices = [str(c) for c in choices]
+    close = [c for c in choices if c.startswith(str(word))] or difflib.get_close_matches(str(word), choices, n=1)
     return f" (did you mean '{prefix}{close[0]}'?)" if close else ""
 
 

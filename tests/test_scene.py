@@ -1,0 +1,542 @@
+"""The scene file: defaults, normalisation, round trips, errors that name the key, warnings."""
+
+import copy
+import json
+import math
+import warnings
+from pathlib import Path
+
+import jsonschema
+import mpmath
+import numpy as np
+import pytest
+import yaml
+
+from engine import scene as scene_module
+from engine.scene import MPCWarning, SceneError, load_scene, scene_from_dict, scene_schema
+
+REPO = Path(__file__).resolve().parents[1]
+SCENES = sorted((REPO / "config" / "scenes").glob("*.yaml"))
+OWN_EXAMPLES = ["periodic_box.yaml", "slit_poiseuille.yaml", "passive_spheroid.yaml", "squirmer.yaml"]
+
+MINIMAL = {"box": [10, 10, 10], "run": {"steps": 100}}
+
+# The paper's slit pair (Sec. VI): bz = 6, bx = 3, Ly = 7, Lx = Lz = 15 bz.
+PAPER_PAIR = {
+    "box": [90, 7, 90],
+    "walls": "slit",
+    "run": {"steps": 1000, "sample_every": 100},
+    "bodies": [
+        {"bz": 6, "bx": 3, "B1": 0.05, "beta": 4, "position": [36, 3.5, 45], "orientation": [1, 0, 1]},
+        {"bz": 6, "bx": 3, "B1": 0.05, "beta": 4, "position": [54, 3.5, 45], "orientation": [-1, 0, 1]},
+    ],
+}
+
+
+def quiet(data):
+    """scene_from_dict with MPCWarnings turned into errors: the scene must not warn."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", MPCWarning)
+        return scene_from_dict(data)
+
+
+def with_changes(base, **changes):
+    """Deep copy of `base` with dotted keys set, e.g. with_changes(MINIMAL, **{"fluid.angle": 190})."""
+    data = copy.deepcopy(base)
+    for dotted, value in changes.items():
+        node = data
+        *parents, last = dotted.split(".")
+        for key in parents:
+            node = node[int(key)] if isinstance(node, list) else node.setdefault(key, {})
+        if isinstance(node, list):
+            node[int(last)] = value
+        else:
+            node[last] = value
+    return data
+
+
+# ------------------------------------------------------------------ defaults and normalisation
+
+
+def test_schema_is_valid_draft_2020_12():
+    jsonschema.Draft202012Validator.check_schema(scene_schema())
+
+
+def test_minimal_scene_gets_the_documented_defaults():
+    s = quiet(MINIMAL)
+    assert s.box == (10, 10, 10) and s.walls == "none" and not s.has_walls
+    f = s.fluid
+    assert (f.density, f.collision, f.angle, f.dt, f.kT, f.thermostat, f.force) == (
+        10.0, "srd+a", 130.0, 0.02, 1.0, "mbs", (0.0, 0.0, 0.0)
+    )
+    assert (s.run.steps, s.run.seed, s.run.sample_every) == (100, 1, 100)
+    assert s.bodies == () and not s.has_bodies
+    assert (s.steric.safety_distance, s.steric.walls) == (0.05, False)
+
+
+def test_types_are_normalised():
+    s = quiet(with_changes(MINIMAL, walls="slit", **{"fluid.density": 5, "fluid.force": [0, 1, 0], "box": [10.0, 10, 10]}))
+    assert isinstance(s.fluid.density, float) and isinstance(s.fluid.force, tuple)
+    assert all(isinstance(x, float) for x in s.fluid.force)
+    assert all(type(n) is int for n in s.box)
+
+
+def test_steric_walls_default_follows_walls_and_may_be_set_alone():
+    assert quiet(with_changes(MINIMAL, walls="slit")).steric.walls is True
+    assert quiet(MINIMAL).steric.walls is False
+    # the paper's control: walls removed, potential kept
+    assert quiet(with_changes(MINIMAL, **{"steric.walls": True})).steric.walls is True
+    assert quiet(with_changes(MINIMAL, walls="slit", **{"steric.walls": False})).steric.walls is False
+
+
+def test_empty_bodies_and_steric_sections_mean_defaults():
+    s = quiet(with_changes(MINIMAL, bodies=None, steric=None))
+    assert s.bodies == () and s.steric.safety_distance == 0.05
+
+
+def test_body_orientation_is_normalised_and_properties():
+    s = quiet(PAPER_PAIR)
+    b0, b1 = s.bodies
+    assert np.allclose(b0.orientation, [2**-0.5, 0, 2**-0.5], rtol=0, atol=1e-15)
+    assert math.isclose(np.linalg.norm(b1.orientation), 1.0, rel_tol=1e-15)
+    assert b0.B2 == pytest.approx(0.2) and b0.is_squirmer and not b0.is_sphere
+    assert s.has_walls and s.has_bodies and isinstance(s.bodies, tuple)
+    passive = quiet(with_changes(PAPER_PAIR, **{"bodies.0.B1": 0, "bodies.0.bz": 3}))
+    assert passive.bodies[0].is_sphere and not passive.bodies[0].is_squirmer
+
+
+def test_tiny_orientation_vector_is_normalised_without_underflow():
+    s = quiet(with_changes(PAPER_PAIR, **{"bodies.0.orientation": [1e-320, 0, 0]}))
+    assert s.bodies[0].orientation == (1.0, 0.0, 0.0)
+
+
+def test_half_extent_from_inverse_shape_matrix():
+    """sqrt((A^-1)_kk) = sqrt(bx^2 + (bz^2 - bx^2) e_k^2): e along z -> bz along z, bx across."""
+    s = quiet(with_changes(PAPER_PAIR, **{"bodies.0.orientation": [0, 0, 1]}))
+    inv = s.bodies[0].inverse_shape_matrix()
+    assert np.allclose(np.sqrt(np.diag(inv)), [3, 3, 6])
+    tilted = quiet(PAPER_PAIR).bodies[0].inverse_shape_matrix()
+    assert math.sqrt(tilted[0, 0]) == pytest.approx(math.sqrt(9 + 27 / 2))
+
+
+# ------------------------------------------------------------------ round trips and identity
+
+
+def test_to_dict_round_trips_through_yaml():
+    for data in (MINIMAL, PAPER_PAIR):
+        s = quiet(data)
+        again = quiet(yaml.safe_load(yaml.safe_dump(s.to_dict())))
+        assert again == s
+        assert quiet(yaml.safe_load(s.to_yaml())) == s
+
+
+def test_load_scene_reads_the_brief_example(tmp_path):
+    text = """
+box: [90, 30, 90]
+walls: none
+fluid:
+  density: 10
+  collision: srd+a
+  angle: 130
+  dt: 2e-2            # YAML 1.1 would read this as a string; the scene loader reads a float
+  kT: 1.0
+  thermostat: mbs
+  force: [0.0, 0.0, 0.0]
+run:
+  steps: 10000
+  seed: 1
+  sample_every: 100
+bodies:
+  - bz: 6
+    bx: 3
+    B1: 0.05
+    beta: 4
+    position: [45, 3.5, 45]
+    orientation: [1, 0, 1]
+steric:
+  safety_distance: 0.05
+  walls: false
+"""
+    path = tmp_path / "scene.yaml"
+    path.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", MPCWarning)
+        s = load_scene(path)
+    assert s.fluid.dt == 0.02 and s.bodies[0].B2 == pytest.approx(0.2)
+
+
+def test_fingerprint_is_stable_and_sees_every_change():
+    a = quiet(PAPER_PAIR)
+    assert a.fingerprint() == quiet(copy.deepcopy(PAPER_PAIR)).fingerprint()
+    assert len(a.fingerprint()) == 64
+    # writing a default explicitly does not change the scene
+    assert quiet(with_changes(PAPER_PAIR, **{"fluid.angle": 130})).fingerprint() == a.fingerprint()
+    for change in ({"run.seed": 2}, {"bodies.1.position": [54, 3.5, 45.5]}, {"fluid.dt": 0.0200001}):
+        assert quiet(with_changes(PAPER_PAIR, **change)).fingerprint() != a.fingerprint()
+
+
+def test_attrs_are_netcdf_safe_and_complete():
+    s = quiet(PAPER_PAIR)
+    attrs = s.attrs()
+    for key, value in attrs.items():
+        ok = isinstance(value, (str, int, float)) and not isinstance(value, bool)
+        ok = ok or (isinstance(value, np.ndarray) and value.ndim == 1 and value.dtype.kind in "if")
+        assert ok, (key, value)
+    assert list(attrs["box"]) == [90, 7, 90] and attrs["walls"] == "slit"
+    assert attrs["fluid_density"] == 10.0 and attrs["fluid_collision"] == "srd+a"
+    assert list(attrs["bodies_bz"]) == [6.0, 6.0] and list(attrs["bodies_beta"]) == [4.0, 4.0]
+    assert attrs["bodies_position"].shape == (6,) and list(attrs["bodies_position"][3:]) == [54, 3.5, 45]
+    assert attrs["steric_walls"] == 1 and attrs["n_bodies"] == 2
+    assert attrs["scene_sha256"] == s.fingerprint()
+    assert quiet(yaml.safe_load(attrs["scene_yaml"])) == s
+
+
+def test_attrs_without_bodies_keep_the_keys():
+    attrs = quiet(MINIMAL).attrs()
+    assert attrs["n_bodies"] == 0 and attrs["bodies_bz"].shape == (0,)
+
+
+# ------------------------------------------------------------------ errors name the key and value
+
+
+ERRORS = [
+    ({"fluid.densty": 3}, "unknown key 'fluid.densty' (did you mean 'fluid.density'?)"),
+    ({"colour": "red"}, "unknown key 'colour'"),
+    ({"run.step": 5}, "unknown key 'run.step' (did you mean 'run.steps'?)"),
+    ({"steric.safety": 0.1}, "unknown key 'steric.safety' (did you mean 'steric.safety_distance'?)"),
+    ({"box": [10, 10]}, "box = [10, 10]: must have 3 entries"),
+    ({"box": [1, 10, 10]}, "box[0] = 1: must be >= 2"),
+    ({"box": [10, 10, 0]}, "box[2] = 0: must be >= 2"),
+    ({"box": [10, -4, 10]}, "box[1] = -4: must be >= 2"),
+    ({"box": [10, 10.5, 10]}, "box[1] = 10.5: must be an integer"),
+    ({"walls": "slit", "box": [10, 1, 10]}, "box[1] = 1: must be >= 2"),  # a slit thinner than 2 cells
+    ({"walls": "slits"}, "walls = 'slits': must be one of 'none', 'slit' (did you mean 'slit'?)"),
+    ({"fluid.density": 0.5}, "fluid.density = 0.5: must be >= 1"),
+    ({"fluid.density": -10}, "fluid.density = -10: must be >= 1"),
+    ({"fluid.collision": "srd-a"}, "fluid.collision = 'srd-a': must be one of 'srd', 'srd+a'"),
+    ({"fluid.angle": 190}, "fluid.angle = 190: must lie in (0, 180) degrees"),
+    ({"fluid.angle": 0}, "fluid.angle = 0: must lie in (0, 180) degrees"),
+    ({"fluid.angle": 180.0}, "fluid.angle = 180.0: must lie in (0, 180) degrees"),
+    ({"fluid.dt": 0}, "fluid.dt = 0: must be > 0"),
+    ({"fluid.dt": -0.02}, "fluid.dt = -0.02: must be > 0"),
+    ({"fluid.dt": "fast"}, "fluid.dt = 'fast': must be a number"),
+    ({"fluid.kT": 0.0}, "fluid.kT = 0.0: must be > 0"),
+    ({"fluid.thermostat": "berendsen"}, "fluid.thermostat = 'berendsen': must be one of 'mbs', 'none'"),
+    ({"fluid.force": [1, 2]}, "fluid.force = [1, 2]: must have 3 entries"),
+    ({"fluid.dt": float("nan")}, "fluid.dt = nan: must be a finite number"),
+    ({"fluid.force": [0, float("-inf"), 0]}, "fluid.force[1] = -inf: must be a finite number"),
+    ({"fluid.density": float("inf")}, "fluid.density = inf: must be a finite number"),
+    ({"run.steps": 0}, "run.steps = 0: must be >= 1"),
+    ({"run.steps": True}, "run.steps = True: must be an integer"),
+    ({"run.seed": -1}, "run.seed = -1: must lie in [0, 4294967295]"),
+    ({"run.seed": 2**32}, "run.seed = 4294967296: must lie in [0, 4294967295]"),
+    ({"run.sample_every": 0}, "run.sample_every = 0: must be >= 1"),
+    ({"run.sample_every": 101}, "run.sample_every = 101: must lie in [1, run.steps = 100]"),
+    ({"run.steps": 50}, "run.sample_every = 100 (the default; set run.sample_every): must lie in [1, run.steps = 50]"),
+    ({"steric.safety_distance": 0}, "steric.safety_distance = 0: must be > 0"),
+    ({"steric.walls": "yes"}, "steric.walls = 'yes': must be true or false"),
+    ({"bodies": {"bz": 1}}, "bodies = {\"bz\": 1}: must be a list or empty"),
+]
+
+
+@pytest.mark.parametrize("changes, message", ERRORS, ids=[m.split(":")[0] for _, m in ERRORS])
+def test_bad_scene_raises_naming_key_and_value(changes, message):
+    with pytest.raises(SceneError) as err:
+        scene_from_dict(with_changes(MINIMAL, **changes))
+    assert message in str(err.value)
+    assert isinstance(err.value, ValueError)
+
+
+def test_missing_required_keys():
+    with pytest.raises(SceneError, match=r"missing required key 'box'"):
+        scene_from_dict({"run": {"steps": 1}})
+    with pytest.raises(SceneError, match=r"missing required key 'run.steps'"):
+        scene_from_dict({"box": [4, 4, 4], "run": {}})
+
+
+def test_all_problems_are_reported_at_once():
+    with pytest.raises(SceneError) as err:
+        scene_from_dict(with_changes(MINIMAL, **{"fluid.angle": 190, "fluid.dt": 0, "fluid.densty": 1}))
+    text = str(err.value)
+    assert "3 problems" in text and "fluid.angle = 190" in text and "fluid.dt = 0" in text and "densty" in text
+
+
+def test_a_scene_must_be_a_mapping():
+    with pytest.raises(SceneError, match="must be a mapping"):
+        scene_from_dict([1, 2, 3])
+
+
+BODY_ERRORS = [
+    ({"bodies.1.bz": 2}, "bodies[1].bz = 2 < bx = 3"),
+    ({"bodies.0.bx": 0}, "bodies[0].bx = 0: must be > 0"),
+    ({"bodies.0.bx": -3}, "bodies[0].bx = -3: must be > 0"),
+    ({"bodies.0.bz": 0}, "bodies[0].bz = 0: must be > 0"),
+    ({"bodies.0.orientation": [0, 0, 0]}, "bodies[0].orientation = [0, 0, 0]: the zero vector has no direction"),
+    ({"bodies.0.radius": 3}, "unknown key 'bodies[0].radius'"),
+    ({"bodies.0.position": [36, 3.5]}, "bodies[0].position = [36, 3.5]: must have 3 entries"),
+    ({"bodies.1.position": [54, 3.5, float("nan")]}, "bodies[1].position[2] = nan: must be a finite number"),
+    # outside [0, L): the upper end is open
+    ({"bodies.0.position": [90, 3.5, 45]}, "bodies[0].position[0] = 90.0: outside the box, must lie in [0, Lx = 90)"),
+    ({"bodies.0.position": [36, 3.5, -0.5]}, "bodies[0].position[2] = -0.5: outside the box, must lie in [0, Lz = 90)"),
+    # tilted into y, e = (0, 1, 1)/sqrt2: half-height sqrt(9 + 27/2) = 4.74 > 3.5 - 0.05
+    ({"bodies.0.orientation": [0, 1, 1]}, "bodies[0] does not fit between the walls: y = 3.5 with half-height sqrt((A^-1)_yy) = 4.74"),
+    # e in the xz plane: half-height bx = 3, and 3.0 - 3 - 0.05 < 0
+    ({"bodies.0.position": [36, 3.0, 45]}, "bodies[0] does not fit between the walls: y = 3.0 with half-height"),
+    ({"box": [24, 7, 90]}, "bodies[0]: steric diameter 2 (bz + dv) + LJ range = 12.1122 exceeds half the box side Lx/2 = 12"),
+]
+
+
+@pytest.mark.parametrize("changes, message", BODY_ERRORS)
+def test_bad_body_raises_naming_it(changes, message):
+    with pytest.raises(SceneError) as err:
+        scene_from_dict(with_changes(PAPER_PAIR, **changes))
+    assert message in str(err.value)
+
+
+def test_wall_fit_uses_the_safety_distance():
+    """Axis along x: half-height bx = 3. y = 3.06 fits (3.06 - 3 - 0.05 > 0), y = 3.04 does not."""
+    one_body = {
+        "box": [90, 10, 90],
+        "walls": "slit",
+        "run": {"steps": 100},
+        "bodies": [{"bz": 6, "bx": 3, "position": [36, 5, 45], "orientation": [1, 0, 0]}],
+    }
+    for y in (3.06, 10 - 3.06):
+        quiet(with_changes(one_body, **{"bodies.0.position": [36, y, 45]}))
+    for y in (3.04, 10 - 3.04):
+        with pytest.raises(SceneError, match="does not fit between the walls"):
+            scene_from_dict(with_changes(one_body, **{"bodies.0.position": [36, y, 45]}))
+
+
+def test_wall_potential_without_walls_also_requires_the_fit():
+    data = with_changes(PAPER_PAIR, walls="none", **{"steric.walls": True, "bodies.0.orientation": [0, 1, 1]})
+    with pytest.raises(SceneError, match="does not fit between the walls"):
+        scene_from_dict(data)
+    # and with the potential off, y is periodic and too small for minimum image
+    with pytest.raises(SceneError, match="periodic y direction"):
+        scene_from_dict(with_changes(PAPER_PAIR, walls="none", **{"steric.walls": False}))
+    quiet(with_changes(PAPER_PAIR, walls="none", **{"steric.walls": True}))
+
+
+# ------------------------------------------------------------------ overlap (Perram-Wertheim)
+
+
+def spheres(x1, x2, radius=3.0, box=(60, 60, 60)):
+    return {
+        "box": list(box),
+        "run": {"steps": 100},
+        "bodies": [
+            {"bz": radius, "bx": radius, "position": [x1, 30, 30]},
+            {"bz": radius, "bx": radius, "position": [x2, 30, 30]},
+        ],
+    }
+
+
+def test_overlap_of_spheres_at_the_exact_contact_distance():
+    """Steric spheres of radius R + dv touch at a centre distance 2 (R + dv) = 6.1."""
+    quiet(spheres(20, 26.1 + 1e-6))
+    with pytest.raises(SceneError, match=r"bodies\[0\] and bodies\[1\] overlap"):
+        scene_from_dict(spheres(20, 26.1 - 1e-6))
+
+
+@pytest.mark.parametrize("axis, contact", [(0, 2 * 3.05), (2, 2 * 6.05)])
+def test_overlap_of_parallel_spheroids(axis, contact):
+    """Parallel equal spheroids (axis z) touch side by side at 2 (bx + dv), end to end at 2 (bz + dv)."""
+    def pair(distance):
+        second = [30.0, 30.0, 30.0]
+        second[axis] += distance
+        return {
+            "box": [60, 60, 60],
+            "run": {"steps": 100},
+            "bodies": [
+                {"bz": 6, "bx": 3, "position": [30, 30, 30]},
+                {"bz": 6, "bx": 3, "position": second},
+            ],
+        }
+
+    quiet(pair(contact + 1e-5))
+    with pytest.raises(SceneError, match="overlap"):
+        scene_from_dict(pair(contact - 1e-5))
+
+
+def test_crossed_spheroids_overlap_where_the_geometry_says():
+    """Body 1 along z at the origin, body 2 along x at distance d along x: contact at d = (6 + 3) + 2 dv."""
+    def pair(d):
+        return {
+            "box": [60, 60, 60],
+            "run": {"steps": 100},
+            "bodies": [
+                {"bz": 6, "bx": 3, "position": [20, 30, 30], "orientation": [0, 0, 1]},
+                {"bz": 6, "bx": 3, "position": [20 + d, 30, 30], "orientation": [1, 0, 0]},
+            ],
+        }
+
+    quiet(pair(9.1 + 1e-5))
+    with pytest.raises(SceneError, match="overlap"):
+        scene_from_dict(pair(9.1 - 1e-5))
+
+
+def test_overlap_through_the_periodic_boundary():
+    with pytest.raises(SceneError, match="overlap"):
+        scene_from_dict(spheres(1.0, 58.0))  # image distance 3 < 6.1
+    quiet(spheres(3.2, 57.0))  # image distance 6.2 > 6.1: apart
+
+
+# ------------------------------------------------------------------ reading YAML
+
+
+def test_yaml_nan_is_rejected(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("box: [10, 10, 10]\nrun: {steps: 10, sample_every: 10}\nfluid: {kT: .nan}\n")
+    with pytest.raises(SceneError, match=r"fluid.kT = nan: must be a finite number"):
+        load_scene(path)
+
+
+def test_duplicate_yaml_key_is_an_error(tmp_path):
+    path = tmp_path / "dup.yaml"
+    path.write_text("box: [10, 10, 10]\nrun: {steps: 10, sample_every: 10}\nfluid:\n  dt: 0.02\n  dt: 0.05\n")
+    with pytest.raises(SceneError, match=r"dup.yaml: duplicate key 'dt' \(line 5\)"):
+        load_scene(path)
+
+
+def test_yaml_syntax_error_and_missing_file_name_the_file(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("box: [10, 10\n")
+    with pytest.raises(SceneError, match="bad.yaml: not valid YAML"):
+        load_scene(bad)
+    with pytest.raises(SceneError, match="nothere.yaml: cannot read scene file"):
+        load_scene(tmp_path / "nothere.yaml")
+    with pytest.raises(SceneError, match=r"bad2.yaml: fluid.angle = 190"):
+        (tmp_path / "bad2.yaml").write_text("box: [4, 4, 4]\nrun: {steps: 100}\nfluid: {angle: 190}\n")
+        load_scene(tmp_path / "bad2.yaml")
+
+
+# ------------------------------------------------------------------ warnings
+
+
+def warned(data) -> list[str]:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene_from_dict(data)
+    assert all(issubclass(w.category, MPCWarning) for w in caught)
+    return [str(w.message) for w in caught]
+
+
+def test_paper_scenes_do_not_warn():
+    assert warned(PAPER_PAIR) == []
+    assert warned(MINIMAL) == []
+
+
+WARNINGS = [
+    (MINIMAL, {"fluid.density": 2.5}, ["fluid.density = 2.5 < 3", "ill-conditioned", "near singular"]),
+    (MINIMAL, {"fluid.dt": 1.5}, ["mean free path dt*sqrt(kT) = 1.5 > 1 cell"]),
+    (MINIMAL, {"fluid.dt": 0.5, "fluid.kT": 9.0}, ["mean free path dt*sqrt(kT) = 1.5 > 1 cell"]),
+    (MINIMAL, {"fluid.force": [0.01, 0, 0]}, ["walls: none", "accelerates without bound"]),
+    (PAPER_PAIR, {"fluid.thermostat": "none"}, ["thermostat none with 2 bodies", "heats up"]),
+    (PAPER_PAIR, {"steric.walls": False}, ["nothing keeps the bodies from entering the walls"]),
+    (PAPER_PAIR, {"bodies.1.bx": 2.5}, ["bodies[1].bx = 2.5 < 3 cells", "too few cells"]),
+    # Re = 10 * 0.826 B1 * 6 / 17.8 = 2.79 B1: B1 = 0.2 gives 0.557 > 0.5
+    (PAPER_PAIR, {"bodies.0.B1": 0.2}, ["bodies[0]: Reynolds number rho U0 bz / eta = 0.557 > 0.5"]),
+]
+
+
+@pytest.mark.parametrize("base, changes, fragments", WARNINGS)
+def test_warnings_say_why_and_name_the_number(base, changes, fragments):
+    messages = warned(with_changes(base, **changes))
+    assert len(messages) == 1, messages
+    for fragment in fragments:
+        assert fragment in messages[0]
+
+
+def test_density_warning_is_specific_to_srd_plus_a():
+    assert warned(with_changes(MINIMAL, **{"fluid.density": 2.5, "fluid.collision": "srd"})) == []
+
+
+def test_reynolds_threshold_uses_plain_srd_viscosity_for_srd():
+    """For srd, eta = 41.17: B1 = 0.2 gives Re = 0.241 (no warning), B1 = 0.5 gives 0.602."""
+    base = with_changes(PAPER_PAIR, **{"fluid.collision": "srd"})
+    assert warned(with_changes(base, **{"bodies.0.B1": 0.2})) == []
+    (message,) = warned(with_changes(base, **{"bodies.0.B1": 0.5}))
+    assert "= 0.602 > 0.5" in message
+
+
+# ------------------------------------------------------------------ the private rough estimates
+
+
+def test_plain_srd_viscosity_matches_the_quoted_values():
+    """EQUATIONS section 9: 41.17 at (10, 130 deg, 0.02); 3.96 at (5, 130 deg, 0.1)."""
+    def fluid(density, dt):
+        return quiet(with_changes(MINIMAL, **{"fluid.density": density, "fluid.dt": dt})).fluid
+
+    assert scene_module._srd_viscosity(fluid(10, 0.02)) == pytest.approx(41.17, abs=0.005)
+    assert scene_module._srd_viscosity(fluid(5, 0.1)) == pytest.approx(3.96, abs=0.005)
+    assert scene_module._rough_viscosity(fluid(10, 0.02)) == pytest.approx(17.8, abs=0.005)
+
+
+@pytest.mark.parametrize("e", [0.0, 1e-8, 1e-3, 0.1, 0.2999, 0.3, 0.5, 0.866, 0.99, 0.999999])
+def test_keller_wu_swim_speed_against_high_precision(e):
+    if e == 0.0:
+        exact = mpmath.mpf(2) / 3
+    else:
+        with mpmath.workdps(60):
+            tau0 = 1 / mpmath.mpf(e)
+            exact = tau0 * (tau0 - (tau0**2 - 1) * mpmath.acoth(tau0))
+    assert scene_module._swim_speed_per_B1(e) == pytest.approx(float(exact), rel=1e-12)
+
+
+def test_keller_wu_limits():
+    assert scene_module._swim_speed_per_B1(0.0) == 2 / 3
+    assert scene_module._swim_speed_per_B1(1.0) == 1.0
+    # the paper's bz = 6, bx = 3 squirmer with B1 = 0.05: U0 = 0.0413 (EQUATIONS section 9, Pe ~ 60)
+    assert 0.05 * scene_module._swim_speed_per_B1(math.sqrt(27) / 6) == pytest.approx(0.0413218, rel=1e-6)
+
+
+# ------------------------------------------------------------------ the example scenes
+
+
+@pytest.mark.parametrize("path", SCENES, ids=[p.name for p in SCENES])
+def test_every_example_scene_is_valid(path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MPCWarning)
+        s = load_scene(path)
+        assert scene_from_dict(yaml.safe_load(s.to_yaml())) == s
+
+
+@pytest.mark.parametrize("name", OWN_EXAMPLES)
+def test_own_examples_exist_and_do_not_warn(name):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", MPCWarning)
+        s = load_scene(REPO / "config" / "scenes" / name)
+    assert s.run.steps >= s.run.sample_every
+
+
+def test_example_scenes_are_what_their_names_say():
+    load = lambda name: load_scene(REPO / "config" / "scenes" / name)  # noqa: E731
+    assert not load("periodic_box.yaml").has_walls and load("periodic_box.yaml").fluid.collision == "srd+a"
+    slit = load("slit_poiseuille.yaml")
+    assert slit.has_walls and slit.fluid.force[0] > 0 and slit.fluid.force[1:] == (0.0, 0.0)
+    (passive,) = load("passive_spheroid.yaml").bodies
+    assert (passive.bz, passive.bx, passive.is_squirmer) == (6.0, 3.0, False)
+    (swimmer,) = load("squirmer.yaml").bodies
+    assert (swimmer.B1, swimmer.beta) == (0.05, 0.0)
+
+
+def test_schema_defaults_match_the_docs():
+    """docs/scene.md has a table row per key whose default cell is the schema's default."""
+    rows = {}
+    for line in (REPO / "docs" / "scene.md").read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 4 and cells[0].startswith("`") and cells[0].endswith("`"):
+            rows[cells[0].strip("`")] = cells[1]
+    sections = {"": (), "fluid.": ("fluid",), "run.": ("run",), "steric.": ("steric",), "bodies[i].": ("body",)}
+    checked = 0
+    for prefix, where in sections.items():
+        properties = scene_module._defaults(*where)
+        for key, default in properties.items():
+            if isinstance(default, dict) or (prefix == "" and key == "bodies"):
+                continue  # whole sections
+            cell = rows[prefix + key]
+            assert cell.startswith("`") and yaml.safe_load(cell.strip("`")) == default, (prefix + key, cell)
+            checked += 1
+    assert checked == 14
+    assert rows["box"] == rows["run.steps"] == rows["bodies[i].bz"] == "required"
