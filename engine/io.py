@@ -188,7 +188,8 @@ def _dataset(scene, arrays, engine_version, git_revision, extra_attrs) -> xr.Dat
         "engine_version": str(engine_version),
         "git_revision": str(git_revision),
     }
-    for key, value in {**scene.attrs(), **(extra_attrs or {})}.items():
+    attrs |= scene.attrs()
+    for key, value in (extra_attrs or {}).items():
         if key in attrs:
             raise ValueError(f"extra_attrs[{key!r}] would override a scene or provenance attribute")
         attrs[key] = _netcdf_attr(key, value)

@@ -1,0 +1,297 @@
+"""Run output (netCDF) and provenance: contents, CF metadata, byte-reproducibility, atomicity."""
+
+import hashlib
+import os
+import re
+import shutil
+import subprocess
+import time
+
+import netCDF4
+import numpy as np
+import pytest
+import xarray as xr
+
+import engine
+from engine import io, provenance
+from engine.scene import scene_from_dict
+
+SLIT_PAIR = scene_from_dict(
+    {
+        "box": [90, 7, 90],
+        "walls": "slit",
+        "run": {"steps": 1000, "sample_every": 100},
+        "bodies": [
+            {"bz": 6, "bx": 3, "B1": 0.05, "beta": 4, "position": [36, 3.5, 45], "orientation": [1, 0, 1]},
+            {"bz": 6, "bx": 3, "B1": 0.05, "beta": 4, "position": [54, 3.5, 45], "orientation": [-1, 0, 1]},
+        ],
+    }
+)
+FLUID_ONLY = scene_from_dict({"box": [6, 5, 4], "run": {"steps": 30, "sample_every": 10}})
+
+
+def fluid_samples(scene, n=10, seed=0):
+    rng = np.random.default_rng(seed)
+    ny = scene.box[1]
+    return {
+        "time": (np.arange(n) + 1) * scene.run.sample_every * scene.fluid.dt,
+        "temperature": 1 + 0.01 * rng.standard_normal(n),
+        "momentum": 1e-12 * rng.standard_normal((n, 3)),
+        "velocity_profile": rng.standard_normal((n, ny, 3)),
+    }
+
+
+def body_samples(scene, n=10, seed=1):
+    rng = np.random.default_rng(seed)
+    nb = len(scene.bodies)
+    q = rng.standard_normal((n, nb, 4))
+    return {
+        **fluid_samples(scene, n, seed),
+        "position": rng.uniform(0, 7, (n, nb, 3)),
+        "orientation": rng.standard_normal((n, nb, 3)),
+        "velocity": rng.standard_normal((n, nb, 3)),
+        "angular_velocity": rng.standard_normal((n, nb, 3)),
+        "quaternion": q / np.linalg.norm(q, axis=-1, keepdims=True),
+    }
+
+
+def write(path, scene, samples, **kw):
+    io.write_run(path, scene, samples, engine_version="0.1.0", git_revision="abc1234", **kw)
+
+
+def sha256(path):
+    return hashlib.sha256(open(path, "rb").read()).hexdigest()
+
+
+# ------------------------------------------------------------------ contents
+
+
+def test_round_trip_values_dims_and_coordinates(tmp_path):
+    samples = body_samples(SLIT_PAIR)
+    path = tmp_path / "run.nc"
+    write(path, SLIT_PAIR, samples)
+    ds = io.read_run(path)
+    for name, array in samples.items():
+        assert np.array_equal(ds[name].values, array), name
+        assert ds[name].dims == io.VARIABLES[name].dims
+    assert ds["time"].dtype == np.float64  # not decoded as a calendar time or a timedelta
+    assert list(ds["component"].values) == ["x", "y", "z"]
+    assert list(ds["quaternion_component"].values) == ["q0", "q1", "q2", "q3"]
+    assert list(ds["body"].values) == [0, 1]
+    assert np.array_equal(ds["y"].values, np.arange(7) + 0.5)  # bin centres 0.5 ... Ly - 0.5
+
+
+def test_every_variable_and_coordinate_has_units_and_long_name(tmp_path):
+    path = tmp_path / "run.nc"
+    write(path, SLIT_PAIR, body_samples(SLIT_PAIR))
+    with netCDF4.Dataset(path) as nc:  # the raw file, not xarray's view of it
+        assert set(nc.variables) == {
+            "time", "component", "y", "body", "quaternion_component", "temperature", "momentum",
+            "velocity_profile", "position", "orientation", "velocity", "angular_velocity", "quaternion",
+        }
+        for name, var in nc.variables.items():
+            assert var.getncattr("units") and var.getncattr("long_name"), name
+            assert "_FillValue" not in var.ncattrs(), name
+        assert "since" not in nc["time"].units and "MPC time unit" in nc["time"].units
+        assert nc["temperature"].long_name.startswith("fluid temperature, kT units")
+
+
+def test_global_attributes_provenance_and_scene(tmp_path):
+    path = tmp_path / "run.nc"
+    write(path, SLIT_PAIR, body_samples(SLIT_PAIR), extra_attrs={"threads": 2, "note": "test", "flag": True})
+    ds = io.read_run(path)
+    a = ds.attrs
+    assert a["Conventions"] == "CF-1.10" and a["title"]
+    assert a["source"] == "squirmer-mpc engine 0.1.0" and a["engine_version"] == "0.1.0"
+    assert a["git_revision"] == "abc1234"
+    for key, value in SLIT_PAIR.attrs().items():
+        assert np.array_equal(a[key], value), key
+    assert (a["threads"], a["note"], a["flag"]) == (2, "test", 1)
+    assert not any("history" in k.lower() or "date" in k.lower() for k in a)
+    assert io.scene_of_run(ds) == SLIT_PAIR
+    assert io.scene_of_run(path) == SLIT_PAIR
+
+
+def test_fluid_only_run_has_no_body_dimensions(tmp_path):
+    path = tmp_path / "fluid.nc"
+    write(path, FLUID_ONLY, fluid_samples(FLUID_ONLY, n=3))
+    ds = io.read_run(path)
+    assert set(ds.dims) == {"time", "component", "y"}
+    assert ds.attrs["n_bodies"] == 0 and ds["velocity_profile"].shape == (3, 5, 3)
+
+
+def test_same_inputs_give_the_same_bytes(tmp_path):
+    """No timestamps anywhere: two writes a second apart are byte-identical."""
+    samples = body_samples(SLIT_PAIR)
+    write(tmp_path / "a.nc", SLIT_PAIR, samples)
+    time.sleep(1.1)
+    write(tmp_path / "b.nc", SLIT_PAIR, samples)
+    assert sha256(tmp_path / "a.nc") == sha256(tmp_path / "b.nc")
+    # and the check can fail: one changed value changes the bytes
+    samples["temperature"][3] += 1e-15
+    write(tmp_path / "c.nc", SLIT_PAIR, samples)
+    assert sha256(tmp_path / "a.nc") != sha256(tmp_path / "c.nc")
+
+
+# ------------------------------------------------------------------ atomic write
+
+
+def test_failed_write_leaves_no_file_and_keeps_the_old_one(tmp_path, monkeypatch):
+    path = tmp_path / "run.nc"
+    write(path, FLUID_ONLY, fluid_samples(FLUID_ONLY, n=3))
+    before = sha256(path)
+    real_to_netcdf = xr.Dataset.to_netcdf
+
+    def crash_after_writing(self, target, *args, **kwargs):
+        real_to_netcdf(self, target, *args, **kwargs)  # the temporary file is complete ...
+        raise OSError("disk full")  # ... and then the process fails
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", crash_after_writing)
+    with pytest.raises(OSError, match="disk full"):
+        write(path, FLUID_ONLY, fluid_samples(FLUID_ONLY, n=3, seed=5))
+    assert sha256(path) == before
+    assert sorted(os.listdir(tmp_path)) == ["run.nc"]  # the .tmp is gone
+
+
+def test_write_goes_through_the_temporary_name(tmp_path, monkeypatch):
+    seen = []
+    real_replace = os.replace
+
+    def spy(src, dst):
+        seen.append((os.fspath(src), os.fspath(dst), os.path.exists(dst)))
+        real_replace(src, dst)
+
+    monkeypatch.setattr(io.os, "replace", spy)
+    path = tmp_path / "run.nc"
+    write(path, FLUID_ONLY, fluid_samples(FLUID_ONLY, n=3))
+    assert seen == [(str(path) + ".tmp", str(path), False)]
+
+
+# ------------------------------------------------------------------ bad samples
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda s: s.pop("temperature"), r"lack the required variables \['temperature'\]"),
+        (lambda s: s.update(pressure=np.zeros(3)), r"unknown samples \['pressure'\]: declare them"),
+        (lambda s: s.update(momentum=np.zeros((3, 2))), r"samples\['momentum'\] has shape \(3, 2\); expected \(time=3, component=3\)"),
+        (lambda s: s.update(velocity_profile=np.zeros((3, 6, 3))), r"expected \(time=3, y=5, component=3\)"),
+        (lambda s: s.update(temperature=np.zeros(4)), r"samples\['temperature'\] has shape \(4,\)"),
+        (lambda s: s.update(time=np.array([0.2, 0.2, 0.6])), r"must increase strictly"),
+        (lambda s: s.update(position=np.zeros((3, 1, 3))), r"body variable but the scene has no bodies"),
+        (lambda s: s.update(temperature=np.array(["a", "b", "c"])), r"expected a numeric array"),
+    ],
+)
+def test_bad_samples_are_refused(tmp_path, change, message):
+    samples = fluid_samples(FLUID_ONLY, n=3)
+    change(samples)
+    with pytest.raises(ValueError, match=message):
+        write(tmp_path / "run.nc", FLUID_ONLY, samples)
+    assert not os.listdir(tmp_path)
+
+
+def test_body_arrays_must_match_the_number_of_bodies(tmp_path):
+    samples = body_samples(SLIT_PAIR)
+    samples["quaternion"] = samples["quaternion"][:, :1]
+    with pytest.raises(ValueError, match=r"expected \(time=10, body=2, quaternion_component=4\)"):
+        write(tmp_path / "run.nc", SLIT_PAIR, samples)
+
+
+def test_extra_attrs_may_not_override_and_must_be_netcdf_safe(tmp_path):
+    samples = fluid_samples(FLUID_ONLY, n=3)
+    for key in ("fluid_density", "git_revision", "Conventions"):
+        with pytest.raises(ValueError, match=f"extra_attrs\\['{key}'\\] would override"):
+            write(tmp_path / "run.nc", FLUID_ONLY, samples, extra_attrs={key: 1})
+    with pytest.raises(ValueError, match="netCDF attributes must be"):
+        write(tmp_path / "run.nc", FLUID_ONLY, samples, extra_attrs={"nested": {"a": 1}})
+
+
+# ------------------------------------------------------------------ the registry
+
+
+def test_a_new_variable_is_one_register_line(tmp_path, monkeypatch):
+    monkeypatch.setattr(io, "VARIABLES", dict(io.VARIABLES))
+    io.register_variable("kinetic_energy", ("time",), io.ENERGY, "kinetic energy of the fluid")
+    io.register_variable("wall_stress", ("time", "wall", "component"), "m per MPC time unit^2", "stress on each wall")
+    samples = fluid_samples(FLUID_ONLY, n=3)
+    samples["kinetic_energy"] = np.arange(3.0)
+    samples["wall_stress"] = np.ones((3, 2, 3))
+    write(tmp_path / "run.nc", FLUID_ONLY, samples)
+    ds = io.read_run(tmp_path / "run.nc")
+    assert ds["kinetic_energy"].attrs == {"units": io.ENERGY, "long_name": "kinetic energy of the fluid"}
+    assert ds["wall_stress"].dims == ("time", "wall", "component") and ds.sizes["wall"] == 2
+
+
+def test_register_refuses_conflicts_and_bad_dims(monkeypatch):
+    monkeypatch.setattr(io, "VARIABLES", dict(io.VARIABLES))
+    io.register_variable("time", ("time",), io.TIME, io.VARIABLES["time"].long_name)  # identical: fine
+    with pytest.raises(ValueError, match="already registered"):
+        io.register_variable("time", ("time",), "s", "seconds")
+    with pytest.raises(ValueError, match="first dimension must be 'time'"):
+        io.register_variable("profile", ("y",), io.VELOCITY, "a profile")
+    with pytest.raises(ValueError, match="units and long_name"):
+        io.register_variable("thing", ("time",), "", "a thing")
+
+
+# ------------------------------------------------------------------ provenance
+
+
+def test_engine_version_is_the_package_version():
+    assert provenance.engine_version() == engine.__version__
+
+
+def test_git_revision_in_the_repository():
+    revision = provenance.git_revision()
+    head = subprocess.run(
+        ["git", "-C", str(provenance.ENGINE_DIR), "rev-parse", "--short", "HEAD"], capture_output=True, text=True
+    ).stdout.strip()
+    if not head:
+        pytest.skip("the tests run outside a git checkout")
+    assert re.fullmatch(r"[0-9a-f]{4,40}(-dirty)?", revision)
+    assert revision.removesuffix("-dirty") == head
+
+
+def test_git_revision_dirty_flag_sees_only_the_engine(tmp_path, monkeypatch):
+    repo = tmp_path / "repo"
+    (repo / "engine").mkdir(parents=True)
+    (repo / "engine" / "a.py").write_text("x = 1\n")
+    (repo / "README").write_text("hi\n")
+    git = ["git", "-C", str(repo), "-c", "user.name=t", "-c", "user.email=t@t"]
+    subprocess.run([*git, "init", "-q"], check=True)
+    subprocess.run([*git, "add", "."], check=True)
+    subprocess.run([*git, "commit", "-q", "-m", "init"], check=True)
+    monkeypatch.setattr(provenance, "ENGINE_DIR", repo / "engine")
+    clean = provenance.git_revision()
+    assert re.fullmatch(r"[0-9a-f]{4,40}", clean)
+    (repo / "README").write_text("changed outside the engine\n")
+    assert provenance.git_revision() == clean
+    (repo / "engine" / "a.py").write_text("x = 2\n")
+    assert provenance.git_revision() == clean + "-dirty"
+
+
+def test_git_revision_never_raises(tmp_path, monkeypatch):
+    monkeypatch.setattr(provenance, "ENGINE_DIR", tmp_path)  # not a repository
+    monkeypatch.setenv("GIT_CEILING_DIRECTORIES", str(tmp_path.parent))
+    assert provenance.git_revision() == "unknown"
+    monkeypatch.setattr(provenance, "ENGINE_DIR", provenance.Path(engine.__file__).parent)
+    monkeypatch.setenv("PATH", str(tmp_path))  # no git executable at all
+    assert provenance.git_revision() == "unknown"
+
+
+def test_source_hash_follows_the_engine_sources_only(tmp_path, monkeypatch):
+    copy = tmp_path / "engine"
+    shutil.copytree(provenance.ENGINE_DIR, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    assert re.fullmatch(r"[0-9a-f]{64}", provenance.source_hash())
+    monkeypatch.setattr(provenance, "ENGINE_DIR", copy)
+    original = provenance.source_hash()
+    assert provenance.source_hash() == original  # stable
+    (copy / "notes.txt").write_text("not a source\n")
+    (copy / "__pycache__").mkdir(exist_ok=True)
+    (copy / "__pycache__" / "junk.py").write_text("cached\n")
+    assert provenance.source_hash() == original
+    (copy / "scene.schema.json").write_text((copy / "scene.schema.json").read_text() + " ")
+    changed_json = provenance.source_hash()
+    assert changed_json != original
+    (copy / "io.py").write_text((copy / "io.py").read_text() + "# edit\n")
+    assert provenance.source_hash() not in (original, changed_json)
