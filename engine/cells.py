@@ -59,16 +59,28 @@ def grid_shift(seed, step):
 @njit(cache=True, inline="always")
 def cell_of(x0, x1, x2, s, ncx, ncy, ncz, walls):
     """Cell number of a position under the grid shift s."""
-    ix = int(math.floor(x0 - s[0])) % ncx
-    iz = int(math.floor(x2 - s[2])) % ncz
+    # x in [0, L) and s in [0, 1): x - s + 1 > 0, so truncation is the floor, and the only
+    # periodic image needed is layer -1 -> L - 1
+    ix = int(x0 - s[0] + 1.0) - 1
+    if ix < 0:
+        ix += ncx
+    elif ix >= ncx:  # x just below L rounds up when 1 is added
+        ix -= ncx
+    iz = int(x2 - s[2] + 1.0) - 1
+    if iz < 0:
+        iz += ncz
+    elif iz >= ncz:
+        iz -= ncz
+    iy = int(x1 - s[1] + 1.0)  # layer j covers [j - 1 + s, j + s)
     if walls:
-        iy = int(math.floor(x1 - s[1])) + 1
-        if iy < 0:
-            iy = 0
-        elif iy >= ncy:
+        if iy >= ncy:  # y == Ly exactly with s == 0
             iy = ncy - 1
     else:
-        iy = int(math.floor(x1 - s[1])) % ncy
+        iy -= 1
+        if iy < 0:
+            iy += ncy
+        elif iy >= ncy:
+            iy -= ncy
     return (iz * ncy + iy) * ncx + ix
 
 
@@ -103,13 +115,10 @@ def build_cell_lists(cell, counts, cell_start, perm):
 
 
 @njit(cache=True, parallel=True)
-def reorder(perm, x, v, x_out, v_out):
-    """Gather positions and velocities into cell order, so that cells are contiguous in memory."""
+def gather(perm, src, dst):
+    """dst[k] = src[perm[k]]: rows into cell order, so that cells are contiguous in memory."""
     for k in prange(perm.shape[0]):
         i = perm[k]
-        x_out[k, 0] = x[i, 0]
-        x_out[k, 1] = x[i, 1]
-        x_out[k, 2] = x[i, 2]
-        v_out[k, 0] = v[i, 0]
-        v_out[k, 1] = v[i, 1]
-        v_out[k, 2] = v[i, 2]
+        dst[k, 0] = src[i, 0]
+        dst[k, 1] = src[i, 1]
+        dst[k, 2] = src[i, 2]

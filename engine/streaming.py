@@ -16,6 +16,22 @@ from numba import njit, prange
 from .cells import CHUNK, cell_of, index_range
 from .walls import bounce_back
 
+@njit(cache=True, inline="always")
+def wrap(xa, length):
+    """Periodic image in [0, L); a particle never flies a whole box length in one step."""
+    if xa >= length:
+        xa -= length
+        if xa >= length:  # only for absurd velocities; keeps the result right regardless
+            xa -= length * math.floor(xa / length)
+    elif xa < 0.0:
+        xa += length
+        if xa < 0.0:
+            xa -= length * math.floor(xa / length)
+        if xa >= length:  # -1e-17 + L rounds to L
+            xa = 0.0
+    return xa
+
+
 @njit(cache=True, parallel=True)
 def stream_and_bin(x, v, h, force, box, walls, shift, ncx, ncy, ncz,
                    cell, counts, profile_partial):
@@ -41,9 +57,9 @@ def stream_and_bin(x, v, h, force, box, walls, shift, ncx, ncy, ncz,
             if walls:
                 bounce_back(x, v, i, h, f0, f1, f2, ly)
             else:
-                x[i, 1] -= ly * math.floor(x[i, 1] / ly)
-            x[i, 0] -= lx * math.floor(x[i, 0] / lx)
-            x[i, 2] -= lz * math.floor(x[i, 2] / lz)
+                x[i, 1] = wrap(x[i, 1], ly)
+            x[i, 0] = wrap(x[i, 0], lx)
+            x[i, 2] = wrap(x[i, 2], lz)
             c = cell_of(x[i, 0], x[i, 1], x[i, 2], shift, ncx, ncy, ncz, walls)
             cell[i] = c
             counts[t, c] += 1
