@@ -31,7 +31,6 @@ from typing import Any
 import jsonschema
 import numpy as np
 import yaml
-from scipy.optimize import minimize_scalar
 
 __all__ = [
     "SceneError",
@@ -365,16 +364,21 @@ def _raise_if_any(problems: list[str]) -> None:
         raise SceneError(f"{len(problems)} problems in the scene:\n  " + "\n  ".join(problems))
 
 
-def _reject_non_finite(value, parts=()) -> None:
-    """NaN and inf pass a JSON schema's bounds (every comparison with NaN is false)."""
+def _plain_data(value, parts=()):
+    """The scene as JSON-like data: numpy scalars -> Python numbers, tuples -> lists.
+
+    Also rejects NaN and inf, which would pass a JSON schema's bounds (every comparison with
+    NaN is false).
+    """
     if isinstance(value, Mapping):
-        for key, item in value.items():
-            _reject_non_finite(item, (*parts, key))
-    elif isinstance(value, (list, tuple)):
-        for i, item in enumerate(value):
-            _reject_non_finite(item, (*parts, i))
-    elif isinstance(value, float) and not math.isfinite(value):
+        return {key: _plain_data(item, (*parts, key)) for key, item in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_plain_data(item, (*parts, i)) for i, item in enumerate(value)]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
         raise SceneError(f"{_key_path(parts)} = {value}: must be a finite number")
+    return value
 
 
 def _validate_against_schema(data) -> None:
@@ -399,11 +403,10 @@ def _defaults(*where: str) -> dict[str, Any]:
 
 def _unit_vector(v) -> tuple[float, float, float]:
     a = np.asarray(v, dtype=float)
-    a = a / np.max(np.abs(a))  # scale first so that tiny vectors do not underflow
-    n = float(np.linalg.norm(a))
     # a vector that is already unit to rounding keeps its bits, so to_dict round-trips exactly
-    if abs(n - 1.0) > 4 * np.finfo(float).eps:
-        a = a / n
+    if abs(float(np.linalg.norm(a)) - 1.0) > 4 * np.finfo(float).eps:
+        a = a / np.max(np.abs(a))  # scale first so that tiny vectors do not underflow
+        a = a / np.linalg.norm(a)
     return tuple(float(x) for x in a)
 
 
@@ -419,7 +422,7 @@ def scene_from_dict(data: Mapping[str, Any]) -> Scene:
     """
     if not isinstance(data, Mapping):
         raise SceneError(f"a scene must be a mapping of keys to values, got {_show(data)}")
-    _reject_non_finite(data)
+    data = _plain_data(data)
     _validate_against_schema(data)
 
     walls = data.get("walls", _defaults()["walls"])
@@ -557,6 +560,8 @@ def _contact_function(scene: Scene, a: Body, b: Body) -> float:
     distance = float(np.linalg.norm(r))
     if distance > a.bz + b.bz + 2 * dv:  # circumscribed spheres apart: F > 1
         return (distance / (a.bz + b.bz + 2 * dv)) ** 2
+    from scipy.optimize import minimize_scalar  # imported here: it costs half a second at import
+
     inv_a, inv_b = a.inverse_shape_matrix(dv), b.inverse_shape_matrix(dv)
 
     def minus_f(lam: float) -> float:

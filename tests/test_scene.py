@@ -1,7 +1,6 @@
 """The scene file: defaults, normalisation, round trips, errors that name the key, warnings."""
 
 import copy
-import json
 import math
 import warnings
 from pathlib import Path
@@ -108,6 +107,23 @@ def test_body_orientation_is_normalised_and_properties():
 def test_tiny_orientation_vector_is_normalised_without_underflow():
     s = quiet(with_changes(PAPER_PAIR, **{"bodies.0.orientation": [1e-320, 0, 0]}))
     assert s.bodies[0].orientation == (1.0, 0.0, 0.0)
+
+
+def test_normalising_twice_changes_no_bit():
+    """Loading a normalised scene again must give the same scene (round trips, fingerprints)."""
+    rng = np.random.default_rng(7)
+    for _ in range(2000):
+        v = rng.standard_normal(3) * 10 ** rng.uniform(-8, 8)
+        once = scene_module._unit_vector(v)
+        assert scene_module._unit_vector(once) == once
+        assert abs(np.linalg.norm(once) - 1.0) <= 4e-16
+
+
+def test_numpy_scalars_and_tuples_are_accepted():
+    """A sweep table hands numpy scalars (snakemake Paramspace) and tuples."""
+    data = {"box": (np.int64(12), 12, 12), "run": {"steps": np.int64(100)}, "fluid": {"angle": np.float64(120)}}
+    s = quiet(data)
+    assert s.box == (12, 12, 12) and s.fluid.angle == 120.0 and type(s.run.steps) is int
 
 
 def test_half_extent_from_inverse_shape_matrix():
