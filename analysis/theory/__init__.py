@@ -1,0 +1,36 @@
+"""Analytic theory of the spheroidal squirmer (Theers, Westphal, Gompper & Winkler 2016).
+
+Flow field, swimming speed and far-field strengths of the squirmer (squirmer.py), the
+friction coefficients of a spheroid (friction.py), and the transport coefficients of the
+SRD fluid with the Reynolds and Péclet numbers (fluid.py). Equations: EQUATIONS.md §3, §9;
+numerical strategy: docs/theory.md.
+"""
+
+from .friction import orientation_correlation, rotational_friction, translational_friction
+from .fluid import peclet_number, reynolds_number, srd_self_diffusion, srd_viscosity
+from .squirmer import (
+    flow_field,
+    force_dipole,
+    source_doublet,
+    stream_function,
+    surface_velocity,
+    swim_speed,
+)
+from .validation import TheoryParameterError
+
+__all__ = [
+    "TheoryParameterError",
+    "flow_field",
+    "force_dipole",
+    "orientation_correlation",
+    "peclet_number",
+    "reynolds_number",
+    "rotational_friction",
+    "source_doublet",
+    "srd_self_diffusion",
+    "srd_viscosity",
+    "stream_function",
+    "surface_velocity",
+    "swim_speed",
+    "translational_friction",
+]
