@@ -1,0 +1,135 @@
+"""Conservation laws of the SRD and SRD+a collisions and the thermostat."""
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from engine import cells, collision, streaming
+from engine.simulation import Simulation
+
+from conftest import make_scene
+
+
+def _stream_and_sort(sim):
+    """Do the parts of a step before the collision; return the grid shift."""
+    shift = cells.grid_shift(sim.seed, sim.step)
+    ncx, ncy, ncz = sim.grid.shape
+    streaming.stream_and_bin(sim.x, sim.v, sim.dt, sim.force, sim.box, sim.walls, shift,
+                             ncx, ncy, ncz, sim.cell, sim.counts, sim.profile_partial)
+    cells.build_cell_lists(sim.cell, sim.counts, sim.cell_start, sim.perm)
+    return shift
+
+
+def _collide(sim, shift):
+    ncx, ncy, _ = sim.grid.shape
+    collision.collide(sim.x, sim.v, sim.perm, sim.cell_start, shift, ncx, ncy, sim.box[1],
+                      sim.walls, sim.angular, sim.thermostat, sim.cos_a, sim.sin_a,
+                      sim.density, sim.kT, sim.seed, sim.step, False, sim.cell_e2, sim.cell_dof)
+
+
+def _cell_moments(sim, shift, v):
+    """Per cell: momentum, angular momentum about the cell's centre of mass, kinetic energy.
+
+    Positions are unwrapped across periodic faces independently of the engine: a particle
+    belongs to the cell floor(x - s) (mod L), and its image nearest to that cell is used.
+    """
+    ncx, ncy, ncz = sim.grid.shape
+    out = []
+    for c in range(sim.grid.ncells):
+        idx = sim.perm[sim.cell_start[c]:sim.cell_start[c + 1]]
+        if len(idx) == 0:
+            out.append((np.zeros(3), np.zeros(3), 0.0))
+            continue
+        ix, iy, iz = c % ncx, (c // ncx) % ncy, c // (ncx * ncy)
+        corner = np.array([ix, iy, iz]) + shift
+        r = sim.x[idx] - corner
+        r -= sim.box * np.round((r - 0.5) / sim.box)  # nearest image of the cell's centre
+        vv = v[idx]
+        r_cm = r.mean(axis=0)
+        p = vv.sum(axis=0)
+        L = np.cross(r - r_cm, vv - vv.mean(axis=0)).sum(axis=0)
+        out.append((p, L, 0.5 * (vv ** 2).sum()))
+    return out
+
+
+@pytest.mark.parametrize("rule", ["srd", "srd+a"])
+def test_total_momentum_conserved_every_step(rule):
+    sim = Simulation(make_scene(box=(6, 5, 7), collision=rule))
+    sim.v += np.array([0.3, -0.2, 0.1])  # a nonzero total momentum to compare against
+    p0 = sim.momentum()
+    for _ in range(25):  # crosses a reorder by cell (every 20 steps)
+        sim.do_step()
+        p = sim.momentum()
+        assert np.linalg.norm(p - p0) <= 1e-12 * np.linalg.norm(p0)
+
+
+def test_srd_plus_a_conserves_angular_momentum_of_every_cell():
+    # a small periodic box: a third of the cells straddle a periodic face
+    sim = Simulation(make_scene(box=(3, 4, 5), collision="srd+a", density=6))
+    for _ in range(3):
+        sim.do_step()
+    shift = _stream_and_sort(sim)
+    before = _cell_moments(sim, shift, sim.v.copy())
+    _collide(sim, shift)
+    after = _cell_moments(sim, shift, sim.v)
+    changed = 0
+    for (p0, L0, e0), (p1, L1, e1) in zip(before, after):
+        assert np.allclose(p1, p0, rtol=0, atol=1e-12)
+        assert np.allclose(L1, L0, rtol=0, atol=1e-12)
+        changed += not np.isclose(e1, e0)
+    assert changed > 0  # SRD+a exchanges energy: the test compares moments that did move
+
+
+def test_plain_srd_conserves_energy_of_every_cell_but_not_angular_momentum():
+    sim = Simulation(make_scene(box=(4, 4, 4), collision="srd"))
+    shift = _stream_and_sort(sim)
+    before = _cell_moments(sim, shift, sim.v.copy())
+    _collide(sim, shift)
+    after = _cell_moments(sim, shift, sim.v)
+    dL = [np.linalg.norm(a[1] - b[1]) for a, b in zip(after, before)]
+    for (p0, _, e0), (p1, _, e1) in zip(before, after):
+        assert np.allclose(p1, p0, atol=1e-12)
+        assert e1 == pytest.approx(e0, rel=1e-12, abs=1e-12)
+    assert max(dL) > 1e-3  # plain SRD does change the cells' angular momenta
+
+
+@pytest.mark.filterwarnings("ignore:fluid.density")
+@pytest.mark.parametrize("keep_every", [1, 2, 4])
+def test_sparse_cells_stay_finite_and_conserve_momenta(keep_every):
+    # densities 1, 0.5, 0.25: most cells hold 0, 1, 2 or 3 particles, whose inertia
+    # tensors are zero or singular; SRD+a must neither divide by zero nor lose momenta
+    sim = Simulation(make_scene(box=(10, 10, 10), collision="srd+a", density=1))
+    keep = np.arange(sim.n_particles) % keep_every == 0
+    sim.x, sim.v = np.ascontiguousarray(sim.x[keep]), np.ascontiguousarray(sim.v[keep])
+    sim._allocate()
+    shift = _stream_and_sort(sim)
+    before = _cell_moments(sim, shift, sim.v.copy())
+    _collide(sim, shift)
+    assert np.all(np.isfinite(sim.v))
+    after = _cell_moments(sim, shift, sim.v)
+    for (p0, L0, _), (p1, L1, _) in zip(before, after):
+        assert np.allclose(p1, p0, atol=1e-12) and np.allclose(L1, L0, atol=1e-12)
+
+
+def test_thermostat_brings_a_hot_fluid_to_kT():
+    sim = Simulation(make_scene(box=(10, 10, 10), thermostat="mbs", kT=1.0))
+    sim.v *= 2.0  # kT = 4
+    for _ in range(5):
+        sim.do_step()
+    temps = []
+    for _ in range(40):
+        sim.do_step(sample=True)
+        temps.append(sim.temperature())
+    # 10^4 particles: the estimator's relative spread per sample is ~ sqrt(2/(3N)) = 0.8 %
+    assert np.mean(temps) == pytest.approx(1.0, abs=0.005)
+
+
+def test_velocities_are_maxwell_boltzmann():
+    sim = Simulation(make_scene(box=(10, 10, 10), thermostat="mbs", kT=1.5))
+    for _ in range(30):
+        sim.do_step()
+    v = sim.v - sim.v.mean(axis=0)
+    for a in range(3):
+        assert stats.kstest(v[:, a] / np.sqrt(1.5), "norm").pvalue > 1e-3
+    speed = np.linalg.norm(v, axis=1) / np.sqrt(1.5)
+    assert stats.kstest(speed, "maxwell").pvalue > 1e-3

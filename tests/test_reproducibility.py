@@ -1,0 +1,88 @@
+"""Same scene and seed, same bytes: for any thread count, and across an interrupted run."""
+
+import hashlib
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numba
+import numpy as np
+import pytest
+import yaml
+
+from engine.simulation import Simulation
+
+from conftest import make_scene
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _state_after(scene, steps, threads):
+    numba.set_num_threads(threads)
+    try:
+        sim = Simulation(scene)
+        for k in range(steps):
+            sim.do_step(sample=(k % 5 == 0))
+        return sim.x.copy(), sim.v.copy(), sim.temperature()
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 threads")
+@pytest.mark.parametrize("walls", ["none", "slit"])
+def test_bit_identical_for_any_thread_count(walls):
+    # more particles than one work chunk (16384), so that two threads share the work
+    scene = make_scene(box=(16, 12, 14), walls=walls, thermostat="mbs", force=[1e-3, 0, 0])
+    x1, v1, t1 = _state_after(scene, 25, 1)
+    x2, v2, t2 = _state_after(scene, 25, 2)
+    assert x1.shape[0] > 16384
+    assert np.array_equal(x1, x2) and np.array_equal(v1, v2) and t1 == t2
+
+
+def _scene_file(tmp_path, steps=300, sample_every=20):
+    d = make_scene(box=(10, 6, 8), walls="slit", steps=steps, sample_every=sample_every,
+                   thermostat="mbs", force=[0.002, 0, 0]).to_dict()
+    path = tmp_path / "scene.yaml"
+    path.write_text(yaml.safe_dump(d))
+    return path
+
+
+def _engine(*args, **kw):
+    return subprocess.run([sys.executable, "-m", "engine", "run", *map(str, args), "--quiet"],
+                          cwd=REPO, capture_output=True, text=True, **kw)
+
+
+def _sha(path):
+    return hashlib.sha256(open(path, "rb").read()).hexdigest()
+
+
+def test_cli_output_is_bit_identical_for_1_and_2_threads(tmp_path):
+    scene = _scene_file(tmp_path, steps=60)
+    for threads in (1, 2):
+        r = _engine(scene, "--out", tmp_path / f"t{threads}.nc", "--threads", threads)
+        assert r.returncode == 0, r.stderr
+    assert _sha(tmp_path / "t1.nc") == _sha(tmp_path / "t2.nc")
+
+
+def test_run_killed_with_sigkill_resumes_to_the_same_bytes(tmp_path):
+    scene = _scene_file(tmp_path, steps=3000, sample_every=100)
+    ref = tmp_path / "ref.nc"
+    assert _engine(scene, "--out", ref, "--threads", 1).returncode == 0
+    out = tmp_path / "run.nc"
+    ckpt = tmp_path / "run.ckpt.npz"
+    proc = subprocess.Popen([sys.executable, "-m", "engine", "run", str(scene), "--out", str(out),
+                             "--threads", "1", "--checkpoint-every", "500", "--quiet"], cwd=REPO)
+    deadline = time.time() + 300
+    while not ckpt.exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    assert ckpt.exists(), "no checkpoint was written"
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    if out.exists():
+        pytest.skip("the run finished before it could be killed (machine too fast for this test)")
+    r = _engine(scene, "--out", out, "--threads", 2, "--resume", "--checkpoint-every", "500")
+    assert r.returncode == 0, r.stderr
+    assert _sha(out) == _sha(ref)
+    assert not ckpt.exists()  # removed once the run is complete

@@ -1,0 +1,102 @@
+"""Slit walls: bounce-back, ghost particles, confinement."""
+
+import numpy as np
+import pytest
+from numba import njit
+
+from engine import walls
+from engine.cell_sums import NSUMS
+from engine.simulation import Simulation
+
+from conftest import make_scene
+
+
+@njit(cache=True)
+def _ghost_statistics(ncx, ncy, ncz, ly, density, kT, seed, steps):
+    """Ghosts drawn in all cut cells of a grid over many steps, against the expected count.
+
+    The grid shift along y varies over steps as in a run, so every cut fraction occurs.
+    """
+    acc = np.empty(NSUMS)
+    count = 0.0
+    expected = 0.0
+    sum_v = np.zeros(3)
+    sum_v2 = 0.0
+    for step in range(steps):
+        shift_y = (step * 0.6180339887498949) % 1.0
+        for iz in range(ncz):
+            for iy in (0, ncy - 1):
+                for ix in range(ncx):
+                    c = (iz * ncy + iy) * ncx + ix
+                    acc[:] = 0.0
+                    walls.accumulate_wall_ghosts(acc, c, iy, shift_y, ly, density, kT, seed, step)
+                    count += acc[0]
+                    expected += density * walls.wall_fraction(iy, shift_y, ly)
+                    sum_v += acc[1:4]
+                    sum_v2 += acc[22]
+    return count, expected, sum_v, sum_v2
+
+
+def test_ghosts_fill_the_wall_part_of_cut_cells_at_the_fluid_density():
+    # all sides differ, so a mix-up of the wall's area (Lx*Ly instead of Lx*Lz) would show
+    lx, ly, lz = 7, 5, 11
+    count, expected, sum_v, sum_v2 = _ghost_statistics(lx, ly + 1, lz, float(ly), 10.0, 1.3, 3, 400)
+    # expected = density x wall volume of the cut layers = 10 * Lx * Lz * 1 per step
+    assert expected == pytest.approx(10.0 * lx * lz * 400, rel=1e-9)
+    # Poisson: relative standard error 1/sqrt(count) ~ 0.2 %
+    assert count == pytest.approx(expected, rel=5 / np.sqrt(expected))
+    assert np.all(np.abs(sum_v / count) < 5 * np.sqrt(1.3 / count))
+    assert sum_v2 / (3 * count) == pytest.approx(1.3, rel=5 * np.sqrt(2 / (3 * count)))
+
+
+@pytest.mark.parametrize("shift_y, iy, expected", [(0.25, 0, 0.75), (0.25, 5, 0.25), (0.0, 0, 1.0),
+                                                    (0.0, 5, 0.0), (0.25, 2, 0.0)])
+def test_wall_fraction_of_cell_layers(shift_y, iy, expected):
+    assert walls.wall_fraction(iy, shift_y, 5.0) == pytest.approx(expected)
+
+
+@njit(cache=True)
+def _bounce(x, v, h, f, ly):
+    for a in range(3):
+        x[0, a] += v[0, a] * h + 0.5 * f[a] * h * h
+        v[0, a] += f[a] * h
+    walls.bounce_back(x, v, 0, h, f[0], f[1], f[2], ly)
+
+
+def test_bounce_back_reverses_the_velocity_at_the_crossing_point():
+    h, ly = 0.1, 5.0
+    x = np.array([[1.0, 0.02, 2.0]])
+    v = np.array([[0.5, -0.6, 0.3]])
+    _bounce(x, v, h, np.zeros(3), ly)
+    # hits y = 0 at t* = 0.02/0.6, then flies back for h - t*
+    t_hit = 0.02 / 0.6
+    expected_x = np.array([1.0, 0.02, 2.0]) + np.array([0.5, -0.6, 0.3]) * (2 * t_hit - h)
+    assert np.allclose(x[0], expected_x, atol=1e-15)
+    assert np.allclose(v[0], [-0.5, 0.6, -0.3])
+
+
+def test_bounce_back_with_a_force_along_the_wall():
+    h, ly, g = 0.1, 5.0, 0.7
+    x = np.array([[1.0, 4.99, 2.0]])
+    v = np.array([[0.2, 0.4, 0.0]])
+    _bounce(x, v, h, np.array([g, 0.0, 0.0]), ly)
+    t_hit = 0.01 / 0.4
+    v_hit = 0.2 + g * t_hit
+    rest = h - t_hit
+    x_hit = 1.0 + 0.2 * t_hit + 0.5 * g * t_hit ** 2
+    assert x[0, 0] == pytest.approx(x_hit - v_hit * rest + 0.5 * g * rest ** 2, abs=1e-14)
+    assert v[0, 0] == pytest.approx(-v_hit + g * rest, abs=1e-14)
+    assert x[0, 1] == pytest.approx(ly - 0.4 * rest, abs=1e-14)
+
+
+def test_particles_stay_between_the_walls():
+    sim = Simulation(make_scene(box=(6, 3, 5), walls="slit", dt=0.1, thermostat="mbs",
+                                force=[0.05, 0.0, 0.0]))
+    for _ in range(60):
+        sim.do_step()
+        assert sim.x[:, 1].min() >= 0.0 and sim.x[:, 1].max() <= 3.0
+
+
+def test_force_normal_to_the_walls_is_refused():
+    with pytest.raises(ValueError, match="fluid.force"):
+        Simulation(make_scene(box=(6, 3, 5), walls="slit", force=[0.0, 0.1, 0.0]))
