@@ -285,6 +285,25 @@ def test_sphere_against_reference_small_grid():
     _check(rows)
 
 
+def test_field_across_the_series_crossover():
+    """Points on both sides of w = c²/A² = W_CROSSOVER (series inside, closed form outside)."""
+    from analysis.theory.gegenbauer import W_CROSSOVER
+
+    bz, bx = semi_axes_for(0.95)
+    c = math.sqrt((bz - bx) * (bz + bx))
+    errors = []
+    for side in (1 - 1e-9, 1 + 1e-9):
+        major = c / math.sqrt(W_CROSSOVER) * side  # confocal semi-axes A, B
+        minor = math.sqrt(major**2 - c**2)
+        for zeta in (-0.8, 0.1, 0.6):
+            point = np.array([minor * math.sqrt(1 - zeta**2), 0.0, major * zeta])
+            v_ref, _ = reference_lab(point, bz, bx, 1.0, 3.0)
+            v = flow_field(point, bz, bx, 1.0, 3.0)
+            norm = math.sqrt(sum(float(q) ** 2 for q in v_ref))
+            errors.append(math.sqrt(sum((a - float(b)) ** 2 for a, b in zip(v, v_ref))) / norm)
+    assert max(errors) <= TOLERANCE
+
+
 @pytest.mark.slow
 def test_field_against_reference_full_grid():
     _check(grid_errors(ECCENTRICITIES_FULL, SCALES_FULL, POLAR_ANGLES_FULL))
