@@ -138,8 +138,9 @@ def local_coordinate(xa, sa):
 
 @njit(cache=True, parallel=True)
 def collide(x, v, perm, cell_start, shift, ncx, ncy, ly, walls, angular, thermostat,
-            cos_a, sin_a, density, kT, seed, step, sample, cell_e2, cell_dof):
-    """One collision step for all cells; ghost particles fill the wall part of cut cells.
+            cos_a, sin_a, density, kT, seed, step, sample, cell_e2, cell_dof, skip):
+    """One collision step for all cells but those flagged in `skip` (cells touching a body);
+    ghost particles fill the wall part of cut cells.
 
     With `sample`, cell_e2[c] and cell_dof[c] receive the cell's sum |v_rel'|^2 and its
     3(N - 1) degrees of freedom, from which the temperature is estimated.
@@ -157,30 +158,53 @@ def collide(x, v, perm, cell_start, shift, ncx, ncy, ly, walls, angular, thermos
                 cell_dof[c] = 0.0
             if end == start:
                 continue
+            if skip[c]:
+                continue  # a cell touching a body: collided by coupling.collide_body_cells
             acc[:] = 0.0
-            for k in range(start, end):
-                i = perm[k]
-                add_particle(acc,
-                             local_coordinate(x[i, 0], shift[0]),
-                             local_coordinate(x[i, 1], shift[1]),
-                             local_coordinate(x[i, 2], shift[2]),
-                             v[i, 0], v[i, 1], v[i, 2])
+            accumulate_fluid(acc, x, v, perm, start, end, shift)
             if walls:
-                iy = (c // ncx) % ncy
-                if iy == 0 or iy == ncy - 1:
-                    accumulate_wall_ghosts(acc, c, iy, shift[1], ly, density, kT, seed, step)
-            n = acc[0]
-            if n < 1.5:
+                accumulate_wall_ghosts_if_cut(acc, c, ncx, ncy, shift, ly, density, kT, seed, step)
+            kappa = cell_rule(acc, c, cos_a, sin_a, angular, thermostat, kT, seed, step, rule)
+            if kappa < 0.0:
                 continue
-            n0, n1, n2 = rng.unit_vector(seed, rng.ROTATION_AXIS, step, c, 0)
-            collision_rule(acc, n0, n1, n2, cos_a, sin_a, angular, rule)
-            kappa = 1.0
-            if thermostat:
-                kappa = mbs_scale_factor(rule[18], n, kT, seed, step, c)
             if sample:
                 cell_e2[c] = kappa * kappa * rule[18]
-                cell_dof[c] = 3.0 * (n - 1.0)
+                cell_dof[c] = 3.0 * (acc[0] - 1.0)
             apply_rule(x, v, perm, start, end, shift, rule, kappa)
+
+
+@njit(cache=True, inline="always")
+def accumulate_fluid(acc, x, v, perm, start, end, shift):
+    """Add the fluid particles perm[start:end] of one cell to its sums."""
+    for k in range(start, end):
+        i = perm[k]
+        add_particle(acc,
+                     local_coordinate(x[i, 0], shift[0]),
+                     local_coordinate(x[i, 1], shift[1]),
+                     local_coordinate(x[i, 2], shift[2]),
+                     v[i, 0], v[i, 1], v[i, 2])
+
+
+@njit(cache=True, inline="always")
+def accumulate_wall_ghosts_if_cut(acc, c, ncx, ncy, shift, ly, density, kT, seed, step):
+    """Only the first and last cell layers along y are cut by the walls."""
+    iy = (c // ncx) % ncy
+    if iy == 0 or iy == ncy - 1:
+        accumulate_wall_ghosts(acc, c, iy, shift[1], ly, density, kT, seed, step)
+
+
+@njit(cache=True, inline="always")
+def cell_rule(acc, c, cos_a, sin_a, angular, thermostat, kT, seed, step, rule):
+    """The collision of cell c from its sums; returns the thermostat factor, or -1 if the
+    cell holds fewer than two particles (nothing to collide)."""
+    n = acc[0]
+    if n < 1.5:
+        return -1.0
+    n0, n1, n2 = rng.unit_vector(seed, rng.ROTATION_AXIS, step, c, 0)
+    collision_rule(acc, n0, n1, n2, cos_a, sin_a, angular, rule)
+    if thermostat:
+        return mbs_scale_factor(rule[18], n, kT, seed, step, c)
+    return 1.0
 
 
 @njit(cache=True, inline="always")

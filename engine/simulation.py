@@ -16,7 +16,8 @@ import math
 import numba
 import numpy as np
 
-from . import cells, collision, diagnostics, fluid, streaming
+from . import cells, collision, coupling, diagnostics, fluid, streaming
+from .bodies import Bodies
 
 log = logging.getLogger(__name__)
 
@@ -45,8 +46,9 @@ class Simulation:
         self.cos_a, self.sin_a = math.cos(alpha), math.sin(alpha)
         self.grid = cells.CellGrid(scene.box, self.walls)
         self.step = 0
-        self.bodies = None  # no bodies yet in this engine version
-        self.x, self.v = fluid.initial_fluid(self.box, self.density, self.kT, self.seed)
+        self.bodies = Bodies(scene) if scene.has_bodies else None
+        excluded = self.bodies.inside if self.bodies is not None else None
+        self.x, self.v = fluid.initial_fluid(self.box, self.density, self.kT, self.seed, excluded)
         self._allocate()
         self.components = self._component_names()
         log.info("assembled: %s", ", ".join(self.components))
@@ -61,6 +63,13 @@ class Simulation:
             names.append("periodic y")
         if np.any(self.force != 0.0):
             names.append("body force")
+        if self.bodies is not None:
+            squirmers = int(np.count_nonzero(self.bodies.geom[:, 2]))
+            names += [f"{self.bodies.n} rigid bodies (Omelyan)", "body bounce-back", "body ghost particles"]
+            if squirmers:
+                names.append(f"squirming surface on {squirmers}")
+            if self.bodies.has_steric:
+                names.append("steric forces" + (" with wall potential" if self.bodies.wall_planes else ""))
         return names
 
     def _allocate(self):
@@ -75,8 +84,17 @@ class Simulation:
         self.cell_dof = np.zeros(ncells)
         nchunks = (n + cells.CHUNK - 1) // cells.CHUNK
         self.profile_partial = np.zeros((nchunks, int(self.box[1]), 4))
-        self._x_spare = np.empty_like(self.x)
-        self._v_spare = np.empty_like(self.v)
+        self._spare = np.empty_like(self.x)  # one spare row buffer: reorder x, then v, through it
+        nb = 0 if self.bodies is None else self.bodies.n
+        self.skip = np.zeros(ncells, dtype=np.uint8)
+        self.transfer_stream = np.zeros((nchunks, nb, coupling.NTRANSFER))
+        if nb:
+            reach = self.bodies.geom[:, 0] + 1.0
+            listed = int(np.sum((2 * reach + 3) ** 3))
+            self.cell_list = np.empty(min(ncells, listed), dtype=np.int64)
+            self.transfer_cells = np.zeros((self.cell_list.shape[0], nb, coupling.NTRANSFER))
+        else:
+            self._no_bodies = (np.zeros((0, 3)), np.zeros((0, 3, 3)), np.zeros((0, 4)))
 
     @property
     def n_particles(self):
@@ -93,18 +111,46 @@ class Simulation:
             self.counts = np.zeros((self.nranges, self.grid.ncells), dtype=np.int32)
         shift = cells.grid_shift(self.seed, self.step)
         ncx, ncy, ncz = self.grid.shape
+        b = self.bodies
+        if b is not None:
+            b.advance_free(self.dt)
+            body_args = (b.n, b.C, b.D_new, b.C_half, b.D_half, b.U_half, b.W_half, b.geom)
+            self.transfer_stream[:] = 0.0
+        else:
+            v3, m33, g4 = self._no_bodies
+            body_args = (0, v3, m33, v3, m33, v3, v3, g4)
         streaming.stream_and_bin(self.x, self.v, self.dt, self.force, self.box, self.walls, shift,
-                                 ncx, ncy, ncz, self.cell, self.counts, self.profile_partial)
+                                 ncx, ncy, ncz, self.cell, self.counts, self.profile_partial,
+                                 *body_args, self.transfer_stream)
+        if b is not None:
+            b.receive(coupling.sum_transfers(self.transfer_stream, self.transfer_stream.shape[0]))
         cells.build_cell_lists(self.cell, self.counts, self.cell_start, self.perm)
+        if b is not None:
+            nlisted = coupling.mark_body_cells(b.C, b.geom, shift, ncx, ncy, ncz, self.walls,
+                                               self.skip, self.cell_list)
         collision.collide(self.x, self.v, self.perm, self.cell_start, shift, ncx, ncy, self.box[1],
                           self.walls, self.angular, self.thermostat, self.cos_a, self.sin_a,
                           self.density, self.kT, self.seed, self.step, sample,
-                          self.cell_e2, self.cell_dof)
+                          self.cell_e2, self.cell_dof, self.skip)
+        if b is not None:
+            coupling.collide_body_cells(self.x, self.v, self.perm, self.cell_start, shift, ncx, ncy,
+                                        self.box, self.walls, self.angular, self.thermostat,
+                                        self.cos_a, self.sin_a, self.density, self.kT, self.seed,
+                                        self.step, sample, self.cell_e2, self.cell_dof,
+                                        self.cell_list, nlisted, b.C, b.frames(), b.U,
+                                        b.angular_velocity(), b.geom, self.transfer_cells)
+            b.receive(coupling.sum_transfers(self.transfer_cells, nlisted))
+            self.skip[self.cell_list[:nlisted]] = 0
+            b.wrap()
         self.step += 1
         if self.step % SORT_EVERY == 0:
-            cells.reorder(self.perm, self.x, self.v, self._x_spare, self._v_spare)
-            self.x, self._x_spare = self._x_spare, self.x
-            self.v, self._v_spare = self._v_spare, self.v
+            self._reorder_by_cell()
+
+    def _reorder_by_cell(self):
+        cells.gather(self.perm, self.x, self._spare)
+        self.x, self._spare = self._spare, self.x
+        cells.gather(self.perm, self.v, self._spare)
+        self.v, self._spare = self._spare, self.v
 
     # --- samples -------------------------------------------------------------------------
 
@@ -113,7 +159,11 @@ class Simulation:
         return diagnostics.cell_temperature(self.cell_e2, self.cell_dof)
 
     def momentum(self):
-        return diagnostics.fluid_momentum(self.v)
+        """Total momentum of the fluid and the bodies."""
+        p = diagnostics.fluid_momentum(self.v)
+        if self.bodies is not None:
+            p = p + self.bodies.momentum()
+        return p
 
     def take_velocity_profile(self):
         """Mean fluid velocity per y bin since the last call; resets the running sums."""
@@ -124,8 +174,11 @@ class Simulation:
     # --- checkpoint state ----------------------------------------------------------------
 
     def state_arrays(self):
-        return {"x": self.x, "v": self.v, "profile_partial": self.profile_partial,
-                "step": np.array(self.step, dtype=np.int64)}
+        arrays = {"x": self.x, "v": self.v, "profile_partial": self.profile_partial,
+                  "step": np.array(self.step, dtype=np.int64)}
+        if self.bodies is not None:
+            arrays.update(self.bodies.state_arrays())
+        return arrays
 
     def restore(self, arrays):
         if arrays["x"].shape != self.x.shape:
@@ -134,3 +187,5 @@ class Simulation:
         self.v = np.ascontiguousarray(arrays["v"], dtype=np.float64)
         self.profile_partial = np.ascontiguousarray(arrays["profile_partial"], dtype=np.float64)
         self.step = int(arrays["step"])
+        if self.bodies is not None:
+            self.bodies.restore(arrays)

@@ -14,6 +14,7 @@ import math
 from numba import njit, prange
 
 from .cells import CHUNK, cell_of, index_range
+from .coupling import bounce_off_bodies
 from .walls import bounce_back
 
 @njit(cache=True, inline="always")
@@ -34,12 +35,15 @@ def wrap(xa, length):
 
 @njit(cache=True, parallel=True)
 def stream_and_bin(x, v, h, force, box, walls, shift, ncx, ncy, ncz,
-                   cell, counts, profile_partial):
-    """Stream every particle and bin it.
+                   cell, counts, profile_partial,
+                   nb, C_new, D_new, C_half, D_half, U_half, W_half, geom, transfer):
+    """Stream every particle, bounce it off walls and bodies, and bin it.
 
     cell[i] receives the particle's cell, counts[t, c] the histogram of index range t (the
     ranges of `cells.build_cell_lists`), profile_partial[chunk, y bin] the sums
-    (v_x, v_y, v_z, 1) of the particles of a chunk per y bin of width 1.
+    (v_x, v_y, v_z, 1) of the particles of a chunk per y bin of width 1. With nb > 0
+    bodies, a particle that ends inside one is bounced off its squirming surface
+    (coupling.bounce_off_bodies) and transfer[chunk, body] collects what it received.
     """
     n = x.shape[0]
     nranges = counts.shape[0]
@@ -60,6 +64,15 @@ def stream_and_bin(x, v, h, force, box, walls, shift, ncx, ncy, ncz,
                 x[i, 1] = wrap(x[i, 1], ly)
             x[i, 0] = wrap(x[i, 0], lx)
             x[i, 2] = wrap(x[i, 2], lz)
+            if nb > 0:
+                if bounce_off_bodies(x, v, i, h, box, not walls, nb, C_new, D_new, C_half, D_half,
+                                     U_half, W_half, geom, transfer, i // CHUNK):
+                    x[i, 0] = wrap(x[i, 0], lx)
+                    x[i, 2] = wrap(x[i, 2], lz)
+                    if walls:
+                        x[i, 1] = min(max(x[i, 1], 0.0), ly)
+                    else:
+                        x[i, 1] = wrap(x[i, 1], ly)
             c = cell_of(x[i, 0], x[i, 1], x[i, 2], shift, ncx, ncy, ncz, walls)
             cell[i] = c
             counts[t, c] += 1

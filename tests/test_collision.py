@@ -14,8 +14,10 @@ def _stream_and_sort(sim):
     """Do the parts of a step before the collision; return the grid shift."""
     shift = cells.grid_shift(sim.seed, sim.step)
     ncx, ncy, ncz = sim.grid.shape
+    v3, m33, g4 = sim._no_bodies
     streaming.stream_and_bin(sim.x, sim.v, sim.dt, sim.force, sim.box, sim.walls, shift,
-                             ncx, ncy, ncz, sim.cell, sim.counts, sim.profile_partial)
+                             ncx, ncy, ncz, sim.cell, sim.counts, sim.profile_partial,
+                             0, v3, m33, v3, m33, v3, v3, g4, sim.transfer_stream)
     cells.build_cell_lists(sim.cell, sim.counts, sim.cell_start, sim.perm)
     return shift
 
@@ -24,7 +26,7 @@ def _collide(sim, shift):
     ncx, ncy, _ = sim.grid.shape
     collision.collide(sim.x, sim.v, sim.perm, sim.cell_start, shift, ncx, ncy, sim.box[1],
                       sim.walls, sim.angular, sim.thermostat, sim.cos_a, sim.sin_a,
-                      sim.density, sim.kT, sim.seed, sim.step, False, sim.cell_e2, sim.cell_dof)
+                      sim.density, sim.kT, sim.seed, sim.step, False, sim.cell_e2, sim.cell_dof, sim.skip)
 
 
 def _cell_moments(sim, shift, v):

@@ -1,0 +1,130 @@
+"""Rigid spheroids in the fluid: their state, their free flight under steric forces, and
+what they receive from the fluid.
+
+Between the fluid's interactions a body moves as a free rigid body under the steric
+forces only (Omelyan's rotational Verlet, `rigid_body`); the MPC streaming step needs its
+state at t + h/2 (where bounced fluid particles hit it) and at t + h, so the step is
+integrated as two half steps (paper Sec. IV A).
+"""
+
+import numpy as np
+
+from . import rigid_body, steric
+
+
+class Bodies:
+    def __init__(self, scene):
+        specs = scene.bodies
+        nb = len(specs)
+        self.n = nb
+        density = scene.fluid.density
+        self.box = np.asarray(scene.box, dtype=np.float64)
+        self.periodic = np.array([True, not scene.has_walls, True])
+        self.geom = np.array([[b.bz, b.bx, b.B1, b.B2] for b in specs], dtype=np.float64)
+        self.C = np.array([b.position for b in specs], dtype=np.float64)
+        self.U = np.zeros((nb, 3))
+        self.L = np.zeros((nb, 3))
+        self.q = np.array([rigid_body.quaternion_from_axis(np.array(b.orientation)) for b in specs])
+        mi = [rigid_body.spheroid_mass_inertia(b.bz, b.bx, density) for b in specs]
+        self.mass = np.array([m for m, _ in mi])
+        self.inertia = np.array([i for _, i in mi])
+        self.safety = float(scene.steric.safety_distance)
+        self.wall_planes = bool(scene.steric.walls)
+        self.kT = float(scene.fluid.kT)
+        # steric forces only where they can act: between two or more bodies, or with walls
+        self.has_steric = nb > 1 or self.wall_planes
+        self.F = np.zeros((nb, 3))
+        self.T = np.zeros((nb, 3))
+        self._compute_forces(self.F, self.T)
+        # state at t + h/2 and t + h of the current step (filled by advance_free)
+        self.C_half = self.C.copy()
+        self.U_half = self.U.copy()
+        self.W_half = np.zeros((nb, 3))
+        self.D_half = self.frames()
+        self.D_new = self.frames()
+
+    # --- frames ----------------------------------------------------------------------------
+
+    def frames(self):
+        """D (lab -> body) of every body, shape (nb, 3, 3)."""
+        return np.array([rigid_body.rotation_matrix(q) for q in self.q]).reshape(self.n, 3, 3)
+
+    def axes(self):
+        return rigid_body.body_axes(self.q)
+
+    def angular_velocity(self):
+        """Omega in the lab frame, (nb, 3)."""
+        return rigid_body.angular_velocities_lab(self.q, self.L, self.inertia)
+
+    # --- dynamics --------------------------------------------------------------------------
+
+    def _compute_forces(self, F, T):
+        if not self.has_steric:
+            F[:] = 0.0
+            T[:] = 0.0
+            return 0.0
+        return steric.steric_forces(self.C, self.axes(), self.geom[:, 0], self.geom[:, 1], self.safety,
+                                    self.box, self.periodic, self.wall_planes, self.box[1], self.kT, F, T)
+
+    def _half_step(self, tau):
+        rigid_body.advance_positions(self.C, self.U, self.q, self.L, self.F, self.T, self.mass,
+                                     self.inertia, tau)
+        F_new = np.empty_like(self.F)
+        T_new = np.empty_like(self.T)
+        self._compute_forces(F_new, T_new)
+        rigid_body.advance_momenta(self.U, self.L, self.F, F_new, self.T, T_new, self.mass, tau)
+        self.F, self.T = F_new, T_new
+
+    def advance_free(self, h):
+        """Move the bodies from t to t + h under the steric forces, keeping the state at t + h/2."""
+        self._half_step(0.5 * h)
+        self.C_half = self.C.copy()
+        self.U_half = self.U.copy()
+        self.W_half = self.angular_velocity()
+        self.D_half = self.frames()
+        self._half_step(0.5 * h)
+        self.D_new = self.frames()
+
+    def receive(self, transfer):
+        """Add momentum and angular momentum (nb, 6) received from the fluid."""
+        self.U += transfer[:, :3] / self.mass[:, None]
+        self.L += transfer[:, 3:]
+
+    def wrap(self):
+        """Periodic images of the centres inside the box."""
+        for a in range(3):
+            if self.periodic[a]:
+                self.C[:, a] -= self.box[a] * np.floor(self.C[:, a] / self.box[a])
+
+    # --- geometry for the fluid ------------------------------------------------------------
+
+    def inside(self, x):
+        """Mask of the points x (n, 3) that lie inside any body."""
+        mask = np.zeros(x.shape[0], dtype=bool)
+        D = self.frames()
+        for b in range(self.n):
+            d = x - self.C[b]
+            for a in range(3):
+                if self.periodic[a]:
+                    d[:, a] -= self.box[a] * np.round(d[:, a] / self.box[a])
+            p = d @ D[b].T
+            scale = np.sqrt((p[:, 0] ** 2 + p[:, 1] ** 2) / self.geom[b, 1] ** 2 + p[:, 2] ** 2 / self.geom[b, 0] ** 2)
+            mask |= scale < 1.0
+        return mask
+
+    # --- observables and checkpoints -------------------------------------------------------
+
+    def momentum(self):
+        return (self.mass[:, None] * self.U).sum(axis=0)
+
+    def sample(self):
+        return {"position": self.C.copy(), "orientation": self.axes(), "velocity": self.U.copy(),
+                "angular_velocity": self.angular_velocity(), "quaternion": self.q.copy()}
+
+    def state_arrays(self):
+        return {"body_C": self.C, "body_U": self.U, "body_q": self.q, "body_L": self.L,
+                "body_F": self.F, "body_T": self.T}
+
+    def restore(self, arrays):
+        for name in ("C", "U", "q", "L", "F", "T"):
+            setattr(self, name, np.array(arrays["body_" + name], dtype=np.float64))
