@@ -309,20 +309,65 @@ def test_field_against_reference_full_grid():
     _check(grid_errors(ECCENTRICITIES_FULL, SCALES_FULL, POLAR_ANGLES_FULL))
 
 
-def summary():
-    rows = grid_errors(ECCENTRICITIES_FULL, SCALES_FULL, POLAR_ANGLES_FULL)
-    print(f"{len(rows)} evaluations (points × modes × frames)")
+def random_errors(n, seed=1606):
+    """Random shapes (e log-uniform in [1e-8, 0.1] or uniform in [0.1, 0.999]), distances
+    log-uniform in [1e-6, 1e6] beyond the surface, random directions, mixed modes."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(n):
+        e = 10 ** rng.uniform(-8, -1) if rng.random() < 0.5 else rng.uniform(0.1, 0.999)
+        bz = 10 ** rng.uniform(-1, 1)
+        bz, bx = semi_axes_for(e, bz)
+        d = rng.normal(size=3)
+        d /= np.linalg.norm(d)
+        point = d / math.sqrt((d[0] ** 2 + d[1] ** 2) / bx**2 + d[2] ** 2 / bz**2) * (1 + 10 ** rng.uniform(-6, 6))
+        B1, B2 = rng.normal(size=2)
+        frame = "lab" if rng.random() < 0.5 else "body"
+        v, psi, jac, grad, pm = reference_with_gradients(point, bz, bx, B1, B2)
+        with mp.workdps(_precision(point, bz, bx) + 40):
+            if frame == "body":
+                U0 = reference_swim_speed(bz, bx, B1)
+                v[2] -= U0
+                psi += U0 * (pm[0] ** 2 + pm[1] ** 2) / 2
+                grad[0] += U0 * pm[0]
+                grad[1] += U0 * pm[1]
+            size = mp.sqrt(sum(q * q for q in pm))
+            v_norm = mp.sqrt(sum(q * q for q in v))
+            v_num = flow_field(point, bz, bx, B1, B2, frame=frame)
+            psi_num = stream_function(point, bz, bx, B1, B2, frame=frame)
+            rows.append(dict(
+                e=e, scale=float(size / bz), B1=B1, B2=B2, frame=frame, point=point,
+                err_v=float(mp.sqrt(sum((mp.mpf(float(a)) - b) ** 2 for a, b in zip(v_num, v))) / v_norm),
+                cond_v=float(mp.sqrt(sum(q * q for row in jac for q in row)) * size / v_norm),
+                err_psi=float(abs(mp.mpf(float(psi_num)) - psi) / abs(psi)),
+                cond_psi=float(mp.sqrt(sum(q * q for q in grad)) * size / abs(psi)),
+            ))
+    return rows
+
+
+@pytest.mark.slow
+def test_field_against_reference_random_points():
+    _check(random_errors(400))
+
+
+def _report(rows, title):
+    print(f"{title}: {len(rows)} evaluations (points × modes × frames)")
     for key in ("v", "psi"):
         err = np.array([r["err_" + key] for r in rows])
         cond = np.array([r["cond_" + key] for r in rows])
         good = cond <= 10
         worst = rows[int(np.argmax(np.where(good, err, -1)))]
-        print(f"{key}: worst relative error where cond <= 10 ({good.sum()} values): {err[good].max():.2e}"
-              f" (e={worst['e']}, |p|={worst['scale']:.3g}, B=({worst['B1']},{worst['B2']}), {worst['frame']})")
+        print(f"  {key}: worst relative error where cond <= 10 ({good.sum()} values): {err[good].max():.2e}"
+              f" (e={worst['e']}, |p|={worst['scale']:.3g}, B=({worst['B1']:.3g},{worst['B2']:.3g}), {worst['frame']})")
         ratio = err / np.maximum(1.0, cond)
         worst = rows[int(np.argmax(ratio))]
-        print(f"{key}: worst error / max(1, cond) over all: {ratio.max():.2e}; largest cond {cond.max():.2e}"
-              f" (e={worst['e']}, |p|={worst['scale']:.3g}, B=({worst['B1']},{worst['B2']}), {worst['frame']})")
+        print(f"  {key}: worst error / max(1, cond) over all: {ratio.max():.2e}; largest cond {cond.max():.2e};"
+              f" {np.sum(err > TOLERANCE)} values above 1e-12, all with cond > {cond[err > TOLERANCE].min() if np.any(err > TOLERANCE) else 0:.3g}")
+
+
+def summary():
+    _report(grid_errors(ECCENTRICITIES_FULL, SCALES_FULL, POLAR_ANGLES_FULL), "grid")
+    _report(random_errors(400), "random")
 
 
 if __name__ == "__main__":
