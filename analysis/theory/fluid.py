@@ -61,7 +61,7 @@ def reynolds_number(U, bz, eta, density=10.0, mass=1.0):
 def peclet_number(bz, bx, B1, eta, kT=1.0):
     """Pe = |U0| / (2 D_R⊥ σ) with σ = 2 bz, U0 of Eq. 29 and D_R⊥ = kT/ξ⊥."""
     kT = validation.positive(kT, "kT")
-    speed = np.abs(swim_speed(bz, bx, B1))
+    speed = np.abs(swim_speed(bz, bx, B1))  # checks bz, bx and B1
     _, transverse = rotational_friction(bz, bx, eta)
-    bz = validation.positive(bz, "bz")
-    return speed * transverse / (2.0 * kT * 2.0 * bz)
+    diameter = 2.0 * np.asarray(bz, dtype=np.float64)
+    return speed * transverse / (2.0 * kT * diameter)
