@@ -145,8 +145,8 @@ def test_force_dipole_mode_is_biharmonic(bz, bx, rho0, z0):
     h = 0.02
     psi_of = psi_on_plane(bz, bx, 0.0, 1.0)
     residual, size = biharmonic_residual(psi_of, rho0, z0, h)
-    vorticity_terms = e_squared_terms(psi_of(rho0 + np.arange(-2, 3)[:, None] * h + 0 * np.arange(5),
-                                             z0 + np.arange(-2, 3)[None, :] * h + 0 * np.arange(5)[:, None]), rho0, h)
+    rho, z = np.meshgrid(rho0 + np.arange(-2, 3) * h, z0 + np.arange(-2, 3) * h, indexing="ij")
+    vorticity_terms = e_squared_terms(psi_of(rho, z), rho0, h)
     assert abs(sum(vorticity_terms)) > 1e-2 * max(abs(t) for t in vorticity_terms)  # rotational
     assert abs(residual) <= 2e-5 * size
     perturbed, size_p = biharmonic_residual(lambda r, z: psi_of(r, z) * (1 + 0.01 * z), rho0, z0, h)
@@ -289,7 +289,12 @@ def test_reduced_functions_match_their_ufuncs():
     w = np.array([0.0, 1e-20, 1e-6, 0.3, 0.8, 0.81, 0.95, 0.998])
     together = np.array([gegenbauer.reduced_functions(x, math.sqrt(x)) for x in w])
     separate = np.stack(
-        [gegenbauer.reduced_h2(w), gegenbauer.reduced_h2_slope(w), gegenbauer.reduced_h3(w), gegenbauer.reduced_h3_slope(w)],
+        [
+            gegenbauer.reduced_h2(w),
+            gegenbauer.reduced_h2_slope(w),
+            gegenbauer.reduced_h3(w),
+            gegenbauer.reduced_h3_slope(w),
+        ],
         axis=-1,
     )
     assert np.allclose(together, separate, rtol=2e-16, atol=0)

@@ -167,14 +167,12 @@ def semi_axes_for(eccentricity, bz=1.0):
 def grid_points(bz, bx, scales, polar_angles):
     points = []
     for theta in polar_angles:
-        direction = np.array([math.sin(theta) * math.cos(AZIMUTH), math.sin(theta) * math.sin(AZIMUTH), math.cos(theta)])
+        direction = np.array(
+            [math.sin(theta) * math.cos(AZIMUTH), math.sin(theta) * math.sin(AZIMUTH), math.cos(theta)]
+        )
         on_surface = direction / math.sqrt((direction[0] ** 2 + direction[1] ** 2) / bx**2 + direction[2] ** 2 / bz**2)
         points.extend(s * on_surface for s in scales)
     return np.array(points)
-
-
-def _as_float(x):
-    return float(x)
 
 
 def grid_errors(eccentricities, scales, polar_angles):
@@ -362,7 +360,8 @@ def _report(rows, title):
         ratio = err / np.maximum(1.0, cond)
         worst = rows[int(np.argmax(ratio))]
         print(f"  {key}: worst error / max(1, cond) over all: {ratio.max():.2e}; largest cond {cond.max():.2e};"
-              f" {np.sum(err > TOLERANCE)} values above 1e-12, all with cond > {cond[err > TOLERANCE].min() if np.any(err > TOLERANCE) else 0:.3g}")
+              f" {np.sum(err > TOLERANCE)} values above 1e-12"
+              + (f", all with cond > {cond[err > TOLERANCE].min():.3g}" if np.any(err > TOLERANCE) else ""))
 
 
 def summary():

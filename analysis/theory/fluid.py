@@ -13,8 +13,6 @@ has no verified closed form, so its viscosity must be measured (≈ 17.8 at the 
 parameters, against 41.2 of plain SRD).
 """
 
-import math
-
 import numpy as np
 
 from . import validation
