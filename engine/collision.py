@@ -130,14 +130,26 @@ def collision_rule(acc, n0, n1, n2, cos_a, sin_a, angular, rule):
 
 
 @njit(cache=True, inline="always")
-def local_coordinate(xa, sa):
-    """Position inside its shifted cell, in [0, 1)."""
-    w = xa - sa
-    return w - math.floor(w)
+def cell_corner(c, ncx, ncy, shift, walls):
+    """Lower corner of cell c of the shifted grid (slit layer j starts at j - 1 + s_y)."""
+    ix = c % ncx
+    iy = (c // ncx) % ncy
+    iz = c // (ncx * ncy)
+    y0 = iy - 1 + shift[1] if walls else iy + shift[1]
+    return ix + shift[0], y0, iz + shift[2]
+
+
+@njit(cache=True, inline="always")
+def local_coordinate(xa, corner, length):
+    """Position inside its cell, in [0, 1): a cell past the periodic face holds x - corner + L."""
+    u = xa - corner
+    if u < 0.0:
+        u += length
+    return u
 
 
 @njit(cache=True, parallel=True)
-def collide(x, v, perm, cell_start, shift, ncx, ncy, ly, walls, angular, thermostat,
+def collide(x, v, perm, cell_start, shift, ncx, ncy, box, walls, angular, thermostat,
             cos_a, sin_a, density, kT, seed, step, sample, cell_e2, cell_dof, skip):
     """One collision step for all cells but those flagged in `skip` (cells touching a body);
     ghost particles fill the wall part of cut cells.
@@ -161,27 +173,28 @@ def collide(x, v, perm, cell_start, shift, ncx, ncy, ly, walls, angular, thermos
             if skip[c]:
                 continue  # a cell touching a body: collided by coupling.collide_body_cells
             acc[:] = 0.0
-            accumulate_fluid(acc, x, v, perm, start, end, shift)
+            k0, k1, k2 = cell_corner(c, ncx, ncy, shift, walls)
+            accumulate_fluid(acc, x, v, perm, start, end, k0, k1, k2, box)
             if walls:
-                accumulate_wall_ghosts_if_cut(acc, c, ncx, ncy, shift, ly, density, kT, seed, step)
+                accumulate_wall_ghosts_if_cut(acc, c, ncx, ncy, shift, box[1], density, kT, seed, step)
             kappa = cell_rule(acc, c, cos_a, sin_a, angular, thermostat, kT, seed, step, rule)
             if kappa < 0.0:
                 continue
             if sample:
                 cell_e2[c] = kappa * kappa * rule[18]
                 cell_dof[c] = 3.0 * (acc[0] - 1.0)
-            apply_rule(x, v, perm, start, end, shift, rule, kappa)
+            apply_rule(x, v, perm, start, end, k0, k1, k2, box, rule, kappa)
 
 
 @njit(cache=True, inline="always")
-def accumulate_fluid(acc, x, v, perm, start, end, shift):
-    """Add the fluid particles perm[start:end] of one cell to its sums."""
+def accumulate_fluid(acc, x, v, perm, start, end, k0, k1, k2, box):
+    """Add the fluid particles perm[start:end] of the cell with corner k to its sums."""
     for k in range(start, end):
         i = perm[k]
         add_particle(acc,
-                     local_coordinate(x[i, 0], shift[0]),
-                     local_coordinate(x[i, 1], shift[1]),
-                     local_coordinate(x[i, 2], shift[2]),
+                     local_coordinate(x[i, 0], k0, box[0]),
+                     local_coordinate(x[i, 1], k1, box[1]),
+                     local_coordinate(x[i, 2], k2, box[2]),
                      v[i, 0], v[i, 1], v[i, 2])
 
 
@@ -208,7 +221,7 @@ def cell_rule(acc, c, cos_a, sin_a, angular, thermostat, kT, seed, step, rule):
 
 
 @njit(cache=True, inline="always")
-def apply_rule(x, v, perm, start, end, shift, rule, kappa):
+def apply_rule(x, v, perm, start, end, k0, k1, k2, box, rule, kappa):
     """v_i' = v_cm + kappa (R v_ic + omega x r_ic) for the fluid particles of one cell."""
     r = rule[3:12]
     w0, w1, w2 = rule[12], rule[13], rule[14]
@@ -217,9 +230,9 @@ def apply_rule(x, v, perm, start, end, shift, rule, kappa):
         a0 = v[i, 0] - rule[0]
         a1 = v[i, 1] - rule[1]
         a2 = v[i, 2] - rule[2]
-        r0 = local_coordinate(x[i, 0], shift[0]) - rule[15]
-        r1 = local_coordinate(x[i, 1], shift[1]) - rule[16]
-        r2 = local_coordinate(x[i, 2], shift[2]) - rule[17]
+        r0 = local_coordinate(x[i, 0], k0, box[0]) - rule[15]
+        r1 = local_coordinate(x[i, 1], k1, box[1]) - rule[16]
+        r2 = local_coordinate(x[i, 2], k2, box[2]) - rule[17]
         v[i, 0] = rule[0] + kappa * (r[0] * a0 + r[1] * a1 + r[2] * a2 + (w1 * r2 - w2 * r1))
         v[i, 1] = rule[1] + kappa * (r[3] * a0 + r[4] * a1 + r[5] * a2 + (w2 * r0 - w0 * r2))
         v[i, 2] = rule[2] + kappa * (r[6] * a0 + r[7] * a1 + r[8] * a2 + (w0 * r1 - w1 * r0))

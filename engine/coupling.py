@@ -25,7 +25,7 @@ from numba import njit, prange
 from . import rng
 from .cell_sums import NSUMS, add_particle
 from .collision import (NRULE, accumulate_fluid, accumulate_wall_ghosts_if_cut, apply_rule,
-                        cell_rule)
+                        cell_corner, cell_rule)
 from .squirmer import surface_scale, surface_velocity_body
 
 NTRANSFER = 6  # momentum (3) and angular momentum about the body's centre (3)
@@ -176,15 +176,10 @@ def collide_body_cells(x, v, perm, cell_start, shift, ncx, ncy, box, walls, angu
         rule = np.empty(NRULE)
         ghost = np.empty((nb * cap, 9))  # local position u, velocity, lever arm r - C
         owner = np.empty(nb * cap, dtype=np.int64)
-        accumulate_fluid(acc, x, v, perm, start, end, shift)
+        corner0, corner1, corner2 = cell_corner(c, ncx, ncy, shift, walls)
+        accumulate_fluid(acc, x, v, perm, start, end, corner0, corner1, corner2, box)
         if walls:
             accumulate_wall_ghosts_if_cut(acc, c, ncx, ncy, shift, box[1], density, kT, seed, step)
-        ix = c % ncx
-        iy = (c // ncx) % ncy
-        iz = c // (ncx * ncy)
-        corner0 = ix + shift[0]
-        corner1 = (iy - 1 + shift[1]) if walls else (iy + shift[1])
-        corner2 = iz + shift[2]
         ng = 0
         for b in range(nb):
             bz = geom[b, 0]
@@ -237,7 +232,7 @@ def collide_body_cells(x, v, perm, cell_start, shift, ncx, ncy, box, walls, angu
         if sample:
             cell_e2[c] = kappa * kappa * rule[18]
             cell_dof[c] = 3.0 * (acc[0] - 1.0)
-        apply_rule(x, v, perm, start, end, shift, rule, kappa)
+        apply_rule(x, v, perm, start, end, corner0, corner1, corner2, box, rule, kappa)
         # what the ghosts gained goes to their body; lever arms from the body's centre
         rm = rule[3:12]
         w0, w1, w2 = rule[12], rule[13], rule[14]

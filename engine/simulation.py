@@ -128,7 +128,7 @@ class Simulation:
         if b is not None:
             nlisted = coupling.mark_body_cells(b.C, b.geom, shift, ncx, ncy, ncz, self.walls,
                                                self.skip, self.cell_list)
-        collision.collide(self.x, self.v, self.perm, self.cell_start, shift, ncx, ncy, self.box[1],
+        collision.collide(self.x, self.v, self.perm, self.cell_start, shift, ncx, ncy, self.box,
                           self.walls, self.angular, self.thermostat, self.cos_a, self.sin_a,
                           self.density, self.kT, self.seed, self.step, sample,
                           self.cell_e2, self.cell_dof, self.skip)

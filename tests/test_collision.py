@@ -24,7 +24,7 @@ def _stream_and_sort(sim):
 
 def _collide(sim, shift):
     ncx, ncy, _ = sim.grid.shape
-    collision.collide(sim.x, sim.v, sim.perm, sim.cell_start, shift, ncx, ncy, sim.box[1],
+    collision.collide(sim.x, sim.v, sim.perm, sim.cell_start, shift, ncx, ncy, sim.box,
                       sim.walls, sim.angular, sim.thermostat, sim.cos_a, sim.sin_a,
                       sim.density, sim.kT, sim.seed, sim.step, False, sim.cell_e2, sim.cell_dof, sim.skip)
 
