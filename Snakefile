@@ -1,10 +1,20 @@
 # Top-level workflow. Rules live in workflow/rules/*.smk; the default target is declared
 # here because Snakemake ignores the default target of an included file.
+#
+#   snakemake                                    the default (reduced) sweep, config/config.yaml
+#   snakemake --configfile config/paper.yaml     the paper's study
+# See docs/pipeline.md.
 
 include: "workflow/rules/theory.smk"
+include: "workflow/rules/common.smk"
+include: "workflow/rules/runs.smk"
+include: "workflow/rules/aggregate.smk"
+include: "workflow/rules/figures.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:
     default_target: True
     input:
         THEORY_FIGURES,
+        PIPELINE_TARGETS,

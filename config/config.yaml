@@ -38,4 +38,4 @@ fixed_points:
   late_fraction: 0.34
   capture_distance_over_bx: 0.5
   min_captured_fraction: 0.5
-  stationarity_z: 2.0
+  stationarity_confidence: 0.99

@@ -124,11 +124,14 @@ properties:
         minimum: 0
         maximum: 1
         default: 0.5
-      stationarity_z:
-        description: Late-window halves of <cos theta> and <d_s> must agree within z standard errors.
+      stationarity_confidence:
+        description: >
+          Paired t-test of the late-window halves of <cos theta> and <d_s> over the captured
+          seeds; a point without drift fails it with probability 1 - confidence.
         type: number
         exclusiveMinimum: 0
-        default: 2.0
+        exclusiveMaximum: 1
+        default: 0.99
       bootstrap_resamples:
         type: integer
         minimum: 100

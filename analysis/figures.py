@@ -1,0 +1,247 @@
+"""Figures of the two-squirmer study (matplotlib, one style: analysis/style.mplstyle).
+
+- ``figure_7``: <d_s> and <cos theta> against tU0/sigma for pushers, neutral squirmers and
+  pullers at the base point, the seed spread (+- one standard deviation) shaded.
+- ``figure_9``: <cos theta> of pullers for several initial angles theta0.
+- ``phase_diagram``: the fixed-point <cos theta> over (beta, bz/bx) or (beta, Ly/bz), a cross
+  where no fixed point exists.
+- ``comparison``: walls against periodic y, or spheres against spheroids: the time series of
+  the base point and of its variant side by side.
+
+Every function takes the aggregate dataset (analysis.aggregate) and/or the fixed-point table
+(analysis.fixed_points) and the base point of the sweep; each draws what the sweep holds and
+says so in the panel when a parameter was not varied (the reduced default sweep varies beta
+only). ``save`` writes PNG and PDF.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from analysis.fixed_points import PAPER_CRITICAL_BETA, matching_rows  # noqa: E402
+from analysis.sweep import GRID_PARAMETERS, canonical_point  # noqa: E402
+
+STYLE = Path(__file__).with_name("style.mplstyle")
+TAU_LABEL = r"$tU_0/\sigma$"
+COS_LABEL = r"$\langle\cos\theta\rangle$"
+DS_LABEL = r"$\langle d_s\rangle / a$"
+# The paper's line styles for Fig. 7: pullers solid blue, neutral dashed black, pushers dotted red.
+PAPER_STYLES = {4.0: ("tab:blue", "-"), 0.0: ("black", "--"), -4.0: ("tab:red", ":")}
+
+
+def use_style():
+    plt.style.use(STYLE)
+
+
+def save(figure, stem) -> list[Path]:
+    """Write stem.png and stem.pdf; return both paths."""
+    stem = Path(stem)
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    paths = [stem.with_suffix(".png"), stem.with_suffix(".pdf")]
+    for path in paths:
+        figure.savefig(path)
+    plt.close(figure)
+    return paths
+
+
+# --------------------------------------------------------------------------------------------
+# Selections around the base point
+
+
+def around_base(timeseries: xr.Dataset, base: dict, free: tuple[str, ...]) -> xr.Dataset | None:
+    """The aggregate at the base point with the `free` parameters left to vary; None if the
+    base point is not in the sweep. Free values without any run are dropped."""
+    base = canonical_point(base)
+    fixed = {name: base[name] for name in GRID_PARAMETERS if name not in free}
+    for name, value in fixed.items():
+        if value not in timeseries[name].values:
+            return None
+    selected = timeseries.sel(fixed)
+    for name in free:
+        others = [d for d in selected["cos_theta_count"].dims if d != name]
+        keep = (selected["cos_theta_count"] > 0).any(others)
+        selected = selected.isel({name: np.flatnonzero(keep.values)})
+    return selected if all(selected.sizes[name] > 0 for name in free) else None
+
+
+def rows_around_base(table: pd.DataFrame, base: dict, free: tuple[str, ...]) -> pd.DataFrame:
+    """The fixed-point rows at the base point, the `free` parameters varying."""
+    base = canonical_point(base)
+    return matching_rows(table, {name: base[name] for name in GRID_PARAMETERS if name not in free})
+
+
+def _note(ax, text):
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=8, color="0.4", wrap=True)
+
+
+def _band(ax, tau, mean, std, color, linestyle, label, shade=True):
+    ax.plot(tau, mean, color=color, linestyle=linestyle, label=label)
+    if shade:
+        ax.fill_between(tau, mean - std, mean + std, color=color, alpha=0.18, linewidth=0)
+
+
+def _beta_style(beta, index, count):
+    if float(beta) in PAPER_STYLES:
+        return PAPER_STYLES[float(beta)]
+    return plt.get_cmap("viridis")(index / max(count - 1, 1)), "-"
+
+
+def _beta_label(beta):
+    kind = "puller" if beta > 0 else ("pusher" if beta < 0 else "neutral")
+    return rf"$\beta = {beta:g}$ ({kind})"
+
+
+# --------------------------------------------------------------------------------------------
+# Figures
+
+
+def figure_7(timeseries: xr.Dataset, base: dict):
+    """<d_s> (top) and <cos theta> (bottom) for every beta at the base point."""
+    use_style()
+    figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 5.0))
+    data = around_base(timeseries, base, ("beta",))
+    if data is None:
+        _note(top, "the base point is not in this sweep")
+        return figure
+    tau = data["tau"].values
+    betas = data["beta"].values
+    for i, beta in enumerate(betas):
+        color, linestyle = _beta_style(beta, i, len(betas))
+        point = data.sel(beta=beta)
+        label = _beta_label(beta) + f", {int(point['cos_theta_count'].max())} seeds"
+        _band(top, tau, point["surface_distance_mean"], point["surface_distance_std"], color, linestyle, label)
+        _band(bottom, tau, point["cos_theta_mean"], point["cos_theta_std"], color, linestyle, label)
+    top.set_ylabel(DS_LABEL)
+    top.set_ylim(bottom=0)
+    bottom.set_ylabel(COS_LABEL)
+    bottom.set_xlabel(TAU_LABEL)
+    bottom.set_xlim(tau[0], tau[-1])
+    top.legend(loc="upper left")
+    top.set_title(_base_title(base, exclude=("beta",)))
+    return figure
+
+
+def figure_9(timeseries: xr.Dataset, base: dict):
+    """<cos theta> at the base point for every initial angle theta0."""
+    use_style()
+    figure, ax = plt.subplots()
+    data = around_base(timeseries, base, ("theta0_over_pi",))
+    if data is None:
+        _note(ax, "the base point is not in this sweep")
+        return figure
+    tau = data["tau"].values
+    angles = data["theta0_over_pi"].values
+    cmap = plt.get_cmap("viridis")
+    for i, angle in enumerate(angles):
+        point = data.sel(theta0_over_pi=angle)
+        color = cmap(i / max(len(angles) - 1, 1))
+        sixteenths = angle * 16
+        label = rf"$\theta_0 = {sixteenths:g}\pi/16$" if abs(sixteenths - round(sixteenths)) < 1e-9 else rf"$\theta_0 = {angle:g}\pi$"
+        _band(ax, tau, point["cos_theta_mean"], point["cos_theta_std"], color, "-", label, shade=len(angles) <= 3)
+    if len(angles) == 1:
+        _note(ax, "one theta0 in this sweep")
+    ax.set_xlabel(TAU_LABEL)
+    ax.set_ylabel(COS_LABEL)
+    ax.set_xlim(tau[0], tau[-1])
+    ax.set_ylim(0, 1.02)
+    ax.legend(loc="lower right", ncol=2)
+    ax.set_title(_base_title(base, exclude=("theta0_over_pi",)))
+    return figure
+
+
+def phase_diagram(table: pd.DataFrame, base: dict, y: str):
+    """The fixed-point <cos theta> over (beta, y), y = "aspect" (bz/bx) or "Ly_over_bz"."""
+    use_style()
+    free = ("beta", "aspect") if y == "aspect" else ("beta", "Ly")
+    rows = rows_around_base(table, base, free).copy()
+    figure, ax = plt.subplots(figsize=(4.8, 3.4))
+    if rows.empty:
+        _note(ax, "the base point is not in this sweep")
+        return figure
+    rows["Ly_over_bz"] = rows["Ly"] / rows["bz"]
+    found = rows[rows["fixed_point"]]
+    missing = rows[~rows["fixed_point"]]
+    scatter = ax.scatter(
+        found["beta"], found[y], c=found["cos_theta"], cmap="viridis", vmin=0.5, vmax=1.0, marker="s", s=150, edgecolors="k", linewidths=0.5
+    )
+    ax.scatter(missing["beta"], missing[y], marker="x", s=60, color="0.35", label="no fixed point")
+    for _, row in found.iterrows():
+        ax.annotate(f"{row['cos_theta']:.2f}", (row["beta"], row[y]), xytext=(0, 9), textcoords="offset points", ha="center", fontsize=6.5)
+    figure.colorbar(scatter, ax=ax, label=r"fixed-point $\langle\cos\theta\rangle$")
+    if y == "aspect":
+        for aspect, beta_c in PAPER_CRITICAL_BETA.items():
+            if not np.isclose(rows["aspect"], aspect).any():
+                continue
+            ax.plot([beta_c, beta_c], [aspect - 0.25, aspect + 0.25], color="tab:red", linewidth=1.2)
+        ax.plot([], [], color="tab:red", label=r"paper's critical $\beta$")
+        ax.set_ylabel(r"$b_z/b_x$")
+    else:
+        ax.axhline(2.0, color="tab:red", linestyle="--", linewidth=1.0, label=r"paper: none for $L_y/b_z \geq 2$")
+        ax.set_ylabel(r"$L_y/b_z$")
+    values = np.unique(rows[y])
+    pad = 0.5 * (np.ptp(values) if values.size > 1 else 1.0)
+    ax.set_ylim(values.min() - pad, values.max() + pad)
+    ax.set_xlabel(r"$\beta = B_2/B_1$")
+    ax.legend(loc="lower left", fontsize=6.5)
+    if values.size == 1:
+        ax.set_title(f"only {y} = {values[0]:g} in this sweep; " + _base_title(base, exclude=free))
+    else:
+        ax.set_title(_base_title(base, exclude=free))
+    return figure
+
+
+def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labels: tuple[str, str]):
+    """The base point (solid) against its variant `parameter` = `variant` (dashed), for every
+    beta: <d_s> (top) and <cos theta> (bottom)."""
+    use_style()
+    figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 5.0))
+    data = around_base(timeseries, base, ("beta", parameter))
+    if data is None:
+        _note(top, "the base point is not in this sweep")
+        return figure
+    tau = data["tau"].values
+    base_value = canonical_point(base)[parameter]
+    betas = data["beta"].values
+    present = list(data[parameter].values)
+    for i, beta in enumerate(betas):
+        color, _ = _beta_style(beta, i, len(betas))
+        for value, linestyle, label in ((base_value, "-", labels[0]), (variant, "--", labels[1])):
+            if value not in present:
+                continue
+            point = data.sel(beta=beta, **{parameter: value})
+            if int(point["cos_theta_count"].max()) == 0:
+                continue
+            text = _beta_label(beta) + f", {label}"
+            _band(top, tau, point["surface_distance_mean"], point["surface_distance_std"], color, linestyle, text, shade=False)
+            _band(bottom, tau, point["cos_theta_mean"], point["cos_theta_std"], color, linestyle, text, shade=False)
+    if variant not in present:
+        _note(top, f"no runs with {labels[1]} in this sweep")
+    top.set_ylabel(DS_LABEL)
+    top.set_ylim(bottom=0)
+    bottom.set_ylabel(COS_LABEL)
+    bottom.set_xlabel(TAU_LABEL)
+    bottom.set_xlim(tau[0], tau[-1])
+    top.legend(loc="upper left", fontsize=6.5)
+    top.set_title(_base_title(base, exclude=("beta", parameter)))
+    return figure
+
+
+def _base_title(base: dict, exclude=()) -> str:
+    base = canonical_point(base)
+    parts = {
+        "aspect": rf"$b_z/b_x = {base['aspect']:g}$",
+        "bx": rf"$b_x = {base['bx']:g}$",
+        "beta": rf"$\beta = {base['beta']:g}$",
+        "Ly": rf"$L_y = {base['Ly']}$",
+        "walls": "walls" if base["walls"] == "slit" else "periodic y",
+        "theta0_over_pi": rf"$\theta_0 = {base['theta0_over_pi']:g}\pi$",
+    }
+    return ", ".join(text for name, text in parts.items() if name not in exclude)

@@ -1,0 +1,294 @@
+"""The Snakemake workflow, through its command line (python -m snakemake), on small configs.
+
+Dry runs check the sweep size and cost printout, validation before any job starts and the
+cluster profile. The caching tests run the workflow for real in a copy of the repository whose
+engine command is replaced by a stand-in that writes synthetic run files in the engine's
+contract layout (fast, and independent of the engine's physics); an edit of the copied
+engine's sources must then rerun every run it made.
+"""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+
+# A stand-in for `python -m engine run`: synthetic two-body trajectories written with the
+# engine's own writer (engine.io.write_run), so the file has the contract's layout. Pullers
+# (beta > 0) align and stay at a gap of 0.3 cells; the others separate after the collision.
+FAKE_ENGINE_MAIN = '''
+import argparse
+import sys
+
+import numpy as np
+
+from engine.io import write_run
+from engine.scene import load_scene
+
+parser = argparse.ArgumentParser(prog="fake engine")
+commands = parser.add_subparsers(dest="command", required=True)
+run = commands.add_parser("run")
+run.add_argument("scene")
+run.add_argument("--out", required=True)
+run.add_argument("--threads", type=int, default=1)
+run.add_argument("--checkpoint-every", type=int, default=0)
+run.add_argument("--resume", action="store_true")
+args = parser.parse_args()
+if args.command != "run":
+    sys.exit(2)
+
+scene = load_scene(args.scene)
+b = scene.bodies[0]
+e = b.eccentricity  # Keller-Wu U0 (Eq. 29); e = 0.87 here, far from the cancellation at e -> 0
+U0 = b.B1 / e * (1 / e - (1 / e**2 - 1) * np.arctanh(e))
+n = scene.run.steps // scene.run.sample_every
+t = np.arange(1, n + 1) * scene.run.sample_every * scene.fluid.dt
+tau = t * U0 / (2 * b.bz)
+rng = np.random.default_rng(scene.run.seed)
+meet = np.clip(tau / 0.5, 0, 1)
+gap = 3.0 * (1 - meet) + 0.3 + rng.uniform(0, 0.05, n)
+if b.beta <= 0:
+    gap += 2.0 * np.clip(tau - 0.5, 0, None)
+tilt = 0.4 * (1 - meet) if b.beta > 0 else 0.4 * (1 - meet) + 0.3 * np.clip(tau - 0.5, 0, None)
+e1 = np.stack([np.sin(tilt), 0 * tilt, np.cos(tilt)], axis=1)
+e2 = e1 * [-1, 1, 1]
+centre = np.array(b.position) * [0, 1, 1] + [scene.box[0] / 2, 0, 0]
+c1 = centre - np.outer(b.bx + gap / 2, [1, 0, 0])
+c2 = centre + np.outer(b.bx + gap / 2, [1, 0, 0])
+half = tilt / 2
+q1 = np.stack([np.cos(half), 0 * half, np.sin(half), 0 * half], axis=1)
+q2 = np.stack([np.cos(half), 0 * half, -np.sin(half), 0 * half], axis=1)
+samples = {
+    "time": t,
+    "temperature": np.ones(n),
+    "momentum": np.zeros((n, 3)),
+    "velocity_profile": np.zeros((n, scene.box[1], 3)),
+    "position": np.stack([c1, c2], axis=1),
+    "orientation": np.stack([e1, e2], axis=1),
+    "velocity": 0.8 * U0 * np.stack([e1, e2], axis=1),
+    "angular_velocity": np.zeros((n, 2, 3)),
+    "quaternion": np.stack([q1, q2], axis=1),
+}
+write_run(args.out, scene, samples, engine_version="fake", git_revision="fake")
+'''
+
+SMALL = {
+    "name": "test",
+    "reduced": "test sweep",
+    "scene_template": "config/scenes/pair_slit.yaml",
+    "seeds": 2,
+    "engine": {"threads": 1, "cost_ns_per_particle_step": 30},
+    "sampling": {"samples_per_time_unit": 10},
+    "base": {
+        "aspect": 2, "bx": 2, "beta": 4, "B1": 0.05, "Ly": 5, "walls": "slit", "wall_potential": True,
+        "L_factor": 8, "theta0_over_pi": 0.375, "dcm_over_bz": 3, "duration": 1.5,
+    },
+    "studies": {"squirmer_type": {"product": {"beta": [-4, 4]}}},
+    "fixed_points": {},
+}  # fmt: skip
+
+
+def snakemake(*args, workdir, check=True):
+    """Run the Snakemake CLI on the workflow in `workdir` (a copy of the repository, so that
+    runs and Snakemake's metadata stay out of the real one); return (returncode, output)."""
+    command = [sys.executable, "-m", "snakemake", "-s", str(workdir / "Snakefile"), "--directory", str(workdir), *map(str, args)]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    output = result.stdout + result.stderr
+    if check and result.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(map(str, args))} failed:\n{output[-5000:]}")
+    return result.returncode, output
+
+
+def job_counts(output) -> dict[str, int]:
+    """The dry run's job table (rule -> count)."""
+    table = output.split("Job stats:")[-1]
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", table, re.MULTILINE)}
+
+
+def jobs_of(output, rule) -> list[str]:
+    """The `run` wildcard of every job of `rule` in a dry run's output."""
+    blocks = output.split(f"rule {rule}:")[1:]
+    return [re.search(r"wildcards: run=(\S+)", block).group(1) for block in blocks]
+
+
+def write_config(path, config):
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+    return path
+
+
+# --- dry runs -------------------------------------------------------------------------------------
+
+
+@pytest.fixture
+def repo_copy(tmp_path):
+    """The workflow, the configs and the analysis and engine packages, copied; the engine's
+    command line replaced by the synthetic stand-in."""
+    copy = tmp_path / "repo"
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "results", ".snakemake")
+    for name in ("workflow", "config", "analysis", "engine"):
+        shutil.copytree(REPO / name, copy / name, ignore=ignore)
+    shutil.copy(REPO / "Snakefile", copy / "Snakefile")
+    (copy / "engine" / "__main__.py").write_text(FAKE_ENGINE_MAIN)
+    return copy
+
+
+
+
+def test_default_sweep_prints_its_size_and_cost(repo_copy):
+    _, output = snakemake("-n", workdir=repo_copy)
+    assert re.search(r"\[default \(reduced\)\] Sweep: 9 runs \(3 grid points x 3 seeds\), estimated [0-9.]+ core-hours", output)
+    counts = job_counts(output)
+    assert counts["run_engine"] == 9 and counts["observables"] == 9 and counts["aggregate"] == 1
+    assert counts["summary"] == 1 and sum(v for k, v in counts.items() if k.startswith("figure_")) == 6
+
+
+@pytest.mark.slow
+def test_paper_study_on_the_cluster_profile(repo_copy):
+    _, output = snakemake(
+        "-n", "--cores", "64", "--configfile", "config/paper.yaml",
+        "--workflow-profile", "workflow/profiles/slurm", workdir=repo_copy,
+    )  # fmt: skip
+    assert re.search(r"\[paper\] Sweep: 260 runs \(52 grid points x 5 seeds\)", output)
+    assert job_counts(output)["run_engine"] == 260
+    block = output[output.index("rule run_engine:") :].split("\n\n")[0]
+    assert "threads: 8" in block
+    mem_mb = int(re.search(r"mem_mb=(\d+)", block).group(1))
+    runtime = int(re.search(r"runtime=(\d+)", block).group(1))
+    assert 1000 < mem_mb < 16000 and 10 <= runtime < 24 * 60
+
+
+def test_a_bad_config_value_fails_before_any_job(repo_copy):
+    config = {**SMALL, "studies": {"s": {"product": {"beta": [4], "bx": [2, -1]}}}}
+    code, output = snakemake("-n", "--configfile", write_config(repo_copy / "bad.yaml", config), workdir=repo_copy, check=False)
+    assert code != 0 and "Job stats" not in output
+    assert "-1 is less than or equal to the minimum of 0" in output and "['bx'][1]" in output
+
+
+def test_a_grid_point_the_engine_rejects_fails_before_any_job_and_is_named(repo_copy):
+    config = {**SMALL, "studies": {"s": {"product": {"Ly": [5, 4]}}}}
+    code, output = snakemake("-n", "--configfile", write_config(repo_copy / "bad.yaml", config), workdir=repo_copy, check=False)
+    assert code != 0 and "Job stats" not in output
+    assert "grid point aspect~2/bx~2/beta~4/B1~0.05/Ly~4/walls~slit" in output
+    assert "does not fit between the walls" in output
+
+
+# --- cached reruns, in a copy of the repository with a stand-in engine --------------------------------
+
+
+def test_cached_reruns(repo_copy):
+    run = lambda *args, **kw: snakemake(*args, workdir=repo_copy, **kw)  # noqa: E731
+    config = write_config(repo_copy / "small.yaml", SMALL)
+    run("--cores", "2", "--configfile", config, "--until", "run_engine")
+    runs = sorted(repo_copy.glob("results/runs/**/run.nc"))
+    assert len(runs) == 4
+
+    # the same config again: nothing to do
+    _, output = run("-n", "--configfile", config, "--until", "run_engine")
+    assert job_counts(output).get("total", 0) == 0
+    assert "4 have a run.nc already, 0 to make" in output
+
+    # one more grid value: only the new point's runs
+    more = write_config(repo_copy / "more.yaml", {**SMALL, "studies": {"squirmer_type": {"product": {"beta": [-4, 0, 4]}}}})
+    _, output = run("-n", "--configfile", more, "--until", "run_engine")
+    assert job_counts(output)["run_engine"] == 2
+    assert all("/beta~0/" in run for run in jobs_of(output, "run_engine"))
+
+    # a change of the engine's code: every run it made is out of date
+    with open(repo_copy / "engine" / "rng.py", "a") as f:
+        f.write("\n# an edit of the engine\n")
+    _, output = run("-n", "--configfile", config, "--until", "run_engine")
+    assert job_counts(output)["run_engine"] == 4
+    assert "Params have changed since last execution" in output
+
+
+# --- the whole pipeline on synthetic runs -------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_the_whole_pipeline_and_its_report(repo_copy):
+    pytest.importorskip("analysis.observables")
+    run = lambda *args, **kw: snakemake(*args, workdir=repo_copy, **kw)  # noqa: E731
+    config = write_config(repo_copy / "small.yaml", {**SMALL, "seeds": 3})
+    run("--cores", "2", "--configfile", config)
+    results = repo_copy / "results"
+    table = pd.read_csv(results / "aggregate/fixed_points.csv").set_index("beta")
+    assert table.loc[4.0, "fixed_point"] and not table.loc[-4.0, "fixed_point"]
+    assert table.loc[4.0, "cos_theta"] == pytest.approx(1.0, abs=1e-6)  # the stand-in's pullers end parallel
+    assert table.loc[4.0, "speed"] == pytest.approx(0.8, abs=1e-6)
+    for name in ("fig7_squirmer_types", "fig9_initial_angle", "phase_beta_aspect", "phase_beta_slit_width", "walls_vs_periodic", "spheres_vs_spheroids"):
+        assert (results / f"figures/{name}.png").stat().st_size > 10_000
+        assert (results / f"figures/{name}.pdf").exists()
+    summary = (results / "summary.md").read_text()
+    assert "reduced sweep" in summary and "| 0.77 |" in summary
+    _, output = run("--report", results / "report.html", "--configfile", config)
+    report = (results / "report.html").read_text()
+    assert "fig7_squirmer_types.png" in report and "Fig. 7 of the paper" in report
+    _, output = run("-n", "--configfile", config)
+    assert "Nothing to be done" in output
+
+
+# --- the figures on a synthetic aggregate ------------------------------------------------------------
+
+
+def synthetic_aggregate():
+    import xarray as xr
+
+    from analysis import aggregate
+    from analysis.sweep import canonical_point, run_path
+
+    rng = np.random.default_rng(3)
+    tau = np.round(np.arange(61) / 20, 10)
+    runs = []
+    base = canonical_point(SMALL["base"] | {"duration": 3})
+    points = [{"beta": b} for b in (-4, 0, 4)] + [{"aspect": 3, "beta": b} for b in (0, 4)]
+    points += [{"theta0_over_pi": t} for t in (0.125, 0.25)] + [{"walls": "none"}, {"aspect": 1}]
+    for changes in points:
+        p = {**base, **changes}
+        pull = p["beta"] > 0 and p["walls"] == "slit" and p["aspect"] > 1
+        for s in range(3):
+            cos = np.where(tau < 1, 0.38 + 0.4 * tau, 0.78) + rng.normal(0, 0.01, tau.size)
+            ds = np.where(tau < 1, 4 * (1 - tau), 0.3) + (0 if pull else 2 * np.clip(tau - 1, 0, None))
+            runs.append(
+                xr.Dataset(
+                    {"cos_theta": ("tau", cos), "surface_distance": ("tau", ds + rng.uniform(0, 0.05, tau.size)),
+                     "swimming_speed": (("tau", "body"), np.full((tau.size, 2), 0.8))},
+                    coords={"tau": tau},
+                    attrs={**{k: (int(v) if isinstance(v, bool) else v) for k, v in p.items()}, "run": run_path(p, s), "seed_index": s, "engine_version": "t"},
+                )
+            )  # fmt: skip
+    return base, aggregate.aggregate_timeseries(runs, 20)
+
+
+def test_figures_from_a_synthetic_aggregate(tmp_path):
+    from analysis import figures
+    from analysis.fixed_points import Criterion, fixed_point_table
+
+    base, timeseries = synthetic_aggregate()
+    table = fixed_point_table(timeseries, Criterion())
+    assert set(table[table["fixed_point"]]["beta"]) == {4.0}
+    made = {
+        "fig7": figures.figure_7(timeseries, base),
+        "fig9": figures.figure_9(timeseries, base),
+        "phase_aspect": figures.phase_diagram(table, base, y="aspect"),
+        "phase_slit": figures.phase_diagram(table, base, y="Ly_over_bz"),
+        "walls": figures.comparison(timeseries, base, "walls", "none", ("walls", "periodic y")),
+        "spheres": figures.comparison(timeseries, base, "aspect", 1.0, ("spheroid", "sphere")),
+    }
+    fig7 = made["fig7"]
+    assert len(fig7.axes[0].lines) == 3 and len(fig7.axes[1].collections) == 3  # three beta, shaded
+    assert len(made["fig9"].axes[0].lines) == 3  # theta0 = 1/8, 1/4, 3/8
+    phase = made["phase_aspect"].axes[0]
+    found, missing = phase.collections[0], phase.collections[1]
+    assert len(found.get_offsets()) == 2 and len(missing.get_offsets()) == 4  # fixed points: beta 4 at bz/bx 2, 3
+    for name, figure in made.items():
+        paths = figures.save(figure, tmp_path / name)
+        assert all(p.stat().st_size > 5_000 for p in paths)
+    assert os.path.getsize(tmp_path / "fig7.pdf") > 5_000

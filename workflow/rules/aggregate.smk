@@ -1,0 +1,28 @@
+# Seed statistics on the common axis tU0/sigma, and the fixed points.
+
+
+rule aggregate:
+    input:
+        expand(run_file("{run}", "observables.nc"), run=RUNS),
+    output:
+        f"{AGGREGATE_DIR}/timeseries.nc",
+    params:
+        samples_per_time_unit=config["sampling"]["samples_per_time_unit"],
+    resources:
+        runtime=30,
+    script:
+        "../scripts/aggregate.py"
+
+
+rule fixed_points:
+    input:
+        f"{AGGREGATE_DIR}/timeseries.nc",
+    output:
+        csv=f"{AGGREGATE_DIR}/fixed_points.csv",
+        nc=f"{AGGREGATE_DIR}/fixed_points.nc",
+    params:
+        criterion=config["fixed_points"],
+    resources:
+        runtime=30,
+    script:
+        "../scripts/fixed_points.py"

@@ -1,0 +1,65 @@
+# Configuration, validation and the sweep table. Everything here runs when Snakemake parses
+# the workflow, i.e. before any job starts: a bad config or a grid point the engine would
+# reject stops the workflow here, and the size and cost of the sweep are printed.
+
+import os
+import sys
+from pathlib import Path
+
+import yaml
+from snakemake.utils import validate
+
+REPO = Path(workflow.basedir)
+# Jobs (shell commands, scripts) import engine/ and analysis/ from this checkout.
+sys.path.insert(0, str(REPO))
+os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), os.environ.get("PYTHONPATH")) if p)
+
+from analysis import sweep
+from engine.provenance import engine_version, source_hash
+
+
+def repo_path(path):
+    """A config path: absolute, or relative to the repository."""
+    path = Path(path)
+    return path if path.is_absolute() else REPO / path
+
+
+# The default sweep unless --configfile gave another one. (Not a `configfile:` directive:
+# Snakemake would merge a --configfile into it, studies of both configs included.)
+if not config:
+    config.update(yaml.safe_load(repo_path("config/config.yaml").read_text()))
+validate(config, str(REPO / "workflow/schemas/config.schema.yaml"))
+
+SCENE_TEMPLATE = yaml.safe_load(repo_path(config["scene_template"]).read_text())
+SWEEP = sweep.expand_sweep(config, SCENE_TEMPLATE)
+SWEPT = sweep.swept_parameters(SWEEP)
+RUNS = list(SWEEP.index)
+
+# An engine change reruns every run it made (Snakemake sees a rule's params, not the modules
+# its command imports; see shared NOTES.md).
+ENGINE_FINGERPRINT = f"{engine_version()}+{source_hash()}"
+
+RUN_DIR = "results/runs"
+AGGREGATE_DIR = "results/aggregate"
+FIGURE_DIR = "results/figures"
+
+
+def run_file(run, name):
+    return f"{RUN_DIR}/{run}/{name}"
+
+
+if workflow.is_main_process:
+    existing = [run for run in RUNS if Path(run_file(run, "run.nc")).exists()]
+    print(
+        f"[{config['name']}] {sweep.describe(SWEEP, existing)} "
+        f"(engine cost {config['engine']['cost_ns_per_particle_step']} ns per particle-step, "
+        f"{config['engine']['threads']} thread(s) per run)",
+        file=sys.stderr,
+    )
+    engine_warnings = sorted({w for text in SWEEP["warnings"] for w in text.splitlines() if w})
+    for text in engine_warnings:
+        print(f"[{config['name']}] engine warning: {text}", file=sys.stderr)
+
+
+wildcard_constraints:
+    run=r"aspect~[^/]+(/[^/]+)*/seed~\d+",

@@ -1,0 +1,34 @@
+# The summary beside the paper's numbers, and the report's front page.
+#   snakemake --report results/report.html    (after a run; or --report-after-run)
+
+report: "../report/workflow.rst"
+
+
+rule summary:
+    input:
+        fixed_points=f"{AGGREGATE_DIR}/fixed_points.csv",
+        timeseries=f"{AGGREGATE_DIR}/timeseries.nc",
+    output:
+        report("results/summary.md", caption="../report/summary.rst", category="Summary"),
+    params:
+        base=config["base"],
+        name=config["name"],
+        reduced=config["reduced"],
+        runs=len(RUNS),
+        points=SWEEP["point"].nunique(),
+        seeds=config["seeds"],
+        core_hours=float(SWEEP["core_hours"].sum()),
+        cost_ns=config["engine"]["cost_ns_per_particle_step"],
+        engine=ENGINE_FINGERPRINT,
+        criterion=config["fixed_points"],
+    script:
+        "../scripts/summary.py"
+
+
+PIPELINE_TARGETS = [
+    f"{AGGREGATE_DIR}/timeseries.nc",
+    f"{AGGREGATE_DIR}/fixed_points.csv",
+    f"{AGGREGATE_DIR}/fixed_points.nc",
+    *FIGURE_FILES,
+    "results/summary.md",
+]

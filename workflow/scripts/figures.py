@@ -1,0 +1,30 @@
+"""Snakemake script: one figure of the study (analysis.figures), as PNG and PDF."""
+
+from pathlib import Path
+
+import pandas as pd
+
+from analysis import figures
+from analysis.aggregate import open_timeseries
+
+name = snakemake.params.figure  # noqa: F821 - set by Snakemake
+base = snakemake.params.base  # noqa: F821
+timeseries = open_timeseries(snakemake.input.timeseries)  # noqa: F821
+table = pd.read_csv(snakemake.input.fixed_points)  # noqa: F821
+
+if name == "fig7_squirmer_types":
+    figure = figures.figure_7(timeseries, base)
+elif name == "fig9_initial_angle":
+    figure = figures.figure_9(timeseries, base)
+elif name == "phase_beta_aspect":
+    figure = figures.phase_diagram(table, base, y="aspect")
+elif name == "phase_beta_slit_width":
+    figure = figures.phase_diagram(table, base, y="Ly_over_bz")
+elif name == "walls_vs_periodic":
+    figure = figures.comparison(timeseries, base, "walls", "none", ("walls", "periodic y"))
+elif name == "spheres_vs_spheroids":
+    figure = figures.comparison(timeseries, base, "aspect", 1.0, (f"bz/bx = {base['aspect']:g}", "sphere"))
+else:
+    raise ValueError(f"figure = {name!r}: no such figure")
+
+figures.save(figure, Path(snakemake.output.png).with_suffix(""))  # noqa: F821

@@ -1,0 +1,51 @@
+"""Snakemake script: results/summary.md, the reproduced numbers beside the paper's."""
+
+import pandas as pd
+
+from analysis.fixed_points import paper_comparison
+from analysis.sweep import GRID_PARAMETERS
+
+p = snakemake.params  # noqa: F821 - set by Snakemake
+table = pd.read_csv(snakemake.input.fixed_points)  # noqa: F821
+
+lines = [f"# Two squirmers in a slit: {p.name}", ""]
+if p.reduced:
+    lines += [f"**This is a reduced sweep, not the paper's study.** {p.reduced.strip()}", ""]
+lines += [
+    f"{p.runs} runs: {p.points} grid points x {p.seeds} seeds; estimated {p.core_hours:.3g} core-hours "
+    f"at {p.cost_ns} ns per particle-step. Engine {p.engine}.",
+    "",
+    "Reference: Theers, Westphal, Gompper, Winkler, Soft Matter 12, 7372 (2016), Sec. VI. Each entry is taken "
+    "at the sweep's base point with one parameter changed, as in the paper. Base point: "
+    + ", ".join(f"{k} = {v}" for k, v in p.base.items())
+    + ".",
+    "",
+    "| quantity | paper | this sweep | agrees |",
+    "|---|---|---|---|",
+]
+for row in paper_comparison(table, p.base):
+    lines.append(f"| {row.quantity} | {row.paper} | {row.reproduced} | {row.agrees} |")
+
+criterion = p.criterion
+lines += [
+    "",
+    "Fixed-point criterion (docs/pipeline.md): late window = last "
+    f"{criterion['late_fraction']:g} of the run; a seed is captured if d_s < "
+    f"{criterion['capture_distance_over_bx']:g} bx throughout it; a fixed point needs more than "
+    f"{criterion['min_captured_fraction']:g} of the seeds (and at least 2) captured and no drift of <cos theta> "
+    f"and <d_s> between the halves of the late window (paired t-test at {criterion['stationarity_confidence']:g}). Intervals: "
+    f"{criterion['confidence']:g} bootstrap over the captured seeds.",
+    "",
+    "## Every grid point",
+    "",
+]
+varied = [name for name in GRID_PARAMETERS if table[name].nunique() > 1] or ["beta"]
+columns = [*varied, "seeds", "captured", "fixed_point", "cos_theta", "cos_theta_low", "cos_theta_high", "surface_distance", "speed"]
+shown = table[columns].sort_values(varied)
+lines.append("| " + " | ".join(columns) + " |")
+lines.append("|" + "---|" * len(columns))
+for row in shown.itertuples(index=False):
+    lines.append("| " + " | ".join(f"{v:.3f}" if isinstance(v, float) else str(v) for v in row) + " |")
+
+with open(snakemake.output[0], "w") as f:  # noqa: F821
+    f.write("\n".join(lines) + "\n")
