@@ -38,21 +38,36 @@ def memory_bandwidth(n=20_000_000, repeats=7):
     return 24.0 * n / min(times) / 1e9
 
 
-def _scene(box, walls, collision="srd+a", thermostat="mbs", density=10):
-    return scene_from_dict({
+def _scene(box, walls, collision="srd+a", thermostat="mbs", density=10, bodies=None):
+    d = {
         "box": list(box), "walls": "slit" if walls else "none",
         "fluid": {"density": density, "collision": collision, "angle": 130, "dt": 0.02,
                   "thermostat": thermostat},
         "run": {"steps": 1000, "seed": 1, "sample_every": 1000},
-    })
+    }
+    if bodies:
+        d["bodies"] = bodies
+    return scene_from_dict(d)
+
+
+def pair_bodies(lx, ly, lz, bz=6.0, bx=3.0, theta0=3 * np.pi / 8, dcm=18.0, beta=4.0):
+    """The two squirmers of the paper's Sec. VI (Eqs. 59-60)."""
+    alpha0 = 0.5 * (np.pi - theta0)
+    return [{"bz": bz, "bx": bx, "B1": 0.05, "beta": beta,
+             "position": [lx / 2 + sign * dcm / 2, ly / 2, lz / 2],
+             "orientation": [-sign * np.cos(alpha0), 0.0, np.sin(alpha0)]} for sign in (-1, 1)]
 
 
 def array_bytes(sim):
-    """Bytes held by the simulation's arrays."""
-    return sum(v.nbytes for v in vars(sim).values() if isinstance(v, np.ndarray))
+    """Bytes held by the simulation's arrays (and its bodies')."""
+    arrays = list(vars(sim).values())
+    if sim.bodies is not None:
+        arrays += list(vars(sim.bodies).values())
+    return sum(v.nbytes for v in arrays if isinstance(v, np.ndarray))
 
 
 def time_case(scene, steps, warmup=3):
+    """Median wall time per step over `steps` steps, in ns per particle-step."""
     sim = Simulation(scene)
     for _ in range(warmup):
         sim.do_step()
@@ -65,6 +80,23 @@ def time_case(scene, steps, warmup=3):
     return ns, sim.n_particles, array_bytes(sim) / sim.n_particles
 
 
+def bench_cases(quick=False):
+    cube = (16, 16, 16) if quick else (64, 64, 64)
+    slit = (36, 7, 36) if quick else (90, 7, 90)
+    cases = [
+        ("periodic 64^3, SRD+a, MBS", _scene(cube, False)),
+        ("paper slit 90x7x90, SRD+a, MBS, walls", _scene(slit, True)),
+        ("paper slit + two squirmers (Sec. VI)", _scene(slit, True, bodies=pair_bodies(*slit))),
+        # the component ladder: what each piece of the step costs
+        ("  components: SRD", _scene(cube, False, collision="srd", thermostat="none")),
+        ("  components: SRD + MBS", _scene(cube, False, collision="srd", thermostat="mbs")),
+        ("  components: SRD+a", _scene(cube, False, collision="srd+a", thermostat="none")),
+    ]
+    sizes = [(16, 16, 16), (24, 24, 24)] if quick else [(22, 22, 22), (47, 47, 47), (100, 100, 100)]
+    cases += [(f"scaling {s[0]}^3, SRD+a, MBS", _scene(s, False)) for s in sizes]
+    return cases
+
+
 def run_benchmarks(quick=False, steps=None):
     threads = numba.get_num_threads()
     print(f"threads: {threads}")
@@ -73,18 +105,13 @@ def run_benchmarks(quick=False, steps=None):
     print(f"memory bandwidth (triad): {bw:.1f} GB/s -> floor {floor_ns:.2f} ns per particle-step "
           f"({FLOOR_BYTES_PER_PARTICLE:.0f} bytes)")
     steps = steps or (5 if quick else 40)
-    cases = [
-        ("periodic 64^3, SRD+a, MBS", _scene((16, 16, 16) if quick else (64, 64, 64), False)),
-        ("paper slit 90x7x90, SRD+a, MBS, walls", _scene((30, 7, 30) if quick else (90, 7, 90), True)),
-        ("periodic 64^3, SRD, no thermostat", _scene((16, 16, 16) if quick else (64, 64, 64), False,
-                                                     collision="srd", thermostat="none")),
-    ]
-    sizes = [(16, 16, 16), (24, 24, 24)] if quick else [(22, 22, 22), (47, 47, 47), (100, 100, 100)]
-    cases += [(f"scaling {s[0]}^3", _scene(s, False)) for s in sizes]
     print(f"{'case':42s} {'particles':>10s} {'ns/particle-step':>17s} {'x floor':>8s} {'bytes/particle':>15s}")
     results = []
-    for name, scene in cases:
+    for name, scene in bench_cases(quick):
         ns, n, bpp = time_case(scene, steps)
         results.append((name, n, ns, bpp))
         print(f"{name:42s} {n:10d} {ns:17.2f} {ns / floor_ns:8.2f} {bpp:15.1f}", flush=True)
-    return {"bandwidth_GBps": bw, "floor_ns": floor_ns, "cases": results}
+    by_name = {r[0]: r[2] for r in results}
+    ratio = by_name["paper slit + two squirmers (Sec. VI)"] / by_name["paper slit 90x7x90, SRD+a, MBS, walls"]
+    print(f"two squirmers cost {ratio:.2f} x the pure-fluid slit per particle-step")
+    return {"bandwidth_GBps": bw, "floor_ns": floor_ns, "cases": results, "pair_over_slit": ratio}
