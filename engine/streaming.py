@@ -54,33 +54,41 @@ def stream_and_bin(x, v, h, force, box, walls, shift, ncx, ncy, ncz,
     for t in prange(nranges):
         lo, hi = index_range(t, nranges, n)
         for i in range(lo, hi):
-            for a in range(3):
-                f = f0 if a == 0 else (f1 if a == 1 else f2)
-                x[i, a] += v[i, a] * h + f * hh
-                v[i, a] += f * h
-            if walls:
+            # free flight, exact for a constant force
+            x0 = x[i, 0] + v[i, 0] * h + f0 * hh
+            x1 = x[i, 1] + v[i, 1] * h + f1 * hh
+            x2 = x[i, 2] + v[i, 2] * h + f2 * hh
+            v0 = v[i, 0] + f0 * h
+            v1 = v[i, 1] + f1 * h
+            v2 = v[i, 2] + f2 * h
+            if walls and (x1 < 0.0 or x1 > ly):  # rare: resolve the crossing in the arrays
+                x[i, 0], x[i, 1], x[i, 2] = x0, x1, x2
+                v[i, 0], v[i, 1], v[i, 2] = v0, v1, v2
                 bounce_back(x, v, i, h, f0, f1, f2, ly)
-            else:
-                x[i, 1] = wrap(x[i, 1], ly)
-            x[i, 0] = wrap(x[i, 0], lx)
-            x[i, 2] = wrap(x[i, 2], lz)
+                x0, x1, x2 = x[i, 0], x[i, 1], x[i, 2]
+                v0, v1, v2 = v[i, 0], v[i, 1], v[i, 2]
+            elif not walls:
+                x1 = wrap(x1, ly)
+            x0 = wrap(x0, lx)
+            x2 = wrap(x2, lz)
+            x[i, 0], x[i, 1], x[i, 2] = x0, x1, x2
+            v[i, 0], v[i, 1], v[i, 2] = v0, v1, v2
             if nb > 0:
                 if bounce_off_bodies(x, v, i, h, box, not walls, nb, C_new, D_new, C_half, D_half,
                                      U_half, W_half, geom, transfer, i // CHUNK):
-                    x[i, 0] = wrap(x[i, 0], lx)
-                    x[i, 2] = wrap(x[i, 2], lz)
-                    if walls:
-                        x[i, 1] = min(max(x[i, 1], 0.0), ly)
-                    else:
-                        x[i, 1] = wrap(x[i, 1], ly)
-            c = cell_of(x[i, 0], x[i, 1], x[i, 2], shift, ncx, ncy, ncz, walls)
+                    x0 = wrap(x[i, 0], lx)
+                    x2 = wrap(x[i, 2], lz)
+                    x1 = min(max(x[i, 1], 0.0), ly) if walls else wrap(x[i, 1], ly)
+                    x[i, 0], x[i, 1], x[i, 2] = x0, x1, x2
+                    v0, v1, v2 = v[i, 0], v[i, 1], v[i, 2]
+            c = cell_of(x0, x1, x2, shift, ncx, ncy, ncz, walls)
             cell[i] = c
             counts[t, c] += 1
-            b = int(x[i, 1])
+            b = int(x1)
             if b >= nbins:
                 b = nbins - 1
-            ch = i // CHUNK
-            profile_partial[ch, b, 0] += v[i, 0]
-            profile_partial[ch, b, 1] += v[i, 1]
-            profile_partial[ch, b, 2] += v[i, 2]
-            profile_partial[ch, b, 3] += 1.0
+            p = profile_partial[i // CHUNK, b]
+            p[0] += v0
+            p[1] += v1
+            p[2] += v2
+            p[3] += 1.0
