@@ -1,0 +1,453 @@
+"""Validation of the engine's embedded spheroids against theory (EQUATIONS.md §9-10).
+
+Four measurements of the paper's Sec. V (Theers et al. 2016), each a function of recorded
+data, plus the thin driver that records them from a running `engine.simulation.Simulation`:
+
+* equipartition of a passive spheroid, ⟨U_α²⟩ = kT/M and ⟨Ω_b,α²⟩ = kT/I_α (Eqs. 53-54):
+  `equipartition`;
+* its orientation correlation ⟨e(t)·e(0)⟩ = exp(−2 D_R⊥ t) (Eq. 55):
+  `orientation_correlation_measured`, `fit_decay_rate`;
+* the swimming speed ⟨e·U⟩ of a squirmer against Keller-Wu (Eq. 29): `swim_speed_measured`;
+* the φ-averaged flow field around a squirmer in its own frame (Fig. 6) and the paper's
+  median relative error Δv = |v_theo − v_sim| / ((|v_theo| + |v_sim|)/2):
+  `BodyFrameFlowField`, `flow_field_comparison`.
+
+Statistics. Successive samples are correlated (a body's velocity relaxes in M/ξ, its
+orientation in 1/(2 D_R)), so every error bar comes from block averaging: the series is
+cut into `n_blocks` contiguous blocks, each much longer than the correlation time, and the
+spread of the block means gives the standard error (Flyvbjerg & Petersen 1989).
+
+Momentum constraint. The engine conserves the total momentum of fluid and bodies (zero at
+the start), so the body's velocity is not free: in the canonical ensemble with fixed total
+momentum, ⟨U_α²⟩ = (kT/M)(1 − M/M_total). In a small box that is a percent; `equipartition`
+divides it out. Angular momentum is not conserved in a periodic box: no such factor for Ω.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time as _time
+import warnings
+
+import numpy as np
+
+from analysis.theory import flow_field, rotational_friction
+
+# SRD+a viscosity at the paper's parameters (density 10, 130°, h = 0.02): the paper quotes
+# 17.8; an independent Kolmogorov-flow measurement gave 17.59 ± 0.09 (EQUATIONS.md §9).
+# Until analysis/viscosity.py results exist for the engine itself we use 17.8 ± 0.3.
+PAPER_VISCOSITY = 17.8
+PAPER_VISCOSITY_ERROR = 0.3
+
+
+class ValidationInputError(ValueError):
+    """Input to a validation measurement is unusable; the message names it and its value."""
+
+
+# ---------------------------------------------------------------------------
+# Block averaging
+# ---------------------------------------------------------------------------
+
+
+def block_mean(samples, n_blocks=20):
+    """Mean of `samples` along axis 0 and its standard error from `n_blocks` block means.
+
+    Further axes are kept (one mean and error per component). The tail that does not
+    fill a whole block is dropped from the error estimate but not from the mean.
+    """
+    samples = np.asarray(samples, dtype=np.float64)
+    n_blocks = int(n_blocks)
+    if n_blocks < 2:
+        raise ValidationInputError(f"n_blocks must be at least 2, got {n_blocks}")
+    if samples.shape[0] < n_blocks:
+        raise ValidationInputError(f"{samples.shape[0]} samples cannot fill n_blocks = {n_blocks} blocks")
+    length = samples.shape[0] // n_blocks
+    blocks = samples[: length * n_blocks].reshape((n_blocks, length) + samples.shape[1:]).mean(axis=1)
+    return samples.mean(axis=0), blocks.std(axis=0, ddof=1) / math.sqrt(n_blocks)
+
+
+# ---------------------------------------------------------------------------
+# Recording a run
+# ---------------------------------------------------------------------------
+
+
+@dataclasses.dataclass
+class BodyTrace:
+    """Samples of every body of a run: arrays (n_samples, n_bodies, 3) and constants.
+
+    `position` is unwrapped (continuous across the periodic box); `omega_body` is the
+    angular velocity in the body frame, Ω_b = D Ω_lab.
+    """
+
+    time: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    omega_body: np.ndarray
+    axis: np.ndarray
+    mass: np.ndarray
+    inertia: np.ndarray
+    fluid_mass: float
+    kT: float
+
+    @property
+    def total_mass(self):
+        return self.fluid_mass + float(self.mass.sum())
+
+    def after(self, t0):
+        """The part of the trace from time t0 on (drop the equilibration)."""
+        keep = self.time >= t0
+        if not np.any(keep):
+            raise ValidationInputError(f"no samples after t0 = {t0} (trace ends at {self.time[-1]})")
+        return dataclasses.replace(self, time=self.time[keep], position=self.position[keep],
+                                   velocity=self.velocity[keep], omega_body=self.omega_body[keep],
+                                   axis=self.axis[keep])
+
+    def save(self, path):
+        np.savez_compressed(path, **{f.name: getattr(self, f.name) for f in dataclasses.fields(self)})
+
+    @classmethod
+    def load(cls, path):
+        with np.load(path) as data:
+            return cls(**{f.name: (data[f.name] if data[f.name].ndim else float(data[f.name]))
+                          for f in dataclasses.fields(cls)})
+
+
+def body_frame_angular_velocity(bodies):
+    """Ω_b = D Ω_lab of every body of an `engine.bodies.Bodies`, shape (nb, 3)."""
+    return np.einsum("bij,bj->bi", bodies.frames(), bodies.angular_velocity())
+
+
+def record_body_trace(sim, steps, sample_every=1, on_sample=None, sample_fluid_every=None,
+                      progress_seconds=None):
+    """Advance `sim` by `steps` MPC steps and record its bodies every `sample_every` steps.
+
+    `on_sample(sim)` is called every `sample_fluid_every` steps (e.g. to accumulate a flow
+    field). With `progress_seconds`, a progress line is printed that often.
+    """
+    if sim.bodies is None:
+        raise ValidationInputError("the simulation has no bodies to record")
+    steps, sample_every = int(steps), int(sample_every)
+    if steps < 1 or sample_every < 1:
+        raise ValidationInputError(f"steps = {steps} and sample_every = {sample_every} must be >= 1")
+    b = sim.bodies
+    box = np.asarray(sim.box)
+    n = steps // sample_every
+    out = {name: np.empty((n, b.n, 3)) for name in ("position", "velocity", "omega_body", "axis")}
+    times = np.empty(n)
+    unwrapped = b.C.copy()
+    last = b.C.copy()
+    started = last_print = _time.monotonic()
+    k = 0
+    for step in range(1, steps + 1):
+        sim.do_step()
+        if on_sample is not None and sample_fluid_every and step % sample_fluid_every == 0:
+            on_sample(sim)
+        if step % sample_every:
+            continue
+        jump = b.C - last  # the engine wraps C into the box: undo the jumps
+        jump -= box * np.round(jump / box)
+        unwrapped += jump
+        last = b.C.copy()
+        times[k] = sim.time
+        out["position"][k] = unwrapped
+        out["velocity"][k] = b.U
+        out["omega_body"][k] = body_frame_angular_velocity(b)
+        out["axis"][k] = b.axes()
+        k += 1
+        now = _time.monotonic()
+        if progress_seconds and now - last_print > progress_seconds:
+            last_print = now
+            rate = step / (now - started)
+            print(f"  step {step}/{steps}  {rate:.1f} steps/s  eta {(steps - step) / rate / 60:.1f} min",
+                  flush=True)
+    fluid_mass = float(sim.n_particles)  # particle mass m = 1
+    return BodyTrace(time=times, mass=b.mass.copy(), inertia=b.inertia.copy(), fluid_mass=fluid_mass,
+                     kT=float(sim.kT), **out)
+
+
+# ---------------------------------------------------------------------------
+# 1. Equipartition
+# ---------------------------------------------------------------------------
+
+
+@dataclasses.dataclass
+class Equipartition:
+    """⟨x²⟩/⟨x²⟩_theory per component (x, y, z in the body frame for Ω, lab for U), ± errors."""
+
+    velocity: np.ndarray
+    velocity_error: np.ndarray
+    angular: np.ndarray
+    angular_error: np.ndarray
+
+    def largest_deviation(self):
+        """(name, relative deviation 1 − ratio, its error) of the worst component."""
+        ratios = np.concatenate([self.velocity, self.angular])
+        errors = np.concatenate([self.velocity_error, self.angular_error])
+        names = ["U_x", "U_y", "U_z", "Omega_b,x", "Omega_b,y", "Omega_b,z"]
+        i = int(np.argmax(np.abs(1.0 - ratios)))
+        return names[i], float(1.0 - ratios[i]), float(errors[i])
+
+
+def equipartition(trace, n_blocks=20, momentum_constraint=True):
+    """Equipartition ratios ⟨U_α²⟩ M/kT' and ⟨Ω_b,α²⟩ I_α/kT of a trace, averaged over bodies.
+
+    kT' = kT (1 − M/M_total) with `momentum_constraint` (see the module docstring).
+    """
+    M = trace.mass[None, :, None]
+    expected_u = trace.kT / M
+    if momentum_constraint:
+        expected_u = expected_u * (1.0 - M / trace.total_mass)
+    u = (trace.velocity**2 / expected_u).mean(axis=1)
+    w = (trace.omega_body**2 * trace.inertia[None, :, :] / trace.kT).mean(axis=1)
+    u_mean, u_err = block_mean(u, n_blocks)
+    w_mean, w_err = block_mean(w, n_blocks)
+    return Equipartition(u_mean, u_err, w_mean, w_err)
+
+
+# ---------------------------------------------------------------------------
+# 2. Orientation correlation
+# ---------------------------------------------------------------------------
+
+
+def orientation_correlation_measured(axis, max_lag):
+    """⟨e(t)·e(0)⟩ for lags 0..max_lag (in samples), averaged over time origins and bodies.
+
+    axis: (n_samples, n_bodies, 3) unit vectors. Computed by FFT (Wiener-Khinchin) per body
+    and component, normalised by the number of origins at each lag.
+    """
+    axis = np.asarray(axis, dtype=np.float64)
+    n = axis.shape[0]
+    max_lag = int(max_lag)
+    if not 0 < max_lag < n:
+        raise ValidationInputError(f"max_lag = {max_lag} must lie in (0, {n}) samples")
+    size = 1 << int(math.ceil(math.log2(2 * n)))
+    spectrum = np.fft.rfft(axis, n=size, axis=0)
+    products = np.fft.irfft(spectrum * np.conj(spectrum), n=size, axis=0)[: max_lag + 1]
+    return products.sum(axis=2).mean(axis=1) / (n - np.arange(max_lag + 1))
+
+
+def _log_slope_through_origin(t, c):
+    return -float(np.sum(t * np.log(c)) / np.sum(t * t))
+
+
+def fit_decay_rate(axis, dt_sample, max_lag, n_blocks=8):
+    """Decay rate k of ⟨e(t)·e(0)⟩ ≈ exp(−k t) over lags 1..max_lag, with a block error.
+
+    k comes from a least-squares fit of ln C(t) = −k t (through C(0) = 1) to the whole
+    trace; its error from the spread of the same fit over `n_blocks` contiguous parts.
+    Theory: k = 2 D_R⊥ = 2 kT/ξ⊥. Returns (k, error, lags t, C(t)).
+    """
+    correlation = orientation_correlation_measured(axis, max_lag)
+    t = np.arange(max_lag + 1) * dt_sample
+    if np.any(correlation[1:] <= 0):
+        raise ValidationInputError(f"C(t) reaches zero before max_lag = {max_lag}: choose a shorter lag")
+    rate = _log_slope_through_origin(t[1:], correlation[1:])
+    length = axis.shape[0] // n_blocks
+    if length <= 2 * max_lag:
+        raise ValidationInputError(f"blocks of {length} samples are too short for max_lag = {max_lag}")
+    rates = []
+    for k in range(n_blocks):
+        part = orientation_correlation_measured(axis[k * length:(k + 1) * length], max_lag)
+        rates.append(_log_slope_through_origin(t[1:], np.clip(part[1:], 1e-12, None)))
+    return rate, float(np.std(rates, ddof=1) / math.sqrt(n_blocks)), t, correlation
+
+
+def rotational_decay_rate_theory(bz, bx, eta, kT=1.0):
+    """2 D_R⊥ = 2 kT/ξ⊥ (Eq. 55)."""
+    return 2.0 * kT / float(rotational_friction(bz, bx, eta)[1])
+
+
+# ---------------------------------------------------------------------------
+# 3. Swimming speed
+# ---------------------------------------------------------------------------
+
+
+def swim_speed_measured(trace, n_blocks=20):
+    """⟨e·U⟩ averaged over bodies and time, with its block error: (mean, error)."""
+    along = np.einsum("tbk,tbk->tb", trace.axis, trace.velocity).mean(axis=1)
+    mean, error = block_mean(along, n_blocks)
+    return float(mean), float(error)
+
+
+# ---------------------------------------------------------------------------
+# 4. Flow field in the body frame
+# ---------------------------------------------------------------------------
+
+
+class BodyFrameFlowField:
+    """Running φ-average of the fluid velocity around one body, on a (ρ, z) grid of its frame.
+
+    ρ = distance from the body axis, z along it; bins of side `spacing` cover
+    ρ ∈ [0, rho_max), z ∈ [−z_max, z_max). The velocity is the lab-frame fluid velocity
+    with components taken along the body's axes at that instant: v_ρ (radial), v_z (axial).
+    Sums are kept per block of `block_samples` samples, so that the error of the mean
+    comes from the spread of block means.
+    """
+
+    def __init__(self, rho_max, z_max, spacing=0.5, block_samples=50):
+        for name, value in (("rho_max", rho_max), ("z_max", z_max), ("spacing", spacing)):
+            if not (np.isfinite(value) and value > 0):
+                raise ValidationInputError(f"{name} must be a positive number, got {value!r}")
+        self.spacing = float(spacing)
+        self.n_rho = int(round(rho_max / spacing))
+        self.n_z = int(round(2 * z_max / spacing))
+        self.z_min = -0.5 * self.n_z * self.spacing
+        self.block_samples = int(block_samples)
+        self.rho_edges = np.arange(self.n_rho + 1) * self.spacing
+        self.z_edges = self.z_min + np.arange(self.n_z + 1) * self.spacing
+        self.blocks = []  # per block: sums (3, n_rho, n_z): count, v_rho, v_z
+        self._current = np.zeros((3, self.n_rho, self.n_z))
+        self._in_block = 0
+        self.samples = 0
+
+    @property
+    def rho(self):
+        return 0.5 * (self.rho_edges[1:] + self.rho_edges[:-1])
+
+    @property
+    def z(self):
+        return 0.5 * (self.z_edges[1:] + self.z_edges[:-1])
+
+    def add(self, x, v, centre, frame, box):
+        """Accumulate one snapshot: fluid x, v (N, 3), body centre (3,), D (lab -> body)."""
+        box = np.asarray(box, dtype=np.float64)
+        d = x - centre
+        d -= box * np.round(d / box)
+        reach = math.hypot(self.n_rho * self.spacing, max(-self.z_min, self.z_edges[-1]))
+        near = np.einsum("ij,ij->i", d, d) < reach * reach
+        p = d[near] @ frame.T
+        u = v[near] @ frame.T
+        rho = np.hypot(p[:, 0], p[:, 1])
+        ir = (rho / self.spacing).astype(np.int64)
+        iz = np.floor((p[:, 2] - self.z_min) / self.spacing).astype(np.int64)
+        ok = (ir < self.n_rho) & (iz >= 0) & (iz < self.n_z)
+        flat = ir[ok] * self.n_z + iz[ok]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            v_rho = np.where(rho > 0, (p[:, 0] * u[:, 0] + p[:, 1] * u[:, 1]) / rho, 0.0)
+        size = self.n_rho * self.n_z
+        self._current[0] += np.bincount(flat, minlength=size).reshape(self.n_rho, self.n_z)
+        self._current[1] += np.bincount(flat, weights=v_rho[ok], minlength=size).reshape(self.n_rho, self.n_z)
+        self._current[2] += np.bincount(flat, weights=u[ok, 2], minlength=size).reshape(self.n_rho, self.n_z)
+        self.samples += 1
+        self._in_block += 1
+        if self._in_block == self.block_samples:
+            self.blocks.append(self._current)
+            self._current = np.zeros_like(self._current)
+            self._in_block = 0
+
+    def add_body(self, sim, body=0):
+        """Accumulate one snapshot of a Simulation around its body `body`."""
+        b = sim.bodies
+        self.add(sim.x, sim.v, b.C[body], b.frames()[body], sim.box)
+
+    def mean(self):
+        """(v_rho, v_z, their standard errors, particle counts), each (n_rho, n_z).
+
+        Bins that no particle visited are NaN. Errors need at least two complete blocks.
+        """
+        if not self.blocks:
+            raise ValidationInputError(f"no complete block of {self.block_samples} samples yet "
+                                       f"({self.samples} samples)")
+        blocks = np.array(self.blocks)
+        total = blocks.sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean = total[1:] / total[0]
+            per_block = blocks[:, 1:] / blocks[:, :1]
+        nb = blocks.shape[0]
+        error = np.full_like(mean, np.nan)
+        if nb > 1:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # bins empty in some blocks
+                error = np.nanstd(per_block, axis=0, ddof=1) / math.sqrt(nb)
+        return mean[0], mean[1], error[0], error[1], total[0]
+
+    def save(self, path, **attrs):
+        np.savez_compressed(path, blocks=np.array(self.blocks), rho_edges=self.rho_edges,
+                            z_edges=self.z_edges, spacing=self.spacing, block_samples=self.block_samples,
+                            **attrs)
+
+    @classmethod
+    def load(cls, path):
+        with np.load(path) as data:
+            edges_r, edges_z = data["rho_edges"], data["z_edges"]
+            field = cls(edges_r[-1], -edges_z[0], float(data["spacing"]), int(data["block_samples"]))
+            field.blocks = list(data["blocks"])
+            field.samples = len(field.blocks) * field.block_samples
+        return field
+
+
+def relative_error(v_theory, v_simulation):
+    """The paper's Δv = |v_theo − v_sim| / ((|v_theo| + |v_sim|)/2) (Fig. 6 caption)."""
+    v_theory = np.asarray(v_theory, dtype=np.float64)
+    v_simulation = np.asarray(v_simulation, dtype=np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.abs(v_theory - v_simulation) / (0.5 * (np.abs(v_theory) + np.abs(v_simulation)))
+
+
+def theory_on_grid(field, bz, bx, B1, B2):
+    """Lab-frame theory (v_rho, v_z) at the bin centres of a BodyFrameFlowField; NaN inside."""
+    rho, z = np.meshgrid(field.rho, field.z, indexing="ij")
+    points = np.stack([rho, np.zeros_like(rho), z], axis=-1)
+    v = flow_field(points, bz, bx, B1, B2, frame="lab")
+    return v[..., 0], v[..., 2]
+
+
+def bins_outside(field, bz, bx, gap=0.0, window=None):
+    """Mask of bins lying entirely outside the body grown by `gap` (all four corners out).
+
+    `window = (rho_max, z_max)` keeps only bins inside |z| < z_max, ρ < rho_max.
+    """
+    r = field.rho_edges
+    zz = field.z_edges
+    outside = np.ones((field.n_rho, field.n_z), dtype=bool)
+    for dr in (0, 1):
+        for dz in (0, 1):
+            rc = r[dr:dr + field.n_rho][:, None]
+            zc = zz[dz:dz + field.n_z][None, :]
+            outside &= (rc / (bx + gap)) ** 2 + (zc / (bz + gap)) ** 2 >= 1.0
+    if window is not None:
+        rho_max, z_max = window
+        outside &= (r[1:][:, None] <= rho_max + 1e-12) & (np.abs(field.z)[None, :] + 0.5 * field.spacing
+                                                          <= z_max + 1e-12)
+    return outside
+
+
+@dataclasses.dataclass
+class FlowFieldComparison:
+    """Median relative errors of a measured flow field against theory over chosen bins."""
+
+    median_error_rho: float
+    median_error_z: float
+    median_error: float  # over both components of all bins
+    median_statistical_error: float  # median of (standard error / |v_sim|)
+    amplitude: float  # least-squares A in v_sim ≈ A v_theo over the bins (1 for a perfect field)
+    n_bins: int
+    gap: float
+    window: tuple
+
+
+def flow_field_comparison(field, bz, bx, B1, B2, gap=0.5, window=None):
+    """Compare a BodyFrameFlowField with the lab-frame theory on bins outside the body.
+
+    Bins: all four corners outside the spheroid grown by `gap` (cells), inside `window`
+    (ρ_max, z_max; default 2 bz × 2 bz). Δv (the paper's measure) per component and bin;
+    the medians over bins are returned, with the median statistical relative error.
+    """
+    window = window or (2.0 * bz, 2.0 * bz)
+    v_rho, v_z, e_rho, e_z, _ = field.mean()
+    t_rho, t_z = theory_on_grid(field, bz, bx, B1, B2)
+    mask = bins_outside(field, bz, bx, gap, window) & np.isfinite(v_rho) & np.isfinite(t_rho)
+    if not np.any(mask):
+        raise ValidationInputError(f"no grid bins outside the body within window = {window}")
+    d_rho = relative_error(t_rho[mask], v_rho[mask])
+    d_z = relative_error(t_z[mask], v_z[mask])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        stat = np.concatenate([e_rho[mask] / np.abs(v_rho[mask]), e_z[mask] / np.abs(v_z[mask])])
+    measured = np.concatenate([v_rho[mask], v_z[mask]])
+    theory = np.concatenate([t_rho[mask], t_z[mask]])
+    amplitude = float(np.sum(measured * theory) / np.sum(theory * theory))
+    return FlowFieldComparison(float(np.nanmedian(d_rho)), float(np.nanmedian(d_z)),
+                               float(np.nanmedian(np.concatenate([d_rho, d_z]))),
+                               float(np.nanmedian(stat)), amplitude, int(mask.sum()), float(gap),
+                               tuple(window))

@@ -1,0 +1,159 @@
+"""Long validations of the engine's spheroids against theory; prints the numbers of
+docs/validation_bodies.md and keeps the raw samples in results/validation_bodies/.
+
+    python benchmarks/validate_bodies.py equipartition --bx 2 --box 24 --steps 20000
+    python benchmarks/validate_bodies.py orientation --bz 2 --bx 1 --box 12 --steps 100000
+    python benchmarks/validate_bodies.py swim --bz 6 --bx 3 --B1 0.05 --beta 0 --box 26 --steps 10000
+    python benchmarks/validate_bodies.py flow --bz 6 --bx 3 --B1 0.05 --beta 0 --box 30 --steps 10000
+    python benchmarks/validate_bodies.py report NAME.npz      # re-analyse a saved run
+
+`--threads 1` is the default: on the loaded 2-core machine one thread ran 2-4 times faster
+than two (a parallel region stalls whenever another process holds a core).
+"""
+
+import argparse
+import json
+import pathlib
+import sys
+import time
+import warnings
+
+import numpy as np
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
+
+from analysis import bodies_validation as bv  # noqa: E402
+from analysis.theory import swim_speed  # noqa: E402
+
+OUT = pathlib.Path(__file__).resolve().parents[1] / "results" / "validation_bodies"
+
+
+def make_scene(args, B1=0.0, beta=0.0, orientation=(0.0, 0.0, 1.0)):
+    from engine.scene import scene_from_dict
+
+    L = args.box
+    body = {"bz": args.bz, "bx": args.bx, "B1": B1, "beta": beta, "position": [L / 2] * 3,
+            "orientation": list(orientation)}
+    return scene_from_dict({"box": [L, L, L], "walls": "none",
+                            "fluid": {"density": 10, "collision": "srd+a", "angle": 130, "dt": 0.02,
+                                      "thermostat": "mbs"},
+                            "run": {"steps": args.steps, "seed": args.seed, "sample_every": args.steps},
+                            "bodies": [body]})
+
+
+def run(args, B1=0.0, beta=0.0, flow=None):
+    import numba
+
+    from engine.simulation import Simulation
+
+    numba.set_num_threads(args.threads)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # bx < 3 warns about resolution: that is what we measure
+        sim = Simulation(make_scene(args, B1, beta, orientation=(1.0, 0.0, 1.0) if B1 else (0, 0, 1)))
+    print(f"{args.kind}: bz={args.bz} bx={args.bx} B1={B1} beta={beta} box={args.box}^3 "
+          f"N={sim.n_particles} steps={args.steps} seed={args.seed} threads={args.threads}", flush=True)
+    started = time.monotonic()
+    trace = bv.record_body_trace(sim, args.steps, args.sample_every,
+                                 on_sample=(lambda s: flow.add_body(s)) if flow is not None else None,
+                                 sample_fluid_every=args.fluid_every, progress_seconds=60)
+    wall = time.monotonic() - started
+    print(f"  {wall / 60:.1f} min wall, {args.steps / wall:.1f} steps/s", flush=True)
+    return trace, wall
+
+
+def meta(args, wall, **extra):
+    return {"kind": args.kind, "bz": args.bz, "bx": args.bx, "box": args.box, "steps": args.steps,
+            "seed": args.seed, "sample_every": args.sample_every, "threads": args.threads,
+            "discard": args.discard, "wall_s": wall, "date": time.strftime("%Y-%m-%d"), **extra}
+
+
+def save(name, trace, info, flow=None):
+    OUT.mkdir(parents=True, exist_ok=True)
+    trace.save(OUT / f"{name}.npz")
+    (OUT / f"{name}.json").write_text(json.dumps(info, indent=1))
+    if flow is not None:
+        flow.save(OUT / f"{name}_flow.npz")
+    print(f"  saved {OUT / name}.npz", flush=True)
+
+
+def report(name):
+    info = json.loads((OUT / f"{name}.json").read_text())
+    trace = bv.BodyTrace.load(OUT / f"{name}.npz").after(info["discard"])
+    kind = info["kind"]
+    print(f"== {name}: {kind}, bz={info['bz']} bx={info['bx']} box={info['box']} steps={info['steps']} "
+          f"({info['wall_s'] / 60:.1f} min)")
+    if kind == "equipartition":
+        eq = bv.equipartition(trace, n_blocks=20)
+        for label, r, e in (("<U^2> M/kT'", eq.velocity, eq.velocity_error),
+                            ("<Ob^2> I/kT", eq.angular, eq.angular_error)):
+            print(f"  {label}: " + "  ".join(f"{x:.4f}±{y:.4f}" for x, y in zip(r, e)))
+        print("  largest deviation 1-ratio: %s %.4f ± %.4f" % eq.largest_deviation())
+    if kind == "orientation":
+        dt = float(trace.time[1] - trace.time[0])
+        for eta in (bv.PAPER_VISCOSITY - bv.PAPER_VISCOSITY_ERROR, bv.PAPER_VISCOSITY,
+                    bv.PAPER_VISCOSITY + bv.PAPER_VISCOSITY_ERROR):
+            print(f"  theory 2 D_R_perp (eta={eta}): {bv.rotational_decay_rate_theory(info['bz'], info['bx'], eta):.4e}")
+        theory = bv.rotational_decay_rate_theory(info["bz"], info["bx"], bv.PAPER_VISCOSITY)
+        for max_lag_time in info["fit_lags"]:
+            lag = int(round(max_lag_time / dt))
+            k, ke, t, c = bv.fit_decay_rate(trace.axis, dt, lag, n_blocks=info.get("n_blocks", 8))
+            print(f"  fit up to t={max_lag_time}: 2D_R = {k:.4e} ± {ke:.4e}  ratio to theory {k / theory:.3f} ± "
+                  f"{ke / theory:.3f}   C(t_max)={c[-1]:.3f}")
+    if kind in ("swim", "flow"):
+        u, ue = bv.swim_speed_measured(trace, n_blocks=20)
+        u0 = float(swim_speed(info["bz"], info["bx"], info["B1"]))
+        print(f"  <e.U> = {u:.5f} ± {ue:.5f}   theory U0 = {u0:.5f}   ratio {u / u0:.3f} ± {ue / u0:.3f}")
+    if kind == "flow":
+        field = bv.BodyFrameFlowField.load(OUT / f"{name}_flow.npz")
+        B2 = info["B1"] * info["beta"]
+        for gap, window in ((0.5, None), (1.0, None), (0.5, (info["bz"], 1.5 * info["bz"])),
+                            (0.5, (3.0 * info["bz"], 3.0 * info["bz"]))):
+            cmp = bv.flow_field_comparison(field, info["bz"], info["bx"], info["B1"], B2, gap=gap, window=window)
+            print(f"  flow: gap={cmp.gap} window={cmp.window} bins={cmp.n_bins}: median dv_rho={cmp.median_error_rho:.3f}"
+                  f" dv_z={cmp.median_error_z:.3f} both={cmp.median_error:.3f}  median stat.err={cmp.median_statistical_error:.3f}")
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("kind", choices=["equipartition", "orientation", "swim", "flow", "report"])
+    p.add_argument("name", nargs="?", help="report: the saved run's name")
+    p.add_argument("--bz", type=float)
+    p.add_argument("--bx", type=float, default=2.0)
+    p.add_argument("--B1", type=float, default=0.05)
+    p.add_argument("--beta", type=float, default=0.0)
+    p.add_argument("--box", type=int, default=24)
+    p.add_argument("--steps", type=int, default=10000)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--sample-every", type=int, default=1)
+    p.add_argument("--fluid-every", type=int, default=10)
+    p.add_argument("--discard", type=float, default=10.0, help="equilibration time dropped (MPC units)")
+    p.add_argument("--fit-lags", type=float, nargs="+", default=[20.0, 50.0, 100.0])
+    p.add_argument("--threads", type=int, default=1)
+    args = p.parse_args(argv)
+    if args.kind == "report":
+        report(args.name)
+        return
+    if args.bz is None:
+        args.bz = 2.0 * args.bx
+    tag = f"{args.kind}_bz{args.bz:g}_bx{args.bx:g}_L{args.box}_s{args.seed}"
+    if args.kind == "equipartition":
+        trace, wall = run(args)
+        save(tag, trace, meta(args, wall))
+    elif args.kind == "orientation":
+        trace, wall = run(args)
+        save(tag, trace, meta(args, wall, fit_lags=args.fit_lags))
+    elif args.kind == "swim":
+        tag += f"_B{args.B1:g}_beta{args.beta:g}"
+        trace, wall = run(args, args.B1, args.beta)
+        save(tag, trace, meta(args, wall, B1=args.B1, beta=args.beta))
+    else:
+        tag += f"_B{args.B1:g}_beta{args.beta:g}"
+        extent = min(3.0 * args.bz, args.box / 2 - 0.5)  # minimum image: no further than L/2
+        flow = bv.BodyFrameFlowField(rho_max=extent, z_max=extent, spacing=0.5, block_samples=50)
+        trace, wall = run(args, args.B1, args.beta, flow=flow)
+        save(tag, trace, meta(args, wall, B1=args.B1, beta=args.beta), flow)
+    report(tag)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,285 @@
+"""Validation of the engine's spheroids against theory (analysis.bodies_validation).
+
+Fast tests check each measurement on synthetic data with a known answer, and run the
+engine briefly (a small body in a small box) as a smoke test of every measurement.
+The `slow` tests are the physics validations (minutes each; docs/validation_bodies.md):
+
+    python -m pytest tests/test_squirmer_validation.py -q -m slow
+"""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from analysis import bodies_validation as bv
+from analysis.theory import flow_field, swim_speed
+
+# ---------------------------------------------------------------------------
+# helpers
+# ---------------------------------------------------------------------------
+
+
+def _scene(box, bz, bx, steps, seed=1, B1=0.0, beta=0.0, orientation=(0.0, 0.0, 1.0)):
+    from engine.scene import scene_from_dict
+
+    L = box
+    return scene_from_dict({
+        "box": [L, L, L], "walls": "none",
+        "fluid": {"density": 10, "collision": "srd+a", "angle": 130, "dt": 0.02, "thermostat": "mbs"},
+        "run": {"steps": steps, "seed": seed, "sample_every": steps},
+        "bodies": [{"bz": bz, "bx": bx, "B1": B1, "beta": beta, "position": [L / 2] * 3,
+                    "orientation": list(orientation)}]})
+
+
+def _simulation(*args, **kwargs):
+    import numba
+
+    from engine.simulation import Simulation
+
+    numba.set_num_threads(1)  # on a loaded 2-core machine one thread is the faster
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # bodies with bx < 3 warn: resolution is what we test
+        return Simulation(_scene(*args, **kwargs))
+
+
+def _ar1(rng, n, components, correlation):
+    """Unit-variance AR(1) series (n, components) with lag-1 correlation `correlation`."""
+    from scipy.signal import lfilter
+
+    noise = rng.standard_normal((n, components)) * math.sqrt(1 - correlation**2)
+    noise[0] /= math.sqrt(1 - correlation**2)  # start in the stationary state
+    return lfilter([1.0], [1.0, -correlation], noise, axis=0)
+
+
+def _synthetic_trace(rng, n, mass, inertia, kT=1.0, correlation=0.9):
+    velocity = _ar1(rng, n, 3, correlation) * np.sqrt(kT / mass)
+    omega = _ar1(rng, n, 3, correlation) * np.sqrt(kT / np.asarray(inertia))
+    axis = np.tile([0.0, 0.0, 1.0], (n, 1))
+    return bv.BodyTrace(time=np.arange(n) * 0.02, position=np.zeros((n, 1, 3)), velocity=velocity[:, None],
+                        omega_body=omega[:, None], axis=axis[:, None], mass=np.array([mass]),
+                        inertia=np.array([inertia], dtype=float), fluid_mass=1e12, kT=kT)
+
+
+def _diffusing_axes(rng, n, bodies, rate, dt):
+    """Axes under rotational diffusion with ⟨e(t)·e(0)⟩ = exp(−rate t) (rate = 2 D_R)."""
+    d_rot = rate / 2.0
+    e = np.tile([0.0, 0.0, 1.0], (bodies, 1))
+    out = np.empty((n, bodies, 3))
+    for i in range(n):
+        out[i] = e
+        kick = rng.standard_normal((bodies, 3)) * math.sqrt(2 * d_rot * dt)
+        e = e + np.cross(kick, e)
+        e /= np.linalg.norm(e, axis=1, keepdims=True)
+    return out
+
+
+# ---------------------------------------------------------------------------
+# block averaging
+# ---------------------------------------------------------------------------
+
+
+def test_block_error_matches_the_known_error_of_a_correlated_series():
+    # AR(1) with lag-1 correlation r: variance of the mean = (1 + r)/(1 − r) / n
+    rng = np.random.default_rng(7)
+    r, n = 0.9, 200_000
+    x = _ar1(rng, n, 4, r)
+    _, error = bv.block_mean(x, n_blocks=40)
+    exact = math.sqrt((1 + r) / (1 - r) / n)
+    naive = 1 / math.sqrt(n)
+    # 40 blocks: the error estimate itself scatters by 1/sqrt(2*39) ≈ 11 %
+    assert np.all(np.abs(error / exact - 1) < 0.35)
+    assert np.all(error > 3 * naive)  # the naive error would be far too small
+
+
+def test_block_mean_rejects_too_few_samples():
+    with pytest.raises(bv.ValidationInputError, match="n_blocks"):
+        bv.block_mean(np.ones(10), n_blocks=1)
+    with pytest.raises(bv.ValidationInputError, match="5 samples"):
+        bv.block_mean(np.ones(5), n_blocks=20)
+
+
+# ---------------------------------------------------------------------------
+# equipartition, orientation correlation, swim speed on synthetic data
+# ---------------------------------------------------------------------------
+
+
+def test_equipartition_of_maxwellian_samples_is_one_within_its_error():
+    rng = np.random.default_rng(3)
+    trace = _synthetic_trace(rng, 40_000, mass=670.0, inertia=(2680.0, 2680.0, 1072.0), kT=1.3)
+    eq = bv.equipartition(trace, n_blocks=20)
+    for ratio, error in ((eq.velocity, eq.velocity_error), (eq.angular, eq.angular_error)):
+        assert np.all(error > 0) and np.all(error < 0.05)
+        assert np.all(np.abs(ratio - 1) < 4 * error)
+
+
+def test_equipartition_divides_out_the_momentum_constraint():
+    rng = np.random.default_rng(4)
+    trace = _synthetic_trace(rng, 20_000, mass=100.0, inertia=(1.0, 1.0, 1.0))
+    trace.fluid_mass = 100.0  # M/M_total = 1/2: the constrained variance is half kT/M
+    trace.velocity *= math.sqrt(0.5)
+    assert np.allclose(bv.equipartition(trace).velocity, 1.0, atol=0.1)
+    assert np.allclose(bv.equipartition(trace, momentum_constraint=False).velocity, 0.5, atol=0.05)
+
+
+def test_largest_deviation_names_the_worst_component():
+    eq = bv.Equipartition(np.array([1.0, 0.99, 1.01]), np.full(3, 0.01),
+                          np.array([0.98, 1.0, 0.9]), np.full(3, 0.02))
+    name, deviation, error = eq.largest_deviation()
+    assert name == "Omega_b,z" and deviation == pytest.approx(0.1) and error == 0.02
+
+
+def test_orientation_correlation_of_rotational_diffusion_decays_at_its_rate():
+    rng = np.random.default_rng(11)
+    rate, dt = 0.05, 0.5
+    axes = _diffusing_axes(rng, 8000, 4, rate, dt)
+    c = bv.orientation_correlation_measured(axes, 10)
+    assert c[0] == pytest.approx(1.0)
+    fitted, error, t, _ = bv.fit_decay_rate(axes, dt, max_lag=40, n_blocks=8)
+    assert 0 < error < 0.1 * rate
+    assert abs(fitted - rate) < 4 * error + 0.02 * rate  # 2 %: the discrete kicks' bias
+
+
+def test_orientation_correlation_rejects_bad_lags():
+    axes = np.tile([0.0, 0.0, 1.0], (100, 1, 1))
+    with pytest.raises(bv.ValidationInputError, match="max_lag = 100"):
+        bv.orientation_correlation_measured(axes, 100)
+    with pytest.raises(bv.ValidationInputError, match="too short"):
+        bv.fit_decay_rate(axes, 1.0, max_lag=20, n_blocks=8)
+
+
+def test_rotational_decay_rate_theory_is_twice_kT_over_transverse_friction():
+    # a sphere: ξ⊥ = 8πηR³
+    assert bv.rotational_decay_rate_theory(3.0, 3.0, 17.8) == pytest.approx(2 / (8 * math.pi * 17.8 * 27))
+
+
+def test_swim_speed_measured_projects_the_velocity_on_the_axis():
+    rng = np.random.default_rng(5)
+    n = 4000
+    axes = _diffusing_axes(rng, n, 2, 0.01, 1.0)
+    velocity = 0.04 * axes + 0.01 * rng.standard_normal((n, 2, 3))
+    trace = bv.BodyTrace(time=np.arange(n), position=np.zeros((n, 2, 3)), velocity=velocity,
+                         omega_body=np.zeros((n, 2, 3)), axis=axes, mass=np.ones(2), inertia=np.ones((2, 3)),
+                         fluid_mass=1.0, kT=1.0)
+    mean, error = bv.swim_speed_measured(trace)
+    assert abs(mean - 0.04) < 4 * error and error < 1e-3
+
+
+# ---------------------------------------------------------------------------
+# flow field on synthetic fluids
+# ---------------------------------------------------------------------------
+
+
+def _random_frame(rng):
+    q, _ = np.linalg.qr(rng.standard_normal((3, 3)))
+    return q if np.linalg.det(q) > 0 else -q
+
+
+def _fluid_carrying_theory(rng, n, box, centre, frame, bz, bx, B1, B2, noise=0.0):
+    """Particles uniform in the box outside the body, moving with the lab-frame theory."""
+    x = rng.uniform(0, box, (n, 3))
+    d = x - centre
+    d -= box * np.round(d / box)
+    p = d @ frame.T  # body-frame positions
+    outside = (p[:, 0] ** 2 + p[:, 1] ** 2) / bx**2 + p[:, 2] ** 2 / bz**2 >= 1
+    x, p = x[outside], p[outside]
+    v_body = flow_field(p, bz, bx, B1, B2, frame="lab")
+    v = v_body @ frame + noise * rng.standard_normal(v_body.shape)  # back to lab axes
+    return x, v
+
+
+def test_flow_field_of_a_fluid_carrying_the_theory_matches_it_in_any_orientation():
+    rng = np.random.default_rng(8)
+    bz, bx, B1, B2, box = 4.0, 2.0, 0.05, 0.15, 20.0
+    field = bv.BodyFrameFlowField(rho_max=8, z_max=8, spacing=0.5, block_samples=2)
+    for _ in range(4):  # the body turns and moves between snapshots
+        frame = _random_frame(rng)
+        centre = rng.uniform(0, box, 3)
+        field.add(*_fluid_carrying_theory(rng, 150_000, box, centre, frame, bz, bx, B1, B2), centre, frame, box)
+    cmp = bv.flow_field_comparison(field, bz, bx, B1, B2, gap=0.5)
+    # only the variation of the field across a bin remains (bins of half a cell)
+    assert cmp.median_error < 0.05 and cmp.n_bins > 100
+
+
+def test_flow_field_error_detects_a_wrong_field_and_reports_noise():
+    rng = np.random.default_rng(9)
+    bz, bx, B1, box = 4.0, 2.0, 0.05, 20.0
+    field = bv.BodyFrameFlowField(rho_max=8, z_max=8, spacing=1.0, block_samples=1)
+    frame = np.eye(3)
+    centre = np.full(3, box / 2)
+    for _ in range(3):  # a puller's fluid compared with a neutral squirmer's theory
+        field.add(*_fluid_carrying_theory(rng, 50_000, box, centre, frame, bz, bx, B1, 5 * B1, noise=0.01),
+                  centre, frame, box)
+    wrong = bv.flow_field_comparison(field, bz, bx, B1, 0.0)
+    right = bv.flow_field_comparison(field, bz, bx, B1, 5 * B1)
+    assert wrong.median_error > 0.3 > right.median_error
+    assert 0 < right.median_statistical_error < 1
+
+
+def test_flow_field_round_trips_through_a_file(tmp_path):
+    rng = np.random.default_rng(10)
+    field = bv.BodyFrameFlowField(rho_max=4, z_max=4, spacing=1.0, block_samples=1)
+    for _ in range(3):
+        field.add(rng.uniform(0, 10, (5000, 3)), rng.standard_normal((5000, 3)), np.full(3, 5.0), np.eye(3), 10.0)
+    field.save(tmp_path / "f.npz")
+    again = bv.BodyFrameFlowField.load(tmp_path / "f.npz")
+    for a, b in zip(field.mean(), again.mean()):
+        assert np.array_equal(a, b, equal_nan=True)
+
+
+def test_bins_outside_excludes_every_bin_that_touches_the_body():
+    field = bv.BodyFrameFlowField(rho_max=6, z_max=6, spacing=0.5)
+    mask = bv.bins_outside(field, 4.0, 2.0, gap=0.0)
+    rho, z = np.meshgrid(field.rho, field.z, indexing="ij")
+    assert not np.any(mask & ((rho / 2.0) ** 2 + (z / 4.0) ** 2 < 1))  # no centre inside
+    assert mask[-1].all() and not mask[0, field.n_z // 2]
+    windowed = bv.bins_outside(field, 4.0, 2.0, window=(3.0, 5.0))
+    assert windowed.sum() < mask.sum() and not np.any(windowed & (rho > 3.0))
+
+
+def test_relative_error_is_the_papers_measure():
+    assert bv.relative_error(1.0, 0.5) == pytest.approx(0.5 / 0.75)
+    assert bv.relative_error(-1.0, 1.0) == pytest.approx(2.0)  # opposite sign: the largest value
+    assert bv.relative_error(0.2, 0.2) == 0.0
+
+
+def test_flow_field_rejects_bad_grid_and_empty_use():
+    with pytest.raises(bv.ValidationInputError, match="spacing"):
+        bv.BodyFrameFlowField(4, 4, spacing=0.0)
+    with pytest.raises(bv.ValidationInputError, match="no complete block"):
+        bv.BodyFrameFlowField(4, 4).mean()
+
+
+# ---------------------------------------------------------------------------
+# engine smoke tests (seconds): every measurement on a short real run
+# ---------------------------------------------------------------------------
+
+
+def test_smoke_passive_body_trace_equipartition_and_orientation():
+    sim = _simulation(box=10, bz=2.0, bx=1.0, steps=600, seed=5)
+    trace = bv.record_body_trace(sim, 600, sample_every=1)
+    assert trace.velocity.shape == (600, 1, 3) and np.allclose(np.linalg.norm(trace.axis, axis=2), 1)
+    eq = bv.equipartition(trace.after(2.0), n_blocks=10)
+    # 500 samples with correlation times of a few steps: ±20 %; a factor 2 would be a bug
+    assert np.all((eq.velocity > 0.5) & (eq.velocity < 1.6)), eq
+    assert np.all((eq.angular > 0.5) & (eq.angular < 1.6)), eq
+    # ⟨e(t)·e(0)⟩ starts at one and decays; over 12 time units by a few per cent (theory:
+    # 2 D_R⊥ ≈ 1.3e-3 for bz = 2, bx = 1)
+    c = bv.orientation_correlation_measured(trace.axis, 300)
+    assert c[0] == pytest.approx(1.0) and 0.7 < c[-1] < 1.0
+
+
+def test_smoke_squirmer_swims_forward_and_carries_its_fluid():
+    # a fast squirmer (B1 = 0.5, Re ≈ 0.5) so that its swimming beats the thermal noise in 400 steps
+    bz, bx, B1 = 2.0, 1.0, 0.5
+    sim = _simulation(box=10, bz=bz, bx=bx, steps=400, seed=6, B1=B1, orientation=(1.0, 0.0, 1.0))
+    field = bv.BodyFrameFlowField(rho_max=4.5, z_max=4.5, spacing=0.5, block_samples=10)
+    trace = bv.record_body_trace(sim, 400, 2, on_sample=field.add_body, sample_fluid_every=5)
+    speed, error = bv.swim_speed_measured(trace.after(2.0), n_blocks=5)
+    u0 = float(swim_speed(bz, bx, B1))
+    assert 0.5 * u0 < speed < 1.5 * u0, (speed, error, u0)
+    # 80 snapshots are far too few for the paper's error measure, but the field's projection
+    # on the theory (least-squares amplitude; 1 if it agrees) is already clear of the noise
+    cmp = bv.flow_field_comparison(field, bz, bx, B1, 0.0, gap=0.5)
+    assert cmp.n_bins > 50 and 0.5 < cmp.amplitude < 1.5, cmp
