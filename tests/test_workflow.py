@@ -233,6 +233,10 @@ def test_the_whole_pipeline_and_its_report(repo_copy):
     assert "fig7_squirmer_types.png" in report and "Fig. 7 of the paper" in report
     _, output = run("-n", "--configfile", config)
     assert "Nothing to be done" in output
+    run("reference", "--cores", "1", "--configfile", config)
+    readme = (results / "reference/README.md").read_text()
+    assert "python -m snakemake --cores 2 reference" in readme and "machine:" in readme
+    assert (results / "reference/fig7_squirmer_types.png").stat().st_size > 10_000
 
 
 # --- the figures on a synthetic aggregate ------------------------------------------------------------
@@ -292,3 +296,39 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
         paths = figures.save(figure, tmp_path / name)
         assert all(p.stat().st_size > 5_000 for p in paths)
     assert os.path.getsize(tmp_path / "fig7.pdf") > 5_000
+
+
+# --- one real, tiny end-to-end run of the engine -------------------------------------------------------
+
+
+def engine_available():
+    result = subprocess.run([sys.executable, "-m", "engine", "run", "--help"], capture_output=True, cwd=REPO)
+    return result.returncode == 0
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not engine_available(), reason="the engine's command line is not there yet")
+def test_a_real_engine_run_end_to_end(tmp_path):
+    """Two seeds of one point, run to tU0/sigma = 0.2 by the real engine, through observables,
+    aggregation, fixed points, Fig. 7 and the summary (workdir outside the repository)."""
+    import xarray as xr
+
+    config = write_config(tmp_path / "tiny.yaml", {**SMALL, "base": {**SMALL["base"], "duration": 0.2}, "studies": {"one": {}}})
+    targets = ["results/summary.md", "results/figures/fig7_squirmer_types.png"]
+    command = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "--directory", str(tmp_path)]
+    result = subprocess.run([*command, *targets, "--cores", "2", "--configfile", str(config)], capture_output=True, text=True, timeout=1800)
+    assert result.returncode == 0, (result.stdout + result.stderr)[-5000:]
+    runs = sorted(tmp_path.glob("results/runs/**/run.nc"))
+    assert len(runs) == 2
+    with xr.open_dataset(runs[0]) as run:
+        assert run["position"].dims == ("time", "body", "component") and run.sizes["body"] == 2
+        assert {"orientation", "velocity", "angular_velocity", "quaternion", "temperature"} <= set(run.data_vars)
+        seed = int(run.attrs["run_seed"])
+    from analysis.sweep import canonical_point, engine_seed
+
+    assert seed in {engine_seed(canonical_point(SMALL["base"] | {"duration": 0.2}), i) for i in range(2)}
+    with xr.open_dataset(runs[0].with_name("observables.nc")) as obs:
+        assert np.isfinite(obs["cos_theta"]).all() and obs["tau"].values[-1] == pytest.approx(0.2, abs=0.06)
+        assert obs["cos_theta"].values[0] == pytest.approx(np.cos(0.375 * np.pi), abs=1e-9)
+    assert len(pd.read_csv(tmp_path / "results/aggregate/fixed_points.csv")) == 1
+    assert "test sweep" in (tmp_path / "results/summary.md").read_text()

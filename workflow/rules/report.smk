@@ -32,3 +32,28 @@ PIPELINE_TARGETS = [
     *FIGURE_FILES,
     "results/summary.md",
 ]
+
+
+# The reference figures kept in git (results/reference/, small PNGs only) that the README shows:
+#   python -m snakemake --cores 2 reference
+# Rerun it whenever the physics changes: an engine change reruns every run (see runs.smk), and
+# this rule then copies the new figures, with the date, the machine and the engine's measured
+# speed beside them.
+rule reference:
+    input:
+        figures=[f"{FIGURE_DIR}/{name}.png" for name in FIGURES],
+        summary="results/summary.md",
+        engine_logs=expand(run_file("{run}", "engine.log"), run=RUNS),
+    output:
+        figures=[f"results/reference/{name}.png" for name in FIGURES],
+        summary="results/reference/summary.md",
+        readme="results/reference/README.md",
+    params:
+        name=config["name"],
+        runs=len(RUNS),
+        threads=config["engine"]["threads"],
+        engine=ENGINE_FINGERPRINT,
+        cost_ns=config["engine"]["cost_ns_per_particle_step"],
+    localrule: True
+    script:
+        "../scripts/reference.py"

@@ -4,24 +4,6 @@
 #   results/runs/<...>/observables.nc                            cos theta, d_s, e.U on tU0/sigma
 
 
-# Checkpoints go beside run.nc as run.ckpt.npz, which is not a declared output: Snakemake deletes
-# declared outputs before a job starts, and a restarted job resumes from the checkpoint. The
-# checkpoint interval is not a param, so changing it reruns nothing.
-CHECKPOINT_OPTION = (
-    f" --checkpoint-every {config['engine']['checkpoint_every']}" if config["engine"]["checkpoint_every"] else ""
-)
-
-
-def run_engine_runtime(wildcards, threads, attempt):
-    """Minutes for a run on the threads it actually gets (a profile's set-threads included),
-    from its steps and particles; doubled on each retry."""
-    row = SWEEP.loc[wildcards.run]
-    engine = config["engine"]
-    efficiency = engine["parallel_efficiency"] if threads > 1 else 1.0
-    cost = sweep.core_hours(row["steps"], row["particles"], engine["cost_ns_per_particle_step"], efficiency)
-    return sweep.runtime_minutes(cost, threads, engine["runtime_safety_factor"]) * 2 ** (attempt - 1)
-
-
 rule scene:
     output:
         run_file("{run}", "scene.yaml"),
