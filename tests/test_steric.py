@@ -330,3 +330,75 @@ def test_brent_rejects_an_interval_without_a_sign_change():
     solve = brent_root_finder(_cubic)
     with pytest.raises(ValueError):
         solve(np.zeros(1), 3.0, 4.0, 1e-15, 1e-15, 100)
+
+
+# --- steric forces driving the rigid-body integrator ----------------------------------------
+
+
+def integrate(C, e, U, omega, tau, t_end, walls=False, Ly=0.0):
+    """Spheroids (bz = 6, bx = 3, neutrally buoyant at ρ = 10) under the steric forces alone,
+    integrated by Omelyan's scheme. Returns the initial energy, the largest steric energy, the
+    largest energy error, the largest change of the total momentum and the final velocities."""
+    from engine.rigid_body import (advance_momenta, advance_positions, angular_momentum_lab, angular_velocity_body,
+                                   body_axes, quaternion_from_axis, spheroid_mass_inertia)
+
+    nb = len(C)
+    M, I = spheroid_mass_inertia(6.0, 3.0, 10.0)
+    mass, inertia = np.full(nb, M), np.tile(I, (nb, 1))
+    bz, bx = np.full(nb, 6.0), np.full(nb, 3.0)
+    C, U = np.array(C, float), np.array(U, float)
+    q = np.array([quaternion_from_axis(axis) for axis in e])
+    L = np.array([angular_momentum_lab(q[b], np.asarray(omega[b], float), I) for b in range(nb)])
+    box, periodic = np.full(3, 100.0), np.array([True, not walls, True])
+
+    def forces():
+        F, T = np.zeros((nb, 3)), np.zeros((nb, 3))
+        return steric_forces(C, body_axes(q), bz, bx, DV, box, periodic, walls, Ly, 1.0, F, T), F, T
+
+    def energy(potential):
+        kinetic = 0.5 * (mass[:, None] * U * U).sum()
+        for b in range(nb):
+            w = angular_velocity_body(q[b], L[b], inertia[b])
+            kinetic += 0.5 * np.dot(w * inertia[b], w)
+        return kinetic + potential
+
+    potential, F, T = forces()
+    E0, P0 = energy(potential), (mass[:, None] * U).sum(0)
+    peak, worst, dP = 0.0, 0.0, 0.0
+    for _ in range(int(round(t_end / tau))):
+        advance_positions(C, U, q, L, F, T, mass, inertia, tau)
+        potential, F_new, T_new = forces()
+        advance_momenta(U, L, F, F_new, T, T_new, mass, tau)
+        F, T = F_new, T_new
+        peak, worst = max(peak, potential), max(worst, abs(energy(potential) - E0))
+        dP = max(dP, np.abs((mass[:, None] * U).sum(0) - P0).max())
+    return E0, peak, worst, dP / (M * np.abs(U).max()), U
+
+
+def collide(tau):
+    """Two bodies, off-centre and tilted, surfaces 0.65 apart, closing at 0.1."""
+    return integrate(C=[[40.0, 3.6, 40.0], [47.2, 3.6, 43.0]], e=[[0.0, 0.1, 1.0], [0.4, -0.1, 1.0]],
+                     U=[[0.05, 0.0, 0.0], [-0.05, 0.0, 0.0]], omega=[[0.0, 0.0, 0.002], [0.0, 0.001, 0.0]],
+                     tau=tau, t_end=6.0)
+
+
+def test_a_steric_collision_conserves_energy_to_second_order_in_tau():
+    E0, peak, err_coarse, dP, U = collide(0.004)
+    _, _, err_fine, _, _ = collide(0.002)
+    assert peak > 1.0  # the bodies really pressed into the potential (peak ≈ 4.2 kT)
+    assert U[0, 0] < 0 < U[1, 0]  # and bounced
+    assert dP < 1e-13  # F1 = −F2 exactly
+    assert err_coarse < 2e-3 * E0
+    assert 3.5 < err_coarse / err_fine < 4.5
+
+
+def test_a_wall_collision_conserves_energy_to_second_order_in_tau():
+    def bounce(tau):  # a tilted, spinning body thrown at the wall y = 0 of a slit of width 12
+        return integrate(C=[[50.0, 3.6, 50.0]], e=[[0.5, 0.3, 1.0]], U=[[0.01, -0.08, 0.0]],
+                         omega=[[0.003, 0.0, 0.002]], tau=tau, t_end=4.0, walls=True, Ly=12.0)
+
+    E0, peak, err_coarse, _, U = bounce(0.004)
+    _, _, err_fine, _, _ = bounce(0.002)
+    assert peak > 1.0 and U[0, 1] > 0  # pressed into the wall potential and bounced
+    assert err_coarse < 2e-3 * E0
+    assert 3.5 < err_coarse / err_fine < 4.5
