@@ -2,6 +2,7 @@
 
 
 rule aggregate:
+    localrule: True
     input:
         expand(run_file("{run}", "observables.nc"), run=RUNS),
     output:
@@ -15,6 +16,7 @@ rule aggregate:
 
 
 rule fixed_points:
+    localrule: True
     input:
         f"{AGGREGATE_DIR}/timeseries.nc",
     output:

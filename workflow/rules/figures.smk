@@ -27,6 +27,7 @@ for _figure in FIGURES:
     rule:
         name:
             f"figure_{_figure}"
+        localrule: True
         input:
             timeseries=f"{AGGREGATE_DIR}/timeseries.nc",
             fixed_points=f"{AGGREGATE_DIR}/fixed_points.csv",

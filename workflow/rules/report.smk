@@ -5,6 +5,7 @@ report: "../report/workflow.rst"
 
 
 rule summary:
+    localrule: True
     input:
         fixed_points=f"{AGGREGATE_DIR}/fixed_points.csv",
         timeseries=f"{AGGREGATE_DIR}/timeseries.nc",

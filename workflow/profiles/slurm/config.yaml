@@ -21,12 +21,9 @@ default-resources:
 set-threads:
   run_engine: 8
   observables: 1
-  aggregate: 1
-  fixed_points: 1
-set-resources:
-  aggregate:
-    mem_mb: 8000
-  fixed_points:
-    mem_mb: 4000
-# The cheap jobs run on the login node instead of waiting in the queue.
+# Each run's observables go with the run into one cluster job; the aggregation, the figures and
+# the summary are local rules (cheap; no queueing) on the submitting node.
+groups:
+  - run_engine=pair_run
+  - observables=pair_run
 local-cores: 2
