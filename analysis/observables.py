@@ -35,7 +35,8 @@ class ObservableInputError(ValueError):
 
 
 # 26 directions of a cube's faces, edges and vertices: restarts for the global maximum
-_CUBE = np.array([[i, j, k] for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1) if (i, j, k) != (0, 0, 0)], float)
+_CUBE = np.array([[i, j, k] for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1) if (i, j, k) != (0, 0, 0)],
+                 dtype=float)
 _RESTART_DIRECTIONS = _CUBE / np.linalg.norm(_CUBE, axis=1)[:, None]
 
 
@@ -116,7 +117,8 @@ def _maximise_on_sphere(geometry, n, max_iter=100):
         t1, t2 = _tangent_basis(m)
         g = np.stack([_dot(t1, grad), _dot(t2, grad)], axis=-1)
         H = np.zeros((len(idx), 2, 2))
-        for bx_sq, stretch, e, h, gh in ((geo.bx1_sq, geo.stretch1, geo.e1, h1, g1), (geo.bx2_sq, geo.stretch2, geo.e2, h2, g2)):
+        bodies = ((geo.bx1_sq, geo.stretch1, geo.e1, h1, g1), (geo.bx2_sq, geo.stretch2, geo.e2, h2, g2))
+        for bx_sq, stretch, e, h, gh in bodies:
             et = np.stack([_dot(e, t1), _dot(e, t2)], axis=-1)
             ght = np.stack([_dot(gh, t1), _dot(gh, t2)], axis=-1)
             H -= (bx_sq[:, None, None] * np.eye(2) + stretch[:, None, None] * et[:, :, None] * et[:, None, :]
@@ -184,14 +186,14 @@ def spheroid_surface_distance(C1, e1, bz1, bx1, C2, e2, bz2, bx2, box=None, peri
     flat = lambda v: np.broadcast_to(v, shape).reshape(-1, 3)  # noqa: E731
     scalar = lambda v, name: _positive(np.broadcast_to(v, frames).reshape(-1), name)  # noqa: E731
     R, e1, e2 = flat(R), flat(e1), flat(e2)
+    if not np.all(np.isfinite(R)):
+        raise ObservableInputError("centres must be finite")
     for name, e in (("e1", e1), ("e2", e2)):
         norms = np.linalg.norm(e, axis=-1)
         if not np.all(np.isfinite(norms) & (norms > 0)):
             raise ObservableInputError(f"orientation {name} must be finite and non-zero")
     geometry = _PairGeometry(R, _normalise(e1), scalar(bz1, "bz1"), scalar(bx1, "bx1"),
                              _normalise(e2), scalar(bz2, "bz2"), scalar(bx2, "bx2"))
-    if not np.all(np.isfinite(R)):
-        raise ObservableInputError("centres must be finite")
 
     # first pass from n = R̂ (or z for coincident centres)
     dist = np.linalg.norm(R, axis=-1)
@@ -299,7 +301,8 @@ def surface_distance(ds, bz=None, bx=None):
     box, periodic = periodicity(ds)
     C = ds["position"].transpose("time", "body", "component").values
     e = ds["orientation"].transpose("time", "body", "component").values
-    d = spheroid_surface_distance(C[:, 0], e[:, 0], bz[0], bx[0], C[:, 1], e[:, 1], bz[1], bx[1], box=box, periodic=periodic)
+    d = spheroid_surface_distance(C[:, 0], e[:, 0], bz[0], bx[0], C[:, 1], e[:, 1], bz[1], bx[1],
+                                  box=box, periodic=periodic)
     return xr.DataArray(d, coords={"time": ds["time"]} if "time" in ds.coords else None, dims=("time",),
                         name="surface_distance",
                         attrs={"long_name": "signed shortest distance between the surfaces of bodies 0 and 1",

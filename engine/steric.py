@@ -306,7 +306,7 @@ def spheroid_wall_interaction(C, e, bz, bx, safety, Ly, sigma0, eps0, F, T):
 
 @njit(cache=True)
 def minimum_image(d, box, periodic):
-    """The nearest periodic image of the separation vector d (in place copy)."""
+    """The nearest periodic image of the separation vector d (a new array)."""
     r = d.copy()
     for k in range(3):
         if periodic[k]:

@@ -195,32 +195,34 @@ def make_run(C, e, U, walls="slit", box=(90.0, 7.0, 90.0), bz=(6.0, 6.0), bx=(3.
 
 
 def test_pair_observables_of_a_run():
-    angles = np.linspace(0, np.pi / 2, 5)
-    e = np.stack([np.stack([np.zeros(5), np.zeros(5), np.ones(5)], -1),
-                  np.stack([np.sin(angles), np.zeros(5), np.cos(angles)], -1) * 2.0], axis=1)  # unnormalised
+    n_time = 5
+    angles = np.linspace(0, np.pi / 2, n_time)
     gaps = np.array([0.1, 0.5, 1.0, 2.0, 4.0])
-    C = np.zeros((5, 2, 3))
+    C = np.zeros((n_time, 2, 3))
     C[:, 0] = [45.0, 3.5, 45.0]
-    C[:, 1] = [45.0, 3.5, 45.0 + 12.0]
-    C[:, 1, 2] += gaps
-    C[:, 1, 0] += 0.0
-    e[:, 1] = [0, 0, 1]  # tip to tip: the gap is exact
-    U = np.zeros((5, 2, 3))
+    C[:, 1] = [45.0, 3.5, 57.0]
+    C[:, 1, 2] += gaps  # tip to tip along z: the surface distance is exactly the gap
+    e = np.zeros((n_time, 2, 3))
+    e[..., 2] = 2.0  # unnormalised axes are renormalised
+    U = np.zeros((n_time, 2, 3))
     U[:, 0] = [0.0, 0.0, 0.04]
     U[:, 1] = [0.03, 0.0, 0.0]
     ds = make_run(C, e, U)
-    np.testing.assert_allclose(surface_distance(ds).values, gaps, atol=1e-13)
-    np.testing.assert_allclose(cos_theta(ds).values, 1.0)
-    assert surface_distance(ds).dims == ("time",) and cos_theta(ds).dims == ("time",)
+    distance, cos = surface_distance(ds), cos_theta(ds)
+    assert distance.dims == ("time",) and cos.dims == ("time",)
+    np.testing.assert_allclose(distance.values, gaps, atol=1e-13)
+    np.testing.assert_allclose(cos.values, 1.0)
+    np.testing.assert_allclose(distance["time"].values, ds["time"].values)
 
-    e_turn = e.copy()
-    e_turn[:, 1] = np.stack([np.sin(angles), np.zeros(5), np.cos(angles)], -1) * 2.0
-    ds = make_run(C + [[0, 0, 0], [20.0, 0, 0]], e_turn, U)
+    # body 1 turns in the x-z plane, well away from body 0
+    e[:, 1] = 2.0 * np.stack([np.sin(angles), np.zeros(n_time), np.cos(angles)], -1)
+    C[:, 1, 0] += 20.0
+    ds = make_run(C, e, U)
     np.testing.assert_allclose(cos_theta(ds).values, np.cos(angles), atol=1e-15)
     speed = swimming_speed(ds)
     assert speed.dims == ("time", "body")
-    np.testing.assert_allclose(speed.sel(body=0).values, 0.04)
-    np.testing.assert_allclose(speed.sel(body=1).values, 0.03 * np.sin(angles), atol=1e-15)
+    np.testing.assert_allclose(speed.isel(body=0).values, 0.04)
+    np.testing.assert_allclose(speed.isel(body=1).values, 0.03 * np.sin(angles), atol=1e-15)
     # explicit semi-axes override the attributes
     d_small = surface_distance(ds, bz=[5.0, 5.0], bx=[3.0, 3.0])
     assert np.all(d_small.values > surface_distance(ds).values)

@@ -236,7 +236,8 @@ def test_wall_force_and_torque_by_finite_differences(near_top):
     assert F[0, 1] < 0 if near_top else F[0, 1] > 0
     assert F[0, 0] == 0.0 and F[0, 2] == 0.0
     step = 1e-6
-    Fy_num = -(wall_energy(C + [0, step, 0], e, bz, bx, Ly)[0] - wall_energy(C - [0, step, 0], e, bz, bx, Ly)[0]) / (2 * step)
+    dy = np.array([0, step, 0])
+    Fy_num = -(wall_energy(C + dy, e, bz, bx, Ly)[0] - wall_energy(C - dy, e, bz, bx, Ly)[0]) / (2 * step)
     assert Fy_num == pytest.approx(F[0, 1], rel=1e-6)
     T_num = np.array([
         -(wall_energy(C, rotate(e, np.eye(3)[k], step), bz, bx, Ly)[0]
