@@ -21,7 +21,8 @@ slit relaxes in τ₁ = ρ Ly² / (π² η)) and across bins (a slow mode moves 
 So the retained samples are cut into `n_blocks` contiguous blocks, each much longer than
 τ₁, and the block means are treated as independent measurements:
 
-* weights: each bin's standard error of the mean, from the spread of its block means;
+* weights: 1/σ_j² with σ_j the sample-to-sample spread of bin j (its many degrees of
+  freedom keep the weights steady; only their ratios matter);
 * η: from the weighted fit to the mean profile over all retained samples;
 * its error: the same weighted fit is made to every block's mean profile; the standard
   error of the block values of c, std(c_k)/sqrt(K), propagates to η as η σ_c/|c|. This is
@@ -77,7 +78,7 @@ class ParabolaFit:
     """Weighted least-squares parabola v(y) = a + b y + c y² through bin averages."""
 
     coefficients: np.ndarray  # (a, b, c)
-    covariance: np.ndarray  # 3 × 3, from the weights (independent bins assumed)
+    covariance: np.ndarray  # 3 × 3, from the weights (independent bins and samples assumed)
     chi2: float
     dof: int
 
@@ -154,9 +155,9 @@ class PoiseuilleViscosity:
     viscosity: float
     viscosity_error: float  # one standard error, from the block values of c
     fit: ParabolaFit  # weighted fit to the mean profile of the retained samples
-    max_velocity: float  # the fitted parabola's extremum
+    max_velocity: float  # the fitted parabola's extremum (negative for a force along −x)
     wall_velocity: tuple  # the fitted parabola at y = 0 and y = Ly
-    wall_slip: float  # max |v_wall| / v_max
+    wall_slip: float  # max |v_wall| / |v_max|
     wall_slip_error: float  # standard error of wall_slip from the blocks
     vertex: float  # position of the maximum (Ly/2 for a symmetric profile)
     vertex_error: float
@@ -170,35 +171,40 @@ class PoiseuilleViscosity:
     relaxation_time: float  # τ₁ from the measured η
     mean_profile: np.ndarray  # the retained samples' mean v_x per bin
     profile_error: np.ndarray  # its standard error per bin (from the blocks)
+    reduced_chi2: float  # of the fit against profile_error: ≈ 1 for a parabolic profile (noisy:
+    #                      K − 1 degrees of freedom per error, bins correlated)
     bin_edges: np.ndarray  # (nbins + 1,)
+
+    @property
+    def slip_length(self) -> float:
+        """b = v_wall / |v'(wall)|, the mean of both walls (in cells; 0 for no slip)."""
+        b, c = self.fit.coefficients[1:]
+        v0, v1 = self.wall_velocity
+        return 0.5 * (v0 / b + v1 / -(b + 2.0 * c * self.ly))
 
     @property
     def relative_error(self) -> float:
         return self.viscosity_error / self.viscosity
 
-    @property
-    def reduced_chi2(self) -> float:
-        """χ²/dof of the mean-profile fit with diagonal weights (≈ 1 for a parabolic profile;
-        bin-to-bin correlations make it scatter more than a true χ²)."""
-        return self.fit.chi2 / self.fit.dof
 
     def summary(self) -> str:
         return (f"eta = {self.viscosity:.4g} ± {self.viscosity_error:.2g} "
                 f"({100 * self.relative_error:.2f} %), v_max = {self.max_velocity:.4g}, "
-                f"wall slip = {100 * self.wall_slip:.2f} ± {100 * self.wall_slip_error:.2f} %, "
+                f"wall slip = {100 * self.wall_slip:.2f} ± {100 * self.wall_slip_error:.2f} % "
+                f"(slip length {self.slip_length:.3f}), "
                 f"vertex = {self.vertex:.3f} ± {self.vertex_error:.3f} (Ly/2 = {self.ly / 2:g}), "
                 f"chi2/dof = {self.reduced_chi2:.2f}, {self.n_samples} samples after t = "
                 f"{self.discard_time:.4g} in {self.n_blocks} blocks of {self.block_duration:.4g} "
                 f"(tau_1 = {self.relaxation_time:.3g})")
 
 
-def _positive_number(value, name):
+def _number(value, name, positive=True):
     try:
         value = float(value)
     except (TypeError, ValueError) as err:
         raise ViscosityInputError(f"{name} must be a number, got {value!r}") from err
-    if not (math.isfinite(value) and value > 0.0):
-        raise ViscosityInputError(f"{name} must be finite and > 0, got {value!r}")
+    if not math.isfinite(value) or (value <= 0.0 if positive else value == 0.0):
+        raise ViscosityInputError(f"{name} must be finite and {'> 0' if positive else 'non-zero'}, got {value!r}")
     return value
 
 
@@ -257,7 +263,14 @@ def _read_run(run, density, force, scene):
         raise ViscosityInputError("density is needed (pass density=... or scene=..., or a run dataset)")
     if force is None:
         raise ViscosityInputError("force is needed (pass force=... or scene=..., or a run dataset)")
-    return time, profile, edges, _positive_number(density, "density"), _positive_number(force, "force")
+    return time, profile, edges, _number(density, "density"), _number(force, "force", positive=False)
+
+
+def _reduced_chi2(fit, y_lo, y_hi, v, sigma):
+    if not np.all(sigma > 0):
+        return float("nan")
+    residual = (v - _bin_average_basis(y_lo, y_hi) @ fit.coefficients) / sigma
+    return float(residual @ residual) / fit.dof
 
 
 def _block_means(values, n_blocks):
@@ -280,17 +293,23 @@ def _analyse(time, interval_start, profile, edges, rho, g, discard_time, n_block
     blocks = _block_means(samples, n_blocks)[:, inner]
     lo, hi = lo[inner], hi[inner]
     per_block = samples.shape[0] // n_blocks
-    mean = blocks.mean(axis=0)  # over the same samples as the blocks
-    sigma = blocks.std(axis=0, ddof=1) / math.sqrt(n_blocks)
+    used = samples[samples.shape[0] - per_block * n_blocks:, inner]  # the samples in the blocks
+    mean = blocks.mean(axis=0)
+    # weights from the sample-to-sample spread of each bin: hundreds of degrees of freedom, so
+    # the weights hardly fluctuate (weights from the ten block means would, and would make
+    # the block fits look more consistent than they are); the scale assumes independent
+    # samples, the error below does not
+    sigma = used.std(axis=0, ddof=1) / math.sqrt(used.shape[0])
+    block_sigma = blocks.std(axis=0, ddof=1) / math.sqrt(n_blocks)  # honest error of the mean
     fit = fit_bin_averaged_parabola(lo, hi, mean, sigma)
     c = fit.coefficients[2]
-    if not c < 0.0:
-        raise ViscosityInputError(f"the fitted profile is not a parabola opening down (c = {c:.3g}): "
-                                  "no Poiseuille flow along +x (is the force along +x, the run long enough?)")
+    if not c * g < 0.0:
+        raise ViscosityInputError(f"the fitted parabola (c = {c:.3g}) does not bulge along the force "
+                                  f"g = {g:.3g}: no Poiseuille flow (is the run long enough?)")
 
     def slip(f):
         v_max = f.extremum
-        return max(abs(f(0.0)), abs(f(ly))) / v_max
+        return max(abs(f(0.0)), abs(f(ly))) / abs(v_max)
 
     block_fits = [fit_bin_averaged_parabola(lo, hi, blocks[k], sigma) for k in range(n_blocks)]
     c_blocks = np.array([f.coefficients[2] for f in block_fits])
@@ -317,7 +336,8 @@ def _analyse(time, interval_start, profile, edges, rho, g, discard_time, n_block
         block_duration=float(per_block * dt_sample),
         relaxation_time=slowest_relaxation_time(rho, ly, eta),
         mean_profile=mean,
-        profile_error=sigma,
+        profile_error=block_sigma,
+        reduced_chi2=_reduced_chi2(fit, lo, hi, mean, block_sigma),
         bin_edges=np.concatenate([lo, hi[-1:]]),
     )
 
@@ -329,7 +349,7 @@ def poiseuille_viscosity(run, *, density=None, force=None, scene=None, mass=1.0,
     run: a run dataset (``engine.io.read_run(RUN.nc)``: density, force and Ly come from its
         attributes), ``Runner.sample_arrays()``, or an array of profiles (time, y[, component]).
         Bins are one cell wide from y = 0 to Ly; only v_x is used.
-    density, force: number density n and the force g along x per particle, needed unless
+    density, force: number density n and the force g along x per particle (either sign), needed unless
         the dataset or `scene` (an engine Scene) provides them. Mass density ρ = n · mass.
     discard_time: samples whose sampling interval began before this time are dropped.
         "auto": DISCARD_RELAXATION_TIMES × τ₁ with τ₁ = ρ Ly²/(π² η) of the measured η,
@@ -343,7 +363,7 @@ def poiseuille_viscosity(run, *, density=None, force=None, scene=None, mass=1.0,
     n_blocks = int(n_blocks)
     if n_blocks < MIN_BLOCKS:
         raise ViscosityInputError(f"n_blocks = {n_blocks}: need at least {MIN_BLOCKS} for an error estimate")
-    mass = _positive_number(mass, "mass")
+    mass = _number(mass, "mass")
     time, profile, edges, n, g = _read_run(run, density, force, scene)
     if exclude_wall_bins < 0 or len(edges) - 1 - 2 * exclude_wall_bins < 4:
         raise ViscosityInputError(f"exclude_wall_bins = {exclude_wall_bins} leaves fewer than 4 of "

@@ -17,7 +17,7 @@ transient from rest) are discarded.
 """
 
 import math
-import warnings
+import os
 
 import numpy as np
 import pytest
@@ -139,6 +139,17 @@ class TestFit:
         # a slip changes a, not c: eta is unaffected
         assert result.viscosity == pytest.approx(eta, abs=3.0 * result.viscosity_error)
 
+    def test_force_along_minus_x(self):
+        """The sign of the force is carried through: v_max < 0, eta and the slip as for +x."""
+        samples = synthetic_samples(np.random.default_rng(7), g=-0.01, slip=-0.002, noise=2e-4)
+        result = poiseuille_viscosity(samples, density=5.0, force=-0.01, discard_time=0.0)
+        # noise 2e-4 per bin and sample: standard errors 0.006 % on eta, 0.3 % on the slip
+        assert result.viscosity == pytest.approx(4.0, rel=1e-3)
+        assert result.max_velocity == pytest.approx(-0.1583, rel=1e-3)
+        assert result.wall_slip == pytest.approx(0.002 / 0.1583, rel=0.03)
+        # b = v_wall / |v'(wall)| = 0.002 / (rho g Ly / 2 eta) = 0.002 / 0.0625
+        assert result.slip_length == pytest.approx(0.032, rel=0.03)
+
     def test_transient_is_discarded_automatically(self):
         """A profile that relaxes from rest like exp(−t/τ₁) in its slowest mode: with the
         automatic discard (8 τ₁ of the measured η) the remnant of the transient is 3e-4."""
@@ -172,7 +183,7 @@ class TestBadInput:
 
     @pytest.mark.parametrize("kwargs, match", [
         ({"density": -1.0, "force": 0.01}, "density"),
-        ({"density": 5.0, "force": 0.0}, "force"),
+        ({"density": 5.0, "force": 0.0}, "force must be finite and non-zero"),
         ({"density": 5.0, "force": float("nan")}, "force"),
         ({"density": 5.0}, "force is needed"),
         ({"force": 0.01}, "density is needed"),
@@ -193,7 +204,7 @@ class TestBadInput:
         with pytest.raises(ViscosityInputError, match="time must increase"):
             poiseuille_viscosity({"time": np.ones(100), "velocity_profile": samples["velocity_profile"]},
                                  density=5.0, force=0.01)
-        with pytest.raises(ViscosityInputError, match="opening down"):
+        with pytest.raises(ViscosityInputError, match="does not bulge along the force"):
             flipped = {"time": samples["time"], "velocity_profile": -samples["velocity_profile"]}
             poiseuille_viscosity(flipped, density=5.0, force=0.01, discard_time=0.0)
 
@@ -281,11 +292,17 @@ _runs = {}
 
 
 def measured(name):
-    """Run a case once per session: (scene, runner, PoiseuilleViscosity, kinetic temperatures)."""
+    """Run a case once per session: (scene, runner, PoiseuilleViscosity, kinetic temperatures).
+
+    With the environment variable VISCOSITY_RUN_DIR set, each run is also written there as
+    NAME.nc (for re-analysis: ``poiseuille_viscosity(engine.io.read_run(path))``).
+    """
     if name not in _runs:
         collision, density, angle, dt, force, steps, every = CASES[name]
         scene = slit_scene((10, 10, 10), collision, density, angle, dt, force, steps, every)
         runner = run_slit(scene)
+        if os.environ.get("VISCOSITY_RUN_DIR"):
+            runner.write(os.path.join(os.environ["VISCOSITY_RUN_DIR"], f"{name}.nc"))
         result = poiseuille_viscosity(runner.sample_arrays(), scene=scene)
         _runs[name] = (scene, runner, result, kinetic_temperatures(runner.sim, KINETIC_SNAPSHOTS))
         print(f"\n{name}: {result.summary()}")
@@ -356,11 +373,9 @@ def test_wall_slip_is_symmetric_and_small(name):
     _, _, result, _ = measured(name)
     v0, v1 = result.wall_velocity
     spread = result.wall_slip_error * result.max_velocity
-    assert abs(v0 - v1) < 4.0 * math.sqrt(2.0) * spread + 1e-3 * result.max_velocity
-    shear_at_wall = 4.0 * (result.max_velocity - 0.5 * (v0 + v1)) / result.ly
-    slip_length = 0.5 * (v0 + v1) / shear_at_wall
-    print(f"{name}: slip length {slip_length:.3f} a")
-    assert abs(slip_length) < 0.4
+    print(f"{name}: wall velocities {v0:.4g}, {v1:.4g} (± {spread:.2g}), slip length {result.slip_length:.3f} a")
+    assert abs(v0 - v1) < 4.0 * math.sqrt(2.0) * spread
+    assert abs(result.slip_length) < 0.4
 
 
 @pytest.mark.slow
