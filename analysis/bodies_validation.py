@@ -362,6 +362,21 @@ class BodyFrameFlowField:
                 error = np.nanstd(per_block, axis=0, ddof=1) / math.sqrt(nb)
         return mean[0], mean[1], error[0], error[1], total[0]
 
+    def coarsened(self, factor):
+        """The same data on bins `factor` times larger (z trimmed symmetrically to fit)."""
+        factor = int(factor)
+        if factor < 1 or factor > min(self.n_rho, self.n_z):
+            raise ValidationInputError(f"factor must lie in [1, {min(self.n_rho, self.n_z)}], got {factor}")
+        n_rho, n_z = self.n_rho // factor, self.n_z // factor
+        trim = (self.n_z - n_z * factor) // 2
+        coarse = BodyFrameFlowField(n_rho * factor * self.spacing, 0.5 * n_z * factor * self.spacing,
+                                    factor * self.spacing, self.block_samples)
+        for block in self.blocks:
+            part = block[:, :n_rho * factor, trim:trim + n_z * factor]
+            coarse.blocks.append(part.reshape(3, n_rho, factor, n_z, factor).sum(axis=(2, 4)))
+        coarse.samples = self.samples
+        return coarse
+
     def save(self, path, **attrs):
         np.savez_compressed(path, blocks=np.array(self.blocks), rho_edges=self.rho_edges,
                             z_edges=self.z_edges, spacing=self.spacing, block_samples=self.block_samples,
@@ -422,6 +437,8 @@ class FlowFieldComparison:
     median_error: float  # over both components of all bins
     median_statistical_error: float  # median of (standard error / |v_sim|)
     amplitude: float  # least-squares A in v_sim ≈ A v_theo over the bins (1 for a perfect field)
+    amplitude_error: float  # its standard error, from the spread of A over blocks
+    chi2_per_bin: float  # mean of ((v_sim − v_theo)/σ)² over bins and components; ≈ 1 if only noise
     n_bins: int
     gap: float
     window: tuple
@@ -444,10 +461,19 @@ def flow_field_comparison(field, bz, bx, B1, B2, gap=0.5, window=None):
     d_z = relative_error(t_z[mask], v_z[mask])
     with np.errstate(invalid="ignore", divide="ignore"):
         stat = np.concatenate([e_rho[mask] / np.abs(v_rho[mask]), e_z[mask] / np.abs(v_z[mask])])
-    measured = np.concatenate([v_rho[mask], v_z[mask]])
     theory = np.concatenate([t_rho[mask], t_z[mask]])
-    amplitude = float(np.sum(measured * theory) / np.sum(theory * theory))
+
+    def amplitude_of(v_r, v_z):
+        measured = np.concatenate([v_r[mask], v_z[mask]])
+        ok = np.isfinite(measured)
+        return float(np.sum(measured[ok] * theory[ok]) / np.sum(theory[ok] ** 2))
+
+    amplitude = amplitude_of(v_rho, v_z)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        per_block = [amplitude_of(b[1] / b[0], b[2] / b[0]) for b in field.blocks]
+        pulls = np.concatenate([(v_rho - t_rho)[mask] / e_rho[mask], (v_z - t_z)[mask] / e_z[mask]])
+    amplitude_error = float(np.std(per_block, ddof=1) / math.sqrt(len(per_block))) if len(per_block) > 1 else math.nan
     return FlowFieldComparison(float(np.nanmedian(d_rho)), float(np.nanmedian(d_z)),
                                float(np.nanmedian(np.concatenate([d_rho, d_z]))),
-                               float(np.nanmedian(stat)), amplitude, int(mask.sum()), float(gap),
-                               tuple(window))
+                               float(np.nanmedian(stat)), amplitude, amplitude_error,
+                               float(np.nanmean(pulls**2)), int(mask.sum()), float(gap), tuple(window))

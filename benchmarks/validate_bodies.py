@@ -12,6 +12,7 @@ than two (a parallel region stalls whenever another process holds a core).
 """
 
 import argparse
+import dataclasses
 import json
 import pathlib
 import sys
@@ -54,7 +55,9 @@ def run(args, B1=0.0, beta=0.0, flow=None):
           f"N={sim.n_particles} steps={args.steps} seed={args.seed} threads={args.threads}", flush=True)
     started = time.monotonic()
     trace = bv.record_body_trace(sim, args.steps, args.sample_every,
-                                 on_sample=(lambda s: flow.add_body(s)) if flow is not None else None,
+                                 # the flow field is accumulated after the equilibration only
+                                 on_sample=(lambda s: s.time >= args.discard and flow.add_body(s))
+                                 if flow is not None else None,
                                  sample_fluid_every=args.fluid_every, progress_seconds=60)
     wall = time.monotonic() - started
     print(f"  {wall / 60:.1f} min wall, {args.steps / wall:.1f} steps/s", flush=True)
@@ -79,6 +82,12 @@ def save(name, trace, info, flow=None):
 def report(name):
     info = json.loads((OUT / f"{name}.json").read_text())
     trace = bv.BodyTrace.load(OUT / f"{name}.npz").after(info["discard"])
+    if info.get("report_steps"):  # a prefix: what the slow test of the same scene sees
+        trace = bv.BodyTrace.load(OUT / f"{name}.npz")
+        n = info["report_steps"] // info["sample_every"]
+        trace = dataclasses.replace(trace, **{k: getattr(trace, k)[:n] for k in
+                                              ("time", "position", "velocity", "omega_body", "axis")})
+        trace = trace.after(info["discard"])
     kind = info["kind"]
     print(f"== {name}: {kind}, bz={info['bz']} bx={info['bx']} box={info['box']} steps={info['steps']} "
           f"({info['wall_s'] / 60:.1f} min)")
@@ -106,11 +115,16 @@ def report(name):
     if kind == "flow":
         field = bv.BodyFrameFlowField.load(OUT / f"{name}_flow.npz")
         B2 = info["B1"] * info["beta"]
-        for gap, window in ((0.5, None), (1.0, None), (0.5, (info["bz"], 1.5 * info["bz"])),
-                            (0.5, (3.0 * info["bz"], 3.0 * info["bz"]))):
-            cmp = bv.flow_field_comparison(field, info["bz"], info["bx"], info["B1"], B2, gap=gap, window=window)
-            print(f"  flow: gap={cmp.gap} window={cmp.window} bins={cmp.n_bins}: median dv_rho={cmp.median_error_rho:.3f}"
-                  f" dv_z={cmp.median_error_z:.3f} both={cmp.median_error:.3f}  median stat.err={cmp.median_statistical_error:.3f}")
+        bz = info["bz"]
+        print(f"  flow field: {field.samples} snapshots, {len(field.blocks)} blocks")
+        for factor in (1, 2, 4):
+            grid = field.coarsened(factor)
+            for gap, window in ((0.5, (1.5 * bz, 1.5 * bz)), (0.5, (2.0 * bz, 2.0 * bz)), (1.0, (2.0 * bz, 2.0 * bz))):
+                cmp = bv.flow_field_comparison(grid, bz, info["bx"], info["B1"], B2, gap=gap, window=window)
+                print(f"  flow: bins {grid.spacing:g}, gap {cmp.gap:g}, window rho,|z| < {cmp.window}, {cmp.n_bins} bins:"
+                      f" median dv = {cmp.median_error:.3f} (rho {cmp.median_error_rho:.3f}, z {cmp.median_error_z:.3f}),"
+                      f" median stat.err/|v| = {cmp.median_statistical_error:.3f}, amplitude = {cmp.amplitude:.3f}"
+                      f" ± {cmp.amplitude_error:.3f}, chi2/bin = {cmp.chi2_per_bin:.2f}")
 
 
 def main(argv=None):

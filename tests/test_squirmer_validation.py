@@ -283,3 +283,68 @@ def test_smoke_squirmer_swims_forward_and_carries_its_fluid():
     # on the theory (least-squares amplitude; 1 if it agrees) is already clear of the noise
     cmp = bv.flow_field_comparison(field, bz, bx, B1, 0.0, gap=0.5)
     assert cmp.n_bins > 50 and 0.5 < cmp.amplitude < 1.5, cmp
+
+
+# ---------------------------------------------------------------------------
+# slow physics validations (minutes each on the loaded 2-core machine, one thread)
+#
+# Each runs the same scene and seed as a longer run of benchmarks/validate_bodies.py and
+# is its exact prefix (the engine is deterministic), so the numbers it sees are the
+# early part of those quoted in docs/validation_bodies.md.
+# ---------------------------------------------------------------------------
+
+VISCOSITY = bv.PAPER_VISCOSITY
+
+
+@pytest.mark.slow
+def test_equipartition_of_a_passive_spheroid_bx2():
+    # bz = 4, bx = 2 (aspect 2) in a 24³ box = 3·(2bz); 8000 steps, the first 10 time units dropped.
+    sim = _simulation(box=24, bz=4.0, bx=2.0, steps=8000, seed=1)
+    eq = bv.equipartition(bv.record_body_trace(sim, 8000).after(10.0), n_blocks=20)
+    # the paper's largest error at bx = 2 is 9.5 %; allow that plus three standard errors
+    for ratio, error in ((eq.velocity, eq.velocity_error), (eq.angular, eq.angular_error)):
+        assert np.all(np.abs(ratio - 1) < 0.095 + 3 * error), eq
+        assert np.all(error < 0.1), eq  # the run is long enough to mean something
+
+
+def _swim_speed_ratio(bz, bx, box, steps, beta=0.0, seed=1, B1=0.05):
+    sim = _simulation(box=box, bz=bz, bx=bx, steps=steps, seed=seed, B1=B1, beta=beta,
+                      orientation=(1.0, 0.0, 1.0))
+    trace = bv.record_body_trace(sim, steps).after(20.0)  # one viscous time ρ bz²/η ≈ 5 dropped
+    speed, error = bv.swim_speed_measured(trace, n_blocks=20)
+    u0 = float(swim_speed(bz, bx, B1))
+    return speed / u0, error / u0
+
+
+@pytest.mark.slow
+def test_spherical_squirmer_swims_at_two_thirds_B1():
+    # R = 3 in an 18³ box, B1 = 0.05 (Re ≈ 0.06); 12000 steps. The benchmark's 20000 steps
+    # give 0.966 ± 0.040: allow three standard errors plus 5 % for the resolution.
+    ratio, error = _swim_speed_ratio(3.0, 3.0, 18, 12000)
+    assert error < 0.08
+    assert abs(ratio - 1) < 0.05 + 3 * error, (ratio, error)
+
+
+@pytest.mark.slow
+def test_force_dipole_leaves_the_swimming_speed_unchanged():
+    # β = 3 (puller) against β = 0, same sphere, box and seed: U0 does not depend on B2.
+    ratio0, error0 = _swim_speed_ratio(3.0, 3.0, 18, 12000)
+    ratio3, error3 = _swim_speed_ratio(3.0, 3.0, 18, 12000, beta=3.0)
+    assert abs(ratio3 - ratio0) < 3 * math.hypot(error0, error3) + 0.05, (ratio0, ratio3)
+
+
+@pytest.mark.slow
+def test_orientation_correlation_of_a_small_passive_spheroid():
+    # bz = 2, bx = 1 in a 10³ box, 50000 steps (1000 time units, 1.5 decay times of Eq. 55).
+    sim = _simulation(box=10, bz=2.0, bx=1.0, steps=50_000, seed=1)
+    trace = bv.record_body_trace(sim, 50_000, sample_every=5).after(2.0)
+    dt = float(trace.time[1] - trace.time[0])
+    theory = bv.rotational_decay_rate_theory(2.0, 1.0, VISCOSITY)
+    rate5, error5, _, _ = bv.fit_decay_rate(trace.axis, dt, max_lag=int(5 / dt))
+    rate10, _, _, _ = bv.fit_decay_rate(trace.axis, dt, max_lag=int(10 / dt))
+    # The benchmark's 100000 steps give 1.24 ± 0.05 times 2 D_R⊥ (this body's bx is one cell:
+    # it turns faster than a resolved one; the paper sees the same trend for bz = 6, bx = 3).
+    # Pinned here: within 35 % of Eq. 55, and a single exponential (two lag windows agree).
+    assert error5 < 0.15 * theory
+    assert 0.9 < rate5 / theory < 1.35, (rate5 / theory, error5 / theory)
+    assert abs(rate10 - rate5) < 0.1 * rate5
