@@ -71,7 +71,8 @@ def reduce_run(run: xr.Dataset, run_path: str) -> xr.Dataset:
     for key in expected:
         if not np.isclose(found[key], expected[key], rtol=1e-9, atol=1e-12):
             raise AggregationError(f"run {run_path}: the run file has {key} = {found[key]}, its path says {expected[key]}")
-    if float(run.time[0]) > 0.0:
+    prepended = float(run.time[0]) > 0.0
+    if prepended:
         run = xr.concat([initial_sample(run), run], dim="time", data_vars="all", coords="minimal", compat="override", join="outer")
     sigma = 2.0 * bz
     U0 = float(swim_speed(bz, bx, B1))
@@ -81,6 +82,8 @@ def reduce_run(run: xr.Dataset, run_path: str) -> xr.Dataset:
         "surface_distance": observables.surface_distance(run),
         "swimming_speed": observables.swimming_speed(run) / U0,
     }
+    if prepended:  # the initial velocities are unknown (sums over components skip NaN)
+        values["swimming_speed"][0] = np.nan
     data = {}
     for name, array in values.items():
         dims = tuple("tau" if d == "time" else d for d in array.dims)

@@ -159,6 +159,7 @@ def test_reduce_run_puts_cos_theta_and_speed_on_the_reduced_time():
     np.testing.assert_allclose(out["cos_theta"].values[1:], -np.cos(2 * angle), atol=1e-12)
     assert out["cos_theta"].values[0] == pytest.approx(-0.36 + 0.64)
     np.testing.assert_allclose(out["swimming_speed"].values[1:], np.tile([0.8, 0.6], (10, 1)), atol=1e-12)
+    assert np.isnan(out["swimming_speed"].values[0]).all()  # initial velocities unknown
     assert out.attrs["seed_index"] == 2 and out.attrs["beta"] == 4.0 and out.attrs["wall_potential"] == 1
 
 
