@@ -30,6 +30,7 @@ from .squirmer import surface_scale, surface_velocity_body
 
 NTRANSFER = 6  # momentum (3) and angular momentum about the body's centre (3)
 MAX_BODIES = 4096  # ghost draws of body b use counters from b << 20
+BODY_CELLS_PER_BLOCK = 32  # listed cells per work unit (scratch arrays are per unit)
 
 
 @njit(cache=True, inline="always")
@@ -52,9 +53,14 @@ def bounce_off_bodies(x, v, i, h, box, periodic_y, nb, C_new, D_new, C_half, D_h
     for b in range(nb):
         bz = geom[b, 0]
         bx = geom[b, 1]
+        # most particles are far from every body: reject one coordinate at a time
         d0 = _nearest(x[i, 0] - C_new[b, 0], box[0], True)
-        d1 = _nearest(x[i, 1] - C_new[b, 1], box[1], periodic_y)
+        if abs(d0) >= bz:
+            continue
         d2 = _nearest(x[i, 2] - C_new[b, 2], box[2], True)
+        if abs(d2) >= bz:
+            continue
+        d1 = _nearest(x[i, 1] - C_new[b, 1], box[1], periodic_y)
         if d0 * d0 + d1 * d1 + d2 * d2 >= bz * bz:
             continue
         p0 = D_new[b, 0, 0] * d0 + D_new[b, 0, 1] * d1 + D_new[b, 0, 2] * d2
@@ -151,6 +157,104 @@ def mark_body_cells(C, geom, shift, ncx, ncy, ncz, walls, skip, cell_list):
     return nlisted
 
 
+@njit(cache=True)
+def _collide_body_cell(k, c, x, v, perm, cell_start, shift, ncx, ncy, box, walls, angular,
+                       thermostat, cos_a, sin_a, density, kT, seed, step, sample, cell_e2,
+                       cell_dof, C, D, U, W, geom, transfer, acc, rule, ghost, owner, cap):
+    """Collide listed cell k (cell number c) with its fluid, wall ghosts and body ghosts."""
+    nb = C.shape[0]
+    periodic_y = not walls
+    sd = math.sqrt(kT)
+    for b in range(nb):
+        for m in range(NTRANSFER):
+            transfer[k, b, m] = 0.0
+    start = cell_start[c]
+    end = cell_start[c + 1]
+    acc[:] = 0.0
+    corner0, corner1, corner2 = cell_corner(c, ncx, ncy, shift, walls)
+    accumulate_fluid(acc, x, v, perm, start, end, corner0, corner1, corner2, box)
+    if walls:
+        accumulate_wall_ghosts_if_cut(acc, c, ncx, ncy, shift, box[1], density, kT, seed, step)
+    ng = 0
+    for b in range(nb):
+        bz = geom[b, 0]
+        bx = geom[b, 1]
+        e0 = _nearest(corner0 + 0.5 - C[b, 0], box[0], True)
+        e1 = _nearest(corner1 + 0.5 - C[b, 1], box[1], periodic_y)
+        e2 = _nearest(corner2 + 0.5 - C[b, 2], box[2], True)
+        reach = bz + 0.8660254037844386
+        if e0 * e0 + e1 * e1 + e2 * e2 > reach * reach:
+            continue
+        base = b << 20
+        ncand, draw = rng.poisson(density, seed, rng.BODY_GHOSTS, step, c, base)
+        for _ in range(min(ncand, cap)):
+            u0, u1, u2, _ = rng.uniform4(seed, rng.BODY_GHOSTS, step, c, draw)
+            draw += 1
+            r0 = e0 - 0.5 + u0
+            r1 = e1 - 0.5 + u1
+            r2 = e2 - 0.5 + u2
+            p0 = D[b, 0, 0] * r0 + D[b, 0, 1] * r1 + D[b, 0, 2] * r2
+            p1 = D[b, 1, 0] * r0 + D[b, 1, 1] * r1 + D[b, 1, 2] * r2
+            p2 = D[b, 2, 0] * r0 + D[b, 2, 1] * r1 + D[b, 2, 2] * r2
+            if surface_scale(p0, p1, p2, bz, bx) >= 1.0:
+                continue
+            s0, s1, s2 = surface_velocity_body(p0, p1, p2, bz, bx, geom[b, 2], geom[b, 3])
+            z0, z1, z2, z3 = rng.uniform4(seed, rng.BODY_GHOSTS, step, c, draw)
+            draw += 1
+            n0, n1 = rng.box_muller(z0, z1)
+            n2, _ = rng.box_muller(z2, z3)
+            g0 = U[b, 0] + W[b, 1] * r2 - W[b, 2] * r1 \
+                + D[b, 0, 0] * s0 + D[b, 1, 0] * s1 + D[b, 2, 0] * s2 + sd * n0
+            g1 = U[b, 1] + W[b, 2] * r0 - W[b, 0] * r2 \
+                + D[b, 0, 1] * s0 + D[b, 1, 1] * s1 + D[b, 2, 1] * s2 + sd * n1
+            g2 = U[b, 2] + W[b, 0] * r1 - W[b, 1] * r0 \
+                + D[b, 0, 2] * s0 + D[b, 1, 2] * s1 + D[b, 2, 2] * s2 + sd * n2
+            ghost[ng, 0] = u0
+            ghost[ng, 1] = u1
+            ghost[ng, 2] = u2
+            ghost[ng, 3] = g0
+            ghost[ng, 4] = g1
+            ghost[ng, 5] = g2
+            ghost[ng, 6] = r0
+            ghost[ng, 7] = r1
+            ghost[ng, 8] = r2
+            owner[ng] = b
+            ng += 1
+            add_particle(acc, u0, u1, u2, g0, g1, g2)
+    kappa = cell_rule(acc, c, cos_a, sin_a, angular, thermostat, kT, seed, step, rule)
+    if kappa < 0.0:
+        return
+    if sample:
+        cell_e2[c] = kappa * kappa * rule[18]
+        cell_dof[c] = 3.0 * (acc[0] - 1.0)
+    apply_rule(x, v, perm, start, end, corner0, corner1, corner2, box, rule, kappa)
+    # what the ghosts gained goes to their body; lever arms from the body's centre
+    rm = rule[3:12]
+    w0, w1, w2 = rule[12], rule[13], rule[14]
+    for g in range(ng):
+        b = owner[g]
+        a0 = ghost[g, 3] - rule[0]
+        a1 = ghost[g, 4] - rule[1]
+        a2 = ghost[g, 5] - rule[2]
+        q0 = ghost[g, 0] - rule[15]
+        q1 = ghost[g, 1] - rule[16]
+        q2 = ghost[g, 2] - rule[17]
+        n0 = rule[0] + kappa * (rm[0] * a0 + rm[1] * a1 + rm[2] * a2 + (w1 * q2 - w2 * q1))
+        n1 = rule[1] + kappa * (rm[3] * a0 + rm[4] * a1 + rm[5] * a2 + (w2 * q0 - w0 * q2))
+        n2 = rule[2] + kappa * (rm[6] * a0 + rm[7] * a1 + rm[8] * a2 + (w0 * q1 - w1 * q0))
+        j0 = n0 - ghost[g, 3]
+        j1 = n1 - ghost[g, 4]
+        j2 = n2 - ghost[g, 5]
+        r0, r1, r2 = ghost[g, 6], ghost[g, 7], ghost[g, 8]
+        t = transfer[k, b]
+        t[0] += j0
+        t[1] += j1
+        t[2] += j2
+        t[3] += r1 * j2 - r2 * j1
+        t[4] += r2 * j0 - r0 * j2
+        t[5] += r0 * j1 - r1 * j0
+
+
 @njit(cache=True, parallel=True)
 def collide_body_cells(x, v, perm, cell_start, shift, ncx, ncy, box, walls, angular, thermostat,
                        cos_a, sin_a, density, kT, seed, step, sample, cell_e2, cell_dof,
@@ -162,102 +266,18 @@ def collide_body_cells(x, v, perm, cell_start, shift, ncx, ncy, box, walls, angu
     for the body's material, so the body gains exactly that.
     """
     nb = C.shape[0]
-    periodic_y = not walls
     cap = int(8.0 * density) + 64  # Poisson(density) candidates per body and cell fit
-    sd = math.sqrt(kT)
-    for k in prange(nlisted):
-        c = cell_list[k]
-        for b in range(nb):
-            for m in range(NTRANSFER):
-                transfer[k, b, m] = 0.0
-        start = cell_start[c]
-        end = cell_start[c + 1]
-        acc = np.zeros(NSUMS)
+    nblocks = (nlisted + BODY_CELLS_PER_BLOCK - 1) // BODY_CELLS_PER_BLOCK
+    for blk in prange(nblocks):
+        acc = np.empty(NSUMS)
         rule = np.empty(NRULE)
         ghost = np.empty((nb * cap, 9))  # local position u, velocity, lever arm r - C
         owner = np.empty(nb * cap, dtype=np.int64)
-        corner0, corner1, corner2 = cell_corner(c, ncx, ncy, shift, walls)
-        accumulate_fluid(acc, x, v, perm, start, end, corner0, corner1, corner2, box)
-        if walls:
-            accumulate_wall_ghosts_if_cut(acc, c, ncx, ncy, shift, box[1], density, kT, seed, step)
-        ng = 0
-        for b in range(nb):
-            bz = geom[b, 0]
-            bx = geom[b, 1]
-            e0 = _nearest(corner0 + 0.5 - C[b, 0], box[0], True)
-            e1 = _nearest(corner1 + 0.5 - C[b, 1], box[1], periodic_y)
-            e2 = _nearest(corner2 + 0.5 - C[b, 2], box[2], True)
-            reach = bz + 0.8660254037844386
-            if e0 * e0 + e1 * e1 + e2 * e2 > reach * reach:
-                continue
-            base = b << 20
-            ncand, draw = rng.poisson(density, seed, rng.BODY_GHOSTS, step, c, base)
-            for _ in range(min(ncand, cap)):
-                u0, u1 = rng.uniform2(seed, rng.BODY_GHOSTS, step, c, draw)
-                u2, _ = rng.uniform2(seed, rng.BODY_GHOSTS, step, c, draw + 1)
-                draw += 2
-                r0 = e0 - 0.5 + u0
-                r1 = e1 - 0.5 + u1
-                r2 = e2 - 0.5 + u2
-                p0 = D[b, 0, 0] * r0 + D[b, 0, 1] * r1 + D[b, 0, 2] * r2
-                p1 = D[b, 1, 0] * r0 + D[b, 1, 1] * r1 + D[b, 1, 2] * r2
-                p2 = D[b, 2, 0] * r0 + D[b, 2, 1] * r1 + D[b, 2, 2] * r2
-                if surface_scale(p0, p1, p2, bz, bx) >= 1.0:
-                    continue
-                s0, s1, s2 = surface_velocity_body(p0, p1, p2, bz, bx, geom[b, 2], geom[b, 3])
-                n0, n1 = rng.normal2(seed, rng.BODY_GHOSTS, step, c, draw)
-                n2, _ = rng.normal2(seed, rng.BODY_GHOSTS, step, c, draw + 1)
-                draw += 2
-                g0 = U[b, 0] + W[b, 1] * r2 - W[b, 2] * r1 \
-                    + D[b, 0, 0] * s0 + D[b, 1, 0] * s1 + D[b, 2, 0] * s2 + sd * n0
-                g1 = U[b, 1] + W[b, 2] * r0 - W[b, 0] * r2 \
-                    + D[b, 0, 1] * s0 + D[b, 1, 1] * s1 + D[b, 2, 1] * s2 + sd * n1
-                g2 = U[b, 2] + W[b, 0] * r1 - W[b, 1] * r0 \
-                    + D[b, 0, 2] * s0 + D[b, 1, 2] * s1 + D[b, 2, 2] * s2 + sd * n2
-                ghost[ng, 0] = u0
-                ghost[ng, 1] = u1
-                ghost[ng, 2] = u2
-                ghost[ng, 3] = g0
-                ghost[ng, 4] = g1
-                ghost[ng, 5] = g2
-                ghost[ng, 6] = r0
-                ghost[ng, 7] = r1
-                ghost[ng, 8] = r2
-                owner[ng] = b
-                ng += 1
-                add_particle(acc, u0, u1, u2, g0, g1, g2)
-        kappa = cell_rule(acc, c, cos_a, sin_a, angular, thermostat, kT, seed, step, rule)
-        if kappa < 0.0:
-            continue
-        if sample:
-            cell_e2[c] = kappa * kappa * rule[18]
-            cell_dof[c] = 3.0 * (acc[0] - 1.0)
-        apply_rule(x, v, perm, start, end, corner0, corner1, corner2, box, rule, kappa)
-        # what the ghosts gained goes to their body; lever arms from the body's centre
-        rm = rule[3:12]
-        w0, w1, w2 = rule[12], rule[13], rule[14]
-        for g in range(ng):
-            b = owner[g]
-            a0 = ghost[g, 3] - rule[0]
-            a1 = ghost[g, 4] - rule[1]
-            a2 = ghost[g, 5] - rule[2]
-            q0 = ghost[g, 0] - rule[15]
-            q1 = ghost[g, 1] - rule[16]
-            q2 = ghost[g, 2] - rule[17]
-            n0 = rule[0] + kappa * (rm[0] * a0 + rm[1] * a1 + rm[2] * a2 + (w1 * q2 - w2 * q1))
-            n1 = rule[1] + kappa * (rm[3] * a0 + rm[4] * a1 + rm[5] * a2 + (w2 * q0 - w0 * q2))
-            n2 = rule[2] + kappa * (rm[6] * a0 + rm[7] * a1 + rm[8] * a2 + (w0 * q1 - w1 * q0))
-            j0 = n0 - ghost[g, 3]
-            j1 = n1 - ghost[g, 4]
-            j2 = n2 - ghost[g, 5]
-            r0, r1, r2 = ghost[g, 6], ghost[g, 7], ghost[g, 8]
-            t = transfer[k, b]
-            t[0] += j0
-            t[1] += j1
-            t[2] += j2
-            t[3] += r1 * j2 - r2 * j1
-            t[4] += r2 * j0 - r0 * j2
-            t[5] += r0 * j1 - r1 * j0
+        for k in range(blk * BODY_CELLS_PER_BLOCK, min(nlisted, (blk + 1) * BODY_CELLS_PER_BLOCK)):
+            _collide_body_cell(k, cell_list[k], x, v, perm, cell_start, shift, ncx, ncy, box, walls,
+                               angular, thermostat, cos_a, sin_a, density, kT, seed, step, sample,
+                               cell_e2, cell_dof, C, D, U, W, geom, transfer, acc, rule, ghost,
+                               owner, cap)
 
 
 @njit(cache=True)

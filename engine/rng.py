@@ -66,6 +66,29 @@ def _to_unit(a, b):
     return (float(a >> uint32(5)) * 67108864.0 + float(b >> uint32(6))) * _TWO_M53
 
 
+_TWO_M32 = 1.0 / 4294967296.0  # 2**-32
+
+
+@njit(cache=True, inline="always")
+def uniform4(seed, purpose, step, index, draw):
+    """Four independent uniform numbers in (0, 1) with 32-bit resolution: one Philox block.
+
+    For draws where 2**-32 resolution is plenty (ghost particles, thermostat attempts) this
+    costs half of two uniform2 calls.
+    """
+    r0, r1, r2, r3 = philox4x32(index, step, draw, 0, seed, purpose)
+    return ((float(r0) + 0.5) * _TWO_M32, (float(r1) + 0.5) * _TWO_M32,
+            (float(r2) + 0.5) * _TWO_M32, (float(r3) + 0.5) * _TWO_M32)
+
+
+@njit(cache=True, inline="always")
+def box_muller(u1, u2):
+    """Two independent standard normals from two uniforms in (0, 1)."""
+    radius = math.sqrt(-2.0 * math.log(u1))
+    angle = 2.0 * math.pi * u2
+    return radius * math.cos(angle), radius * math.sin(angle)
+
+
 @njit(cache=True, inline="always")
 def uniform2(seed, purpose, step, index, draw):
     """Two independent uniform numbers in [0, 1)."""
@@ -96,28 +119,31 @@ def unit_vector(seed, purpose, step, index, draw):
 def gamma(shape, seed, purpose, step, index, first_draw):
     """A Gamma(shape, scale 1) number by Marsaglia & Tsang (2000).
 
-    Each rejection attempt uses fresh counters ``first_draw, first_draw + 2, ...``;
-    shapes below 1 use the boost Gamma(shape + 1) * U**(1/shape).
+    Each rejection attempt takes one Philox block (a normal from two words, the acceptance
+    uniform from the third) at counters first_draw, first_draw + 1, ...; shapes below 1 use
+    the boost Gamma(shape + 1) * U**(1/shape) with U from the fourth word of the first block.
     """
-    boost = 1.0
-    draw = first_draw
+    boost_u = -1.0
     if shape < 1.0:
-        u, _ = uniform2(seed, purpose, step, index, draw)
-        draw += 1
-        boost = (1.0 - u) ** (1.0 / shape)
         shape += 1.0
+        boost_u = 0.0  # filled from the first attempt's block
     d = shape - 1.0 / 3.0
     c = 1.0 / math.sqrt(9.0 * d)
+    draw = first_draw
     while True:
-        x, _ = normal2(seed, purpose, step, index, draw)
-        u, _ = uniform2(seed, purpose, step, index, draw + 1)
-        draw += 2
+        u1, u2, u3, u4 = uniform4(seed, purpose, step, index, draw)
+        if boost_u == 0.0:
+            boost_u = u4
+        draw += 1
+        x, _ = box_muller(u1, u2)
         t = 1.0 + c * x
         if t <= 0.0:
             continue
         v = t * t * t
-        if math.log(1.0 - u) < 0.5 * x * x + d - d * v + d * math.log(v):
-            return d * v * boost
+        if math.log(u3) < 0.5 * x * x + d - d * v + d * math.log(v):
+            if boost_u > 0.0:
+                return d * v * boost_u ** (1.0 / (shape - 1.0))
+            return d * v
 
 
 @njit(cache=True)

@@ -68,20 +68,25 @@ def wall_fraction(iy, shift_y, ly):
 def accumulate_wall_ghosts(acc, cell, iy, shift_y, ly, density, kT, seed, step):
     """Add the ghost particles of a cut cell to the cell's collision sums `acc`.
 
-    Candidates are a Poisson(density) number of uniform points in the cell; those inside a
-    wall are kept, which realises a Poisson process of the fluid density in the wall part.
-    Positions are in the cell's local coordinates u in [0, 1)^3.
+    A Poisson(density x wall volume) number of points, uniform in the wall part of the cell,
+    with Maxwell-Boltzmann velocities of zero mean: a Poisson process of the fluid density in
+    the wall region. Positions are in the cell's local coordinates u in [0, 1)^3; the wall
+    part is u_y in [0, -lo) below y = 0 and [Ly - lo, 1) above y = Ly (lo = layer bottom).
     """
-    ncand, draw = rng.poisson(density, seed, rng.WALL_GHOSTS, step, cell, 0)
-    sd = math.sqrt(kT)
     lo = iy - 1 + shift_y
-    for _ in range(ncand):
-        u0, u1 = rng.uniform2(seed, rng.WALL_GHOSTS, step, cell, draw)
-        u2, _ = rng.uniform2(seed, rng.WALL_GHOSTS, step, cell, draw + 1)
-        w0, w1 = rng.normal2(seed, rng.WALL_GHOSTS, step, cell, draw + 2)
-        w2, _ = rng.normal2(seed, rng.WALL_GHOSTS, step, cell, draw + 3)
-        draw += 4
-        y = lo + u1
-        if y >= 0.0 and y <= ly:
-            continue
-        add_particle(acc, u0, u1, u2, sd * w0, sd * w1, sd * w2)
+    if lo < 0.0:
+        u_lo, u_hi = 0.0, min(1.0, -lo)
+    else:
+        u_lo, u_hi = max(0.0, ly - lo), 1.0
+    width = u_hi - u_lo
+    if width <= 0.0:
+        return
+    count, draw = rng.poisson(density * width, seed, rng.WALL_GHOSTS, step, cell, 0)
+    sd = math.sqrt(kT)
+    for _ in range(count):
+        a0, a1, a2, _ = rng.uniform4(seed, rng.WALL_GHOSTS, step, cell, draw)
+        b0, b1, b2, b3 = rng.uniform4(seed, rng.WALL_GHOSTS, step, cell, draw + 1)
+        draw += 2
+        w0, w1 = rng.box_muller(b0, b1)
+        w2, _ = rng.box_muller(b2, b3)
+        add_particle(acc, a0, u_lo + width * a1, a2, sd * w0, sd * w1, sd * w2)
