@@ -179,6 +179,8 @@ class Equipartition:
     velocity_error: np.ndarray
     angular: np.ndarray
     angular_error: np.ndarray
+    # pooled over equivalent components: (U_x, U_y, U_z), (Ω_b,x, Ω_b,y), Ω_b,z; each (ratio, error)
+    pooled: dict = dataclasses.field(default_factory=dict)
 
     def largest_deviation(self):
         """(name, relative deviation 1 − ratio, its error) of the worst component."""
@@ -202,7 +204,9 @@ def equipartition(trace, n_blocks=20, momentum_constraint=True):
     w = (trace.omega_body**2 * trace.inertia[None, :, :] / trace.kT).mean(axis=1)
     u_mean, u_err = block_mean(u, n_blocks)
     w_mean, w_err = block_mean(w, n_blocks)
-    return Equipartition(u_mean, u_err, w_mean, w_err)
+    pooled = {name: tuple(float(x) for x in block_mean(series, n_blocks)) for name, series in
+              (("U", u.mean(axis=1)), ("Omega_perp", w[:, :2].mean(axis=1)), ("Omega_axial", w[:, 2]))}
+    return Equipartition(u_mean, u_err, w_mean, w_err, pooled)
 
 
 # ---------------------------------------------------------------------------

@@ -97,6 +97,7 @@ def report(name):
                             ("<Ob^2> I/kT", eq.angular, eq.angular_error)):
             print(f"  {label}: " + "  ".join(f"{x:.4f}±{y:.4f}" for x, y in zip(r, e)))
         print("  largest deviation 1-ratio: %s %.4f ± %.4f" % eq.largest_deviation())
+        print("  pooled: " + "  ".join(f"{k} {r:.4f}±{e:.4f}" for k, (r, e) in eq.pooled.items()))
     if kind == "orientation":
         dt = float(trace.time[1] - trace.time[0])
         for eta in (bv.PAPER_VISCOSITY - bv.PAPER_VISCOSITY_ERROR, bv.PAPER_VISCOSITY,

@@ -297,14 +297,18 @@ VISCOSITY = bv.PAPER_VISCOSITY
 
 
 @pytest.mark.slow
-def test_equipartition_of_a_passive_spheroid_bx2():
-    # bz = 4, bx = 2 (aspect 2) in a 24³ box = 3·(2bz); 8000 steps, the first 10 time units dropped.
-    sim = _simulation(box=24, bz=4.0, bx=2.0, steps=8000, seed=1)
-    eq = bv.equipartition(bv.record_body_trace(sim, 8000).after(10.0), n_blocks=20)
-    # the paper's largest error at bx = 2 is 9.5 %; allow that plus three standard errors
+@pytest.mark.parametrize("bx, box, steps, paper_error, max_error", [
+    (2.0, 24, 8000, 0.095, 0.10),  # box = 3·(2bz)
+    (3.0, 26, 6000, 0.053, 0.15),  # box legal minimum + 2 (equilibrium statics do not need more)
+])
+def test_equipartition_of_a_passive_spheroid(bx, box, steps, paper_error, max_error):
+    # aspect ratio bz/bx = 2; the first 10 time units (≥ 6 velocity relaxation times) dropped
+    sim = _simulation(box=box, bz=2 * bx, bx=bx, steps=steps, seed=1)
+    eq = bv.equipartition(bv.record_body_trace(sim, steps).after(10.0), n_blocks=20)
+    # the paper's largest error at this bx, plus three standard errors
     for ratio, error in ((eq.velocity, eq.velocity_error), (eq.angular, eq.angular_error)):
-        assert np.all(np.abs(ratio - 1) < 0.095 + 3 * error), eq
-        assert np.all(error < 0.1), eq  # the run is long enough to mean something
+        assert np.all(np.abs(ratio - 1) < paper_error + 3 * error), eq
+        assert np.all(error < max_error), eq  # the run is long enough to mean something
 
 
 def _swim_speed_ratio(bz, bx, box, steps, beta=0.0, seed=1, B1=0.05):
