@@ -12,6 +12,13 @@ NSUMS = 23
 
 
 @njit(cache=True, inline="always")
+def clear(acc):
+    """Zero the sums (an element loop: a slice would cost a reference count per cell)."""
+    for k in range(NSUMS):
+        acc[k] = 0.0
+
+
+@njit(cache=True, inline="always")
 def add_particle(acc, u0, u1, u2, v0, v1, v2):
     """Add one particle (local position u, velocity v) to a cell's collision sums.
 

@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import rng
-from .cell_sums import NSUMS, add_particle
+from .cell_sums import NSUMS, add_particle, clear
 from .thermostat import mbs_scale_factor
 from .walls import accumulate_wall_ghosts
 
@@ -79,21 +79,19 @@ def collision_rule(acc, n0, n1, n2, cos_a, sin_a, angular, rule):
         syz = acc[12] - n * uc1 * uc2
         tr = sxx + syy + szz
         # L = sum r x v_c and L_R = sum r x R v_c from M = sum u v^T
-        m = acc[13:22]
-        l0 = (m[5] - m[7]) - n * (uc1 * vc2 - uc2 * vc1)
-        l1 = (m[6] - m[2]) - n * (uc2 * vc0 - uc0 * vc2)
-        l2 = (m[1] - m[3]) - n * (uc0 * vc1 - uc1 * vc0)
-        r = rule[3:12]
+        l0 = (acc[18] - acc[20]) - n * (uc1 * vc2 - uc2 * vc1)
+        l1 = (acc[19] - acc[15]) - n * (uc2 * vc0 - uc0 * vc2)
+        l2 = (acc[14] - acc[16]) - n * (uc0 * vc1 - uc1 * vc0)
         # M' = M R^T, M'[a][b] = sum_k M[a][k] R[b][k]
-        mp01 = m[0] * r[3] + m[1] * r[4] + m[2] * r[5]
-        mp02 = m[0] * r[6] + m[1] * r[7] + m[2] * r[8]
-        mp10 = m[3] * r[0] + m[4] * r[1] + m[5] * r[2]
-        mp12 = m[3] * r[6] + m[4] * r[7] + m[5] * r[8]
-        mp20 = m[6] * r[0] + m[7] * r[1] + m[8] * r[2]
-        mp21 = m[6] * r[3] + m[7] * r[4] + m[8] * r[5]
-        rv0 = r[0] * vc0 + r[1] * vc1 + r[2] * vc2
-        rv1 = r[3] * vc0 + r[4] * vc1 + r[5] * vc2
-        rv2 = r[6] * vc0 + r[7] * vc1 + r[8] * vc2
+        mp01 = acc[13] * rule[6] + acc[14] * rule[7] + acc[15] * rule[8]
+        mp02 = acc[13] * rule[9] + acc[14] * rule[10] + acc[15] * rule[11]
+        mp10 = acc[16] * rule[3] + acc[17] * rule[4] + acc[18] * rule[5]
+        mp12 = acc[16] * rule[9] + acc[17] * rule[10] + acc[18] * rule[11]
+        mp20 = acc[19] * rule[3] + acc[20] * rule[4] + acc[21] * rule[5]
+        mp21 = acc[19] * rule[6] + acc[20] * rule[7] + acc[21] * rule[8]
+        rv0 = rule[3] * vc0 + rule[4] * vc1 + rule[5] * vc2
+        rv1 = rule[6] * vc0 + rule[7] * vc1 + rule[8] * vc2
+        rv2 = rule[9] * vc0 + rule[10] * vc1 + rule[11] * vc2
         lr0 = (mp12 - mp21) - n * (uc1 * rv2 - uc2 * rv1)
         lr1 = (mp20 - mp02) - n * (uc2 * rv0 - uc0 * rv2)
         lr2 = (mp01 - mp10) - n * (uc0 * rv1 - uc1 * rv0)
@@ -172,7 +170,7 @@ def collide(x, v, perm, cell_start, shift, ncx, ncy, box, walls, angular, thermo
                 continue
             if skip[c]:
                 continue  # a cell touching a body: collided by coupling.collide_body_cells
-            acc[:] = 0.0
+            clear(acc)
             k0, k1, k2 = cell_corner(c, ncx, ncy, shift, walls)
             accumulate_fluid(acc, x, v, perm, start, end, k0, k1, k2, box)
             if walls:
@@ -223,7 +221,6 @@ def cell_rule(acc, c, cos_a, sin_a, angular, thermostat, kT, seed, step, rule):
 @njit(cache=True, inline="always")
 def apply_rule(x, v, perm, start, end, k0, k1, k2, box, rule, kappa):
     """v_i' = v_cm + kappa (R v_ic + omega x r_ic) for the fluid particles of one cell."""
-    r = rule[3:12]
     w0, w1, w2 = rule[12], rule[13], rule[14]
     for k in range(start, end):
         i = perm[k]
@@ -233,6 +230,6 @@ def apply_rule(x, v, perm, start, end, k0, k1, k2, box, rule, kappa):
         r0 = local_coordinate(x[i, 0], k0, box[0]) - rule[15]
         r1 = local_coordinate(x[i, 1], k1, box[1]) - rule[16]
         r2 = local_coordinate(x[i, 2], k2, box[2]) - rule[17]
-        v[i, 0] = rule[0] + kappa * (r[0] * a0 + r[1] * a1 + r[2] * a2 + (w1 * r2 - w2 * r1))
-        v[i, 1] = rule[1] + kappa * (r[3] * a0 + r[4] * a1 + r[5] * a2 + (w2 * r0 - w0 * r2))
-        v[i, 2] = rule[2] + kappa * (r[6] * a0 + r[7] * a1 + r[8] * a2 + (w0 * r1 - w1 * r0))
+        v[i, 0] = rule[0] + kappa * (rule[3] * a0 + rule[4] * a1 + rule[5] * a2 + (w1 * r2 - w2 * r1))
+        v[i, 1] = rule[1] + kappa * (rule[6] * a0 + rule[7] * a1 + rule[8] * a2 + (w2 * r0 - w0 * r2))
+        v[i, 2] = rule[2] + kappa * (rule[9] * a0 + rule[10] * a1 + rule[11] * a2 + (w0 * r1 - w1 * r0))

@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import rng
-from .cell_sums import NSUMS, add_particle
+from .cell_sums import NSUMS, add_particle, clear
 from .collision import (NRULE, accumulate_fluid, accumulate_wall_ghosts_if_cut, apply_rule,
                         cell_corner, cell_rule)
 from .squirmer import surface_scale, surface_velocity_body
@@ -100,13 +100,12 @@ def bounce_off_bodies(x, v, i, h, box, periodic_y, nb, C_new, D_new, C_half, D_h
         x[i, 0] = C_half[b, 0] + r0 + 0.5 * h * v[i, 0]
         x[i, 1] = C_half[b, 1] + r1 + 0.5 * h * v[i, 1]
         x[i, 2] = C_half[b, 2] + r2 + 0.5 * h * v[i, 2]
-        t = transfer[ch, b]
-        t[0] += j0
-        t[1] += j1
-        t[2] += j2
-        t[3] += r1 * j2 - r2 * j1
-        t[4] += r2 * j0 - r0 * j2
-        t[5] += r0 * j1 - r1 * j0
+        transfer[ch, b, 0] += j0
+        transfer[ch, b, 1] += j1
+        transfer[ch, b, 2] += j2
+        transfer[ch, b, 3] += r1 * j2 - r2 * j1
+        transfer[ch, b, 4] += r2 * j0 - r0 * j2
+        transfer[ch, b, 5] += r0 * j1 - r1 * j0
         return True
     return False
 
@@ -170,7 +169,7 @@ def _collide_body_cell(k, c, x, v, perm, cell_start, shift, ncx, ncy, box, walls
             transfer[k, b, m] = 0.0
     start = cell_start[c]
     end = cell_start[c + 1]
-    acc[:] = 0.0
+    clear(acc)
     corner0, corner1, corner2 = cell_corner(c, ncx, ncy, shift, walls)
     accumulate_fluid(acc, x, v, perm, start, end, corner0, corner1, corner2, box)
     if walls:
@@ -229,7 +228,6 @@ def _collide_body_cell(k, c, x, v, perm, cell_start, shift, ncx, ncy, box, walls
         cell_dof[c] = 3.0 * (acc[0] - 1.0)
     apply_rule(x, v, perm, start, end, corner0, corner1, corner2, box, rule, kappa)
     # what the ghosts gained goes to their body; lever arms from the body's centre
-    rm = rule[3:12]
     w0, w1, w2 = rule[12], rule[13], rule[14]
     for g in range(ng):
         b = owner[g]
@@ -239,20 +237,19 @@ def _collide_body_cell(k, c, x, v, perm, cell_start, shift, ncx, ncy, box, walls
         q0 = ghost[g, 0] - rule[15]
         q1 = ghost[g, 1] - rule[16]
         q2 = ghost[g, 2] - rule[17]
-        n0 = rule[0] + kappa * (rm[0] * a0 + rm[1] * a1 + rm[2] * a2 + (w1 * q2 - w2 * q1))
-        n1 = rule[1] + kappa * (rm[3] * a0 + rm[4] * a1 + rm[5] * a2 + (w2 * q0 - w0 * q2))
-        n2 = rule[2] + kappa * (rm[6] * a0 + rm[7] * a1 + rm[8] * a2 + (w0 * q1 - w1 * q0))
+        n0 = rule[0] + kappa * (rule[3] * a0 + rule[4] * a1 + rule[5] * a2 + (w1 * q2 - w2 * q1))
+        n1 = rule[1] + kappa * (rule[6] * a0 + rule[7] * a1 + rule[8] * a2 + (w2 * q0 - w0 * q2))
+        n2 = rule[2] + kappa * (rule[9] * a0 + rule[10] * a1 + rule[11] * a2 + (w0 * q1 - w1 * q0))
         j0 = n0 - ghost[g, 3]
         j1 = n1 - ghost[g, 4]
         j2 = n2 - ghost[g, 5]
         r0, r1, r2 = ghost[g, 6], ghost[g, 7], ghost[g, 8]
-        t = transfer[k, b]
-        t[0] += j0
-        t[1] += j1
-        t[2] += j2
-        t[3] += r1 * j2 - r2 * j1
-        t[4] += r2 * j0 - r0 * j2
-        t[5] += r0 * j1 - r1 * j0
+        transfer[k, b, 0] += j0
+        transfer[k, b, 1] += j1
+        transfer[k, b, 2] += j2
+        transfer[k, b, 3] += r1 * j2 - r2 * j1
+        transfer[k, b, 4] += r2 * j0 - r0 * j2
+        transfer[k, b, 5] += r0 * j1 - r1 * j0
 
 
 @njit(cache=True, parallel=True)

@@ -87,8 +87,8 @@ def stream_and_bin(x, v, h, force, box, walls, shift, ncx, ncy, ncz,
             b = int(x1)
             if b >= nbins:
                 b = nbins - 1
-            p = profile_partial[i // CHUNK, b]
-            p[0] += v0
-            p[1] += v1
-            p[2] += v2
-            p[3] += 1.0
+            ch = i // CHUNK
+            profile_partial[ch, b, 0] += v0
+            profile_partial[ch, b, 1] += v1
+            profile_partial[ch, b, 2] += v2
+            profile_partial[ch, b, 3] += 1.0
