@@ -64,8 +64,23 @@ def run(args, B1=0.0, beta=0.0, flow=None):
     return trace, wall
 
 
+def engine_version():
+    """The commit of the working tree, and whether engine/ differs from it (shared tree)."""
+    import subprocess
+
+    root = pathlib.Path(__file__).resolve().parents[1]
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True,
+                                text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "engine"], cwd=root, capture_output=True,
+                               text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return commit + ("+modified engine/" if dirty else "")
+
+
 def meta(args, wall, **extra):
-    return {"kind": args.kind, "bz": args.bz, "bx": args.bx, "box": args.box, "steps": args.steps,
+    return {"engine": ENGINE_VERSION, "kind": args.kind, "bz": args.bz, "bx": args.bx, "box": args.box, "steps": args.steps,
             "seed": args.seed, "sample_every": args.sample_every, "threads": args.threads,
             "discard": args.discard, "wall_s": wall, "date": time.strftime("%Y-%m-%d"), **extra}
 
@@ -90,7 +105,7 @@ def report(name):
         trace = trace.after(info["discard"])
     kind = info["kind"]
     print(f"== {name}: {kind}, bz={info['bz']} bx={info['bx']} box={info['box']} steps={info['steps']} "
-          f"({info['wall_s'] / 60:.1f} min)")
+          f"({info['wall_s'] / 60:.1f} min, {info['date']}, engine {info.get('engine', 'unrecorded')})")
     if kind == "equipartition":
         eq = bv.equipartition(trace, n_blocks=20)
         for label, r, e in (("<U^2> M/kT'", eq.velocity, eq.velocity_error),
@@ -128,6 +143,9 @@ def report(name):
                       f" ± {cmp.amplitude_error:.3f}, chi2/bin = {cmp.chi2_per_bin:.2f}")
 
 
+ENGINE_VERSION = "unknown"  # taken when a run starts: others edit the tree meanwhile
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("kind", choices=["equipartition", "orientation", "swim", "flow", "report"])
@@ -148,6 +166,8 @@ def main(argv=None):
     if args.kind == "report":
         report(args.name)
         return
+    global ENGINE_VERSION
+    ENGINE_VERSION = engine_version()
     if args.bz is None:
         args.bz = 2.0 * args.bx
     tag = f"{args.kind}_bz{args.bz:g}_bx{args.bx:g}_L{args.box}_s{args.seed}"
