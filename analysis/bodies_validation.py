@@ -366,6 +366,19 @@ class BodyFrameFlowField:
                 error = np.nanstd(per_block, axis=0, ddof=1) / math.sqrt(nb)
         return mean[0], mean[1], error[0], error[1], total[0]
 
+    @classmethod
+    def combined(cls, fields):
+        """One field holding the blocks of several runs on the same grid (an ensemble average)."""
+        fields = list(fields)
+        first = fields[0]
+        for f in fields[1:]:
+            if not (np.array_equal(f.rho_edges, first.rho_edges) and np.array_equal(f.z_edges, first.z_edges)):
+                raise ValidationInputError("flow fields on different grids cannot be combined")
+        out = cls(first.rho_edges[-1], -first.z_edges[0], first.spacing, first.block_samples)
+        out.blocks = [b for f in fields for b in f.blocks]
+        out.samples = sum(f.samples for f in fields)
+        return out
+
     def coarsened(self, factor):
         """The same data on bins `factor` times larger (z trimmed symmetrically to fit)."""
         factor = int(factor)

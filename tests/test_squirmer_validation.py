@@ -229,6 +229,24 @@ def test_flow_field_round_trips_through_a_file(tmp_path):
         assert np.array_equal(a, b, equal_nan=True)
 
 
+def test_coarsened_and_combined_fields_keep_every_particle():
+    rng = np.random.default_rng(12)
+    fields = []
+    for _ in range(2):
+        f = bv.BodyFrameFlowField(rho_max=4, z_max=4, spacing=0.5, block_samples=1)
+        for _ in range(2):
+            f.add(rng.uniform(0, 10, (4000, 3)), np.ones((4000, 3)), np.full(3, 5.0), np.eye(3), 10.0)
+        fields.append(f)
+    both = bv.BodyFrameFlowField.combined(fields)
+    assert len(both.blocks) == 4 and both.samples == 4
+    coarse = both.coarsened(2)
+    assert coarse.spacing == 1.0 and coarse.n_rho == 4 and coarse.n_z == 8
+    assert coarse.mean()[4].sum() == both.mean()[4].sum()  # same particle count
+    assert np.allclose(coarse.mean()[1][np.isfinite(coarse.mean()[1])], 1.0)  # v_z = 1 everywhere
+    with pytest.raises(bv.ValidationInputError, match="different grids"):
+        bv.BodyFrameFlowField.combined([fields[0], coarse])
+
+
 def test_bins_outside_excludes_every_bin_that_touches_the_body():
     field = bv.BodyFrameFlowField(rho_max=6, z_max=6, spacing=0.5)
     mask = bv.bins_outside(field, 4.0, 2.0, gap=0.0)
@@ -358,3 +376,22 @@ def test_orientation_correlation_of_a_small_passive_spheroid():
     assert error5 < 0.15 * theory
     assert 0.9 < rate5 / theory < 1.6, (rate5 / theory, error5 / theory)
     assert abs(rate10 - rate5) < 0.1 * rate5, (rate5 / theory, rate10 / theory)
+
+
+@pytest.mark.slow
+def test_flow_field_around_a_neutral_squirmer_in_its_frame():
+    # bz = 6, bx = 3, B1 = 0.05, β = 0 in a 30³ box (5 bz); 3000 steps, a snapshot every second
+    # step after the first 20 time units. The paper's median Δv (10 %) needs ~10³ times more
+    # snapshots than a test can take; asserted here are the noise-aware measures: the amplitude
+    # of the measured field on the theory (benchmark: 0.80–0.84 ± 0.1) and χ²/bin (1.1–1.3).
+    bz, bx, B1 = 6.0, 3.0, 0.05
+    sim = _simulation(box=30, bz=bz, bx=bx, steps=3000, seed=2, B1=B1, orientation=(1.0, 0.0, 1.0))
+    field = bv.BodyFrameFlowField(rho_max=14.5, z_max=14.5, spacing=0.5, block_samples=50)
+    trace = bv.record_body_trace(sim, 3000, on_sample=lambda s: s.time >= 20.0 and field.add_body(s),
+                                 sample_fluid_every=2)
+    speed, _ = bv.swim_speed_measured(trace.after(20.0), n_blocks=10)
+    assert speed > 0.5 * float(swim_speed(bz, bx, B1))
+    cmp = bv.flow_field_comparison(field.coarsened(2), bz, bx, B1, 0.0, gap=0.5, window=(1.5 * bz, 1.5 * bz))
+    assert cmp.n_bins > 80 and cmp.amplitude_error < 0.2, cmp
+    assert abs(cmp.amplitude - 1) < 0.2 + 3 * cmp.amplitude_error, cmp
+    assert cmp.chi2_per_bin < 2.0, cmp
