@@ -146,7 +146,8 @@ def test_default_sweep_table(default_config, template):
     assert sweep.swept_parameters(table) == ["beta"]
     row = table.iloc[0]
     assert row["particles"] == 10 * 32 * 5 * 32
-    assert row["core_hours"] == pytest.approx(row["steps"] * row["particles"] * 30 / 3.6e12)
+    ns = default_config["engine"]["cost_ns_per_particle_step"]
+    assert row["core_hours"] == pytest.approx(row["steps"] * row["particles"] * ns / 3.6e12)
     # the 15-minute budget of the default sweep on 2 cores, at the assumed engine speed
     assert table["core_hours"].sum() / 2 * 60 < 15
     text = sweep.describe(table)
