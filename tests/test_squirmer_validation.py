@@ -381,9 +381,11 @@ def test_orientation_correlation_of_a_small_passive_spheroid():
 @pytest.mark.slow
 def test_flow_field_around_a_neutral_squirmer_in_its_frame():
     # bz = 6, bx = 3, B1 = 0.05, β = 0 in a 30³ box (5 bz); 3000 steps, a snapshot every second
-    # step after the first 20 time units. The paper's median Δv (10 %) needs ~10³ times more
-    # snapshots than a test can take; asserted here are the noise-aware measures: the amplitude
-    # of the measured field on the theory (benchmark: 0.80–0.84 ± 0.1) and χ²/bin (1.1–1.3).
+    # step after the first 20 time units (the first 3000 steps of the benchmark's seed-2 run).
+    # The paper's median Δv (10 %) needs ~10³ times more data than a test can take, so the
+    # assertions are the noise-aware measures on 1-cell bins within 1.5 bz: the amplitude A of
+    # the measured field on the theory and χ²/bin. Snapshots two steps apart share the slow
+    # fluctuations, so A is known only to ±0.25 here (±0.1 from 10000 steps in the benchmark).
     bz, bx, B1 = 6.0, 3.0, 0.05
     sim = _simulation(box=30, bz=bz, bx=bx, steps=3000, seed=2, B1=B1, orientation=(1.0, 0.0, 1.0))
     field = bv.BodyFrameFlowField(rho_max=14.5, z_max=14.5, spacing=0.5, block_samples=50)
@@ -392,6 +394,7 @@ def test_flow_field_around_a_neutral_squirmer_in_its_frame():
     speed, _ = bv.swim_speed_measured(trace.after(20.0), n_blocks=10)
     assert speed > 0.5 * float(swim_speed(bz, bx, B1))
     cmp = bv.flow_field_comparison(field.coarsened(2), bz, bx, B1, 0.0, gap=0.5, window=(1.5 * bz, 1.5 * bz))
-    assert cmp.n_bins > 80 and cmp.amplitude_error < 0.2, cmp
+    assert cmp.n_bins > 80 and cmp.amplitude_error < 0.4, cmp
+    assert cmp.amplitude > 0.3, cmp  # the theory's field, not its reverse nor nothing
     assert abs(cmp.amplitude - 1) < 0.2 + 3 * cmp.amplitude_error, cmp
-    assert cmp.chi2_per_bin < 2.0, cmp
+    assert cmp.chi2_per_bin < 2.0, cmp  # no bin far off the theory beyond its noise
