@@ -19,6 +19,7 @@ transient from rest) are discarded.
 import math
 import os
 
+import numba
 import numpy as np
 import pytest
 from scipy.signal import lfilter
@@ -230,18 +231,26 @@ def run_slit(scene):
     return runner
 
 
-# Smoke run: plain SRD, density 5, 130°, dt 0.1 (η = 3.96) in an 8 × 6 × 8 slit, 3000 steps.
+# Smoke run: plain SRD, density 5, 130°, dt 0.1 (η = 3.96) in an 8 × 6 × 8 slit, 5000 steps.
 # τ₁ = 4.6, v_max = ρ g Ly²/(8η) = 0.091 (plus the wall slip); the noise estimate of the module
-# docstring gives 6 % on η for the 300 time units (1.1/sqrt(T), V = 384): 30 % is 5 σ, with
-# room for the wall and discretisation effects of a slit only 6 cells wide.
-SMOKE = dict(box=(8, 6, 8), collision="srd", density=5, angle=130, dt=0.1, force=0.016, steps=3000,
+# docstring gives 5 % on η for the 460 time units after the transient (1.1/sqrt(T), V = 384;
+# measured errors run up to 1.4 times the estimate): 30 % is 4-6 σ, with room for the wall and
+# discretisation effects of a slit only 6 cells wide.
+SMOKE = dict(box=(8, 6, 8), collision="srd", density=5, angle=130, dt=0.1, force=0.016, steps=5000,
              sample_every=10)
 
 
 @pytest.fixture(scope="module")
 def smoke_run():
-    scene = slit_scene(**SMOKE)
-    return scene, run_slit(scene)
+    # 1920 particles are one work chunk: a second thread has nothing to do, and on a shared
+    # machine waking it costs more than the whole step (5 times slower seen)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        scene = slit_scene(**SMOKE)
+        return scene, run_slit(scene)
+    finally:
+        numba.set_num_threads(threads)
 
 
 def test_smoke_poiseuille(smoke_run, tmp_path):
@@ -267,11 +276,11 @@ def test_smoke_poiseuille(smoke_run, tmp_path):
 
 
 def test_thermostat_holds_kT_in_driven_slit(smoke_run):
-    """Viscous heating is removed cell by cell: the sampled temperature (300 samples, each
-    from ~2000 particles: 1.9 % noise per sample, 0.11 % for the mean) stays at kT = 1."""
+    """Viscous heating is removed cell by cell: the sampled temperature (500 samples, each
+    from ~2000 particles: 1.9 % noise per sample, 0.09 % for the mean) stays at kT = 1."""
     _, runner = smoke_run
     temperature = runner.sample_arrays()["temperature"]
-    assert len(temperature) == 300
+    assert len(temperature) == 500
     assert np.mean(temperature) == pytest.approx(1.0, abs=0.005)
 
 
@@ -345,8 +354,8 @@ def test_srd_viscosity_matches_kikuchi_tuzel(name):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason=(
-    "the engine's SRD+a is 3.9 % more viscous than the paper's 17.8: 18.50 ± 0.12 from four runs "
-    "(Ly = 10 and 20, three seeds, two engine revisions); single runs land at +2.9 ... +5.7 %. "
+    "the engine's SRD+a is 3.9 % more viscous than the paper's 17.8: 18.49 ± 0.09 from six runs "
+    "(Ly = 10 and 20, two seeds, two engine revisions); single runs land at +2.9 ... +5.7 %. "
     "docs/validation_fluid.md"))
 def test_srd_a_viscosity_matches_paper():
     """17.8 is the paper's number (an independent Kolmogorov measurement: 17.59 ± 0.09; a
