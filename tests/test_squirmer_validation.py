@@ -290,15 +290,16 @@ def test_smoke_passive_body_trace_equipartition_and_orientation():
 
 
 def test_smoke_squirmer_swims_forward_and_carries_its_fluid():
-    # a fast squirmer (B1 = 0.5, Re ≈ 0.5) so that its swimming beats the thermal noise in 400 steps
+    # a fast squirmer (B1 = 0.5, Re ≈ 0.5) so that its swimming beats the thermal noise in 800 steps
     bz, bx, B1 = 2.0, 1.0, 0.5
-    sim = _simulation(box=10, bz=bz, bx=bx, steps=400, seed=6, B1=B1, orientation=(1.0, 0.0, 1.0))
+    # 800 steps: at 400 the amplitude's error (±0.18) let one realisation fall to 0.4
+    sim = _simulation(box=10, bz=bz, bx=bx, steps=800, seed=6, B1=B1, orientation=(1.0, 0.0, 1.0))
     field = bv.BodyFrameFlowField(rho_max=4.5, z_max=4.5, spacing=0.5, block_samples=10)
-    trace = bv.record_body_trace(sim, 400, 2, on_sample=field.add_body, sample_fluid_every=5)
+    trace = bv.record_body_trace(sim, 800, 2, on_sample=field.add_body, sample_fluid_every=5)
     speed, error = bv.swim_speed_measured(trace.after(2.0), n_blocks=5)
     u0 = float(swim_speed(bz, bx, B1))
     assert 0.5 * u0 < speed < 1.5 * u0, (speed, error, u0)
-    # 80 snapshots are far too few for the paper's error measure, but the field's projection
+    # 160 snapshots are far too few for the paper's error measure, but the field's projection
     # on the theory (least-squares amplitude; 1 if it agrees) is already clear of the noise
     cmp = bv.flow_field_comparison(field, bz, bx, B1, 0.0, gap=0.5)
     assert cmp.n_bins > 50 and 0.5 < cmp.amplitude < 1.5, cmp
