@@ -299,10 +299,12 @@ def test_smoke_squirmer_swims_forward_and_carries_its_fluid():
     speed, error = bv.swim_speed_measured(trace.after(2.0), n_blocks=5)
     u0 = float(swim_speed(bz, bx, B1))
     assert 0.5 * u0 < speed < 1.5 * u0, (speed, error, u0)
-    # 160 snapshots are far too few for the paper's error measure, but the field's projection
-    # on the theory (least-squares amplitude; 1 if it agrees) is already clear of the noise
+    # 160 snapshots are far too few for the paper's error measure; the field's projection on
+    # the theory (least-squares amplitude, 1 if it agrees) is positive and of order one: the
+    # fluid follows the theory's pattern. Its error is ±0.15-0.3 here (with 400 steps, seeds
+    # 6-12 on two engine versions gave 0.3 … 1.1), hence the wide bounds.
     cmp = bv.flow_field_comparison(field, bz, bx, B1, 0.0, gap=0.5)
-    assert cmp.n_bins > 50 and 0.5 < cmp.amplitude < 1.5, cmp
+    assert cmp.n_bins > 50 and 0.2 < cmp.amplitude < 1.8, cmp
 
 
 # ---------------------------------------------------------------------------
