@@ -44,6 +44,17 @@ def _nearest(d, length, periodic):
 
 
 @njit(cache=True, inline="always")
+def add_transfer(transfer, row, b, r0, r1, r2, j0, j1, j2):
+    """Add momentum j, and angular momentum r x j about the body's centre, to transfer[row, b]."""
+    transfer[row, b, 0] += j0
+    transfer[row, b, 1] += j1
+    transfer[row, b, 2] += j2
+    transfer[row, b, 3] += r1 * j2 - r2 * j1
+    transfer[row, b, 4] += r2 * j0 - r0 * j2
+    transfer[row, b, 5] += r0 * j1 - r1 * j0
+
+
+@njit(cache=True, inline="always")
 def bounce_off_bodies(x, v, i, h, box, periodic_y, nb, C_new, D_new, C_half, D_half,
                       U_half, W_half, geom, transfer, ch):
     """Bounce particle i off the first body it has entered; returns True if it did.
@@ -100,12 +111,7 @@ def bounce_off_bodies(x, v, i, h, box, periodic_y, nb, C_new, D_new, C_half, D_h
         x[i, 0] = C_half[b, 0] + r0 + 0.5 * h * v[i, 0]
         x[i, 1] = C_half[b, 1] + r1 + 0.5 * h * v[i, 1]
         x[i, 2] = C_half[b, 2] + r2 + 0.5 * h * v[i, 2]
-        transfer[ch, b, 0] += j0
-        transfer[ch, b, 1] += j1
-        transfer[ch, b, 2] += j2
-        transfer[ch, b, 3] += r1 * j2 - r2 * j1
-        transfer[ch, b, 4] += r2 * j0 - r0 * j2
-        transfer[ch, b, 5] += r0 * j1 - r1 * j0
+        add_transfer(transfer, ch, b, r0, r1, r2, j0, j1, j2)
         return True
     return False
 
@@ -244,12 +250,7 @@ def _collide_body_cell(k, c, x, v, perm, cell_start, shift, ncx, ncy, box, walls
         j1 = n1 - ghost[g, 4]
         j2 = n2 - ghost[g, 5]
         r0, r1, r2 = ghost[g, 6], ghost[g, 7], ghost[g, 8]
-        transfer[k, b, 0] += j0
-        transfer[k, b, 1] += j1
-        transfer[k, b, 2] += j2
-        transfer[k, b, 3] += r1 * j2 - r2 * j1
-        transfer[k, b, 4] += r2 * j0 - r0 * j2
-        transfer[k, b, 5] += r0 * j1 - r1 * j0
+        add_transfer(transfer, k, b, r0, r1, r2, j0, j1, j2)
 
 
 @njit(cache=True, parallel=True)
