@@ -20,6 +20,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from engine.atomic import atomic_path
+
 __all__ = ["CheckpointError", "save_checkpoint", "load_checkpoint", "default_checkpoint_path"]
 
 FORMAT_VERSION = 1
@@ -35,20 +37,6 @@ def default_checkpoint_path(out_path: str | os.PathLike) -> str | Path:
     stem, ext = os.path.splitext(os.fspath(out_path))
     checkpoint = (stem if ext == ".nc" else os.fspath(out_path)) + ".ckpt.npz"
     return Path(checkpoint) if isinstance(out_path, Path) else checkpoint
-
-
-def _fsync_directory(directory: str) -> None:
-    """Make the rename itself durable (POSIX); not possible on every platform."""
-    try:
-        fd = os.open(directory, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
 
 
 def save_checkpoint(path: str | os.PathLike, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any]) -> None:
@@ -68,18 +56,9 @@ def save_checkpoint(path: str | os.PathLike, arrays: Mapping[str, np.ndarray], m
         raise ValueError(f"checkpoint meta is not JSON-serialisable: {err}") from err
     checked[_META_KEY] = np.array(meta_text)
 
-    tmp = path + ".tmp"
-    try:
+    with atomic_path(path) as tmp:
         with open(tmp, "wb") as f:
             np.savez(f, **checked)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
-    _fsync_directory(os.path.dirname(os.path.abspath(path)))
 
 
 def load_checkpoint(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dict[str, Any]]:

@@ -26,6 +26,7 @@ import numpy as np
 import xarray as xr
 import yaml
 
+from engine.atomic import atomic_path
 from engine.scene import MPCWarning, Scene, scene_from_dict
 
 __all__ = [
@@ -213,17 +214,8 @@ def write_run(
     dataset = _dataset(scene, _checked_samples(scene, samples), engine_version, git_revision, extra_attrs)
     # no _FillValue: every sample is defined, and CF readers should not look for missing data
     encoding = {name: {"_FillValue": None} for name in dataset.variables}
-    path = os.fspath(path)
-    tmp = path + ".tmp"
-    try:
+    with atomic_path(path) as tmp:
         dataset.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
-        with open(tmp, "rb") as f:
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
 
 
 def read_run(path: str | os.PathLike) -> xr.Dataset:
