@@ -175,13 +175,8 @@ def collide(x, v, perm, cell_start, shift, ncx, ncy, box, walls, angular, thermo
             accumulate_fluid(acc, x, v, perm, start, end, k0, k1, k2, box)
             if walls:
                 accumulate_wall_ghosts_if_cut(acc, c, ncx, ncy, shift, box[1], density, kT, seed, step)
-            kappa = cell_rule(acc, c, cos_a, sin_a, angular, thermostat, kT, seed, step, rule)
-            if kappa < 0.0:
-                continue
-            if sample:
-                cell_e2[c] = kappa * kappa * rule[18]
-                cell_dof[c] = 3.0 * (acc[0] - 1.0)
-            apply_rule(x, v, perm, start, end, k0, k1, k2, box, rule, kappa)
+            collide_cell(x, v, perm, start, end, k0, k1, k2, box, acc, c, cos_a, sin_a, angular,
+                         thermostat, kT, seed, step, rule, sample, cell_e2, cell_dof)
 
 
 @njit(cache=True, inline="always")
@@ -216,6 +211,21 @@ def cell_rule(acc, c, cos_a, sin_a, angular, thermostat, kT, seed, step, rule):
     if thermostat:
         return mbs_scale_factor(rule[18], n, kT, seed, step, c)
     return 1.0
+
+
+@njit(cache=True, inline="always")
+def collide_cell(x, v, perm, start, end, k0, k1, k2, box, acc, c, cos_a, sin_a, angular,
+                 thermostat, kT, seed, step, rule, sample, cell_e2, cell_dof):
+    """Collide the fluid of cell c from its sums (ghosts included); returns the thermostat
+    factor, or -1 if the cell held fewer than two particles and nothing happened."""
+    kappa = cell_rule(acc, c, cos_a, sin_a, angular, thermostat, kT, seed, step, rule)
+    if kappa < 0.0:
+        return kappa
+    if sample:
+        cell_e2[c] = kappa * kappa * rule[18]
+        cell_dof[c] = 3.0 * (acc[0] - 1.0)
+    apply_rule(x, v, perm, start, end, k0, k1, k2, box, rule, kappa)
+    return kappa
 
 
 @njit(cache=True, inline="always")

@@ -24,8 +24,8 @@ from numba import njit, prange
 
 from . import rng
 from .cell_sums import NSUMS, add_particle, clear
-from .collision import (NRULE, accumulate_fluid, accumulate_wall_ghosts_if_cut, apply_rule,
-                        cell_corner, cell_rule)
+from .collision import (NRULE, accumulate_fluid, accumulate_wall_ghosts_if_cut, cell_corner,
+                        collide_cell)
 from .squirmer import surface_scale, surface_velocity_body
 
 NTRANSFER = 6  # momentum (3) and angular momentum about the body's centre (3)
@@ -226,13 +226,10 @@ def _collide_body_cell(k, c, x, v, perm, cell_start, shift, ncx, ncy, box, walls
             owner[ng] = b
             ng += 1
             add_particle(acc, u0, u1, u2, g0, g1, g2)
-    kappa = cell_rule(acc, c, cos_a, sin_a, angular, thermostat, kT, seed, step, rule)
+    kappa = collide_cell(x, v, perm, start, end, corner0, corner1, corner2, box, acc, c, cos_a, sin_a,
+                         angular, thermostat, kT, seed, step, rule, sample, cell_e2, cell_dof)
     if kappa < 0.0:
         return
-    if sample:
-        cell_e2[c] = kappa * kappa * rule[18]
-        cell_dof[c] = 3.0 * (acc[0] - 1.0)
-    apply_rule(x, v, perm, start, end, corner0, corner1, corner2, box, rule, kappa)
     # what the ghosts gained goes to their body; lever arms from the body's centre
     w0, w1, w2 = rule[12], rule[13], rule[14]
     for g in range(ng):
