@@ -1,6 +1,6 @@
 """``python -m engine bench``: cost per particle-step against the memory-bandwidth floor.
 
-Prints, for each case, the median wall time per step over the timed steps in ns per
+Prints, for each case, the wall time per step (median over blocks of SORT_EVERY steps) in ns per
 particle-step, the bytes of engine arrays per particle, and the ratio to the floor set by
 memory bandwidth: a step must at least read and write every position and velocity once
 (4 x 3 x 8 = 96 bytes per particle in float64), measured against a STREAM-like triad.
@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit, prange
 
 from .scene import scene_from_dict
-from .simulation import Simulation
+from .simulation import SORT_EVERY, Simulation
 
 FLOOR_BYTES_PER_PARTICLE = 96.0
 
@@ -67,15 +67,18 @@ def array_bytes(sim):
 
 
 def time_case(scene, steps, warmup=3):
-    """Median wall time per step over `steps` steps, in ns per particle-step."""
+    """Wall time per step in ns per particle-step: the median over blocks of SORT_EVERY steps
+    of each block's mean, so that the periodic reorder by cell is paid in every block."""
     sim = Simulation(scene)
     for _ in range(warmup):
         sim.do_step()
+    nblocks = max(1, round(steps / SORT_EVERY))
     per_step = []
-    for _ in range(steps):
+    for _ in range(nblocks):
         t0 = time.perf_counter()
-        sim.do_step()
-        per_step.append(time.perf_counter() - t0)
+        for _ in range(SORT_EVERY):
+            sim.do_step()
+        per_step.append((time.perf_counter() - t0) / SORT_EVERY)
     ns = 1e9 * float(np.median(per_step)) / sim.n_particles
     return ns, sim.n_particles, array_bytes(sim) / sim.n_particles
 
@@ -104,7 +107,7 @@ def run_benchmarks(quick=False, steps=None):
     floor_ns = FLOOR_BYTES_PER_PARTICLE / bw
     print(f"memory bandwidth (triad): {bw:.1f} GB/s -> floor {floor_ns:.2f} ns per particle-step "
           f"({FLOOR_BYTES_PER_PARTICLE:.0f} bytes)")
-    steps = steps or (5 if quick else 40)
+    steps = steps or (SORT_EVERY if quick else 3 * SORT_EVERY)
     print(f"{'case':42s} {'particles':>10s} {'ns/particle-step':>17s} {'x floor':>8s} {'bytes/particle':>15s}")
     results = []
     for name, scene in bench_cases(quick):

@@ -38,7 +38,18 @@ def initial_fluid(box, density, kT, seed, excluded=None):
     _draw_uniform_fluid(x, v, box, float(kT), np.uint32(seed))
     if excluded is not None:
         keep = ~excluded(x)
-        x = np.ascontiguousarray(x[keep])
-        v = np.ascontiguousarray(v[keep])
+        x = x[keep]
+        v = v[keep]
+    # start in cell order (unshifted grid): the collision reads a cell's particles from
+    # contiguous memory from the first step on, not only after the first periodic reorder
+    order = np.argsort(_unshifted_cell(x, box), kind="stable")
+    x = np.ascontiguousarray(x[order])
+    v = np.ascontiguousarray(v[order])
     v -= v.mean(axis=0)
     return x, v
+
+
+def _unshifted_cell(x, box):
+    nx, ny = int(box[0]), int(box[1])
+    i = np.minimum(x.astype(np.int64), np.asarray(box, dtype=np.int64) - 1)
+    return (i[:, 2] * ny + i[:, 1]) * nx + i[:, 0]
