@@ -32,6 +32,8 @@ import jsonschema
 import numpy as np
 import yaml
 
+from .regimes import regime_warnings
+
 __all__ = [
     "SceneError",
     "MPCWarning",
@@ -666,4 +668,4 @@ def _warnings(scene: Scene) -> list[str]:
                     "(rough estimate of eta): inertia is no longer negligible, the squirmer leaves the "
                     "Stokes regime of the theory (the paper keeps Re <~ 0.1)"
                 )
-    return out
+    return out + regime_warnings(scene)
