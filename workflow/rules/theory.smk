@@ -10,7 +10,7 @@ THEORY_FIGURES = [f"{THEORY_DIR}/{panel}.{ext}" for panel in THEORY_PANELS for e
 rule theory_figures:
     input:
         # Snakemake reruns a job when its script changes, not when an imported module does.
-        theory=[f"analysis/theory/{module}.py" for module in ("squirmer", "gegenbauer", "spheroid")],
+        theory=[f"{workflow.basedir}/analysis/theory/{module}.py" for module in ("squirmer", "gegenbauer", "spheroid")],
     output:
         THEORY_FIGURES,
     params:
