@@ -38,6 +38,7 @@ __all__ = [
     "SceneError",
     "MPCWarning",
     "Fluid",
+    "Kolmogorov",
     "Run",
     "Body",
     "Steric",
@@ -65,6 +66,18 @@ class MPCWarning(UserWarning):
 
 
 @dataclass(frozen=True)
+class Kolmogorov:
+    """Kolmogorov forcing f_x = amplitude sin(2π mode y / Ly) on every fluid particle."""
+
+    amplitude: float
+    mode: int  # wavelengths across the box height
+
+    def wavenumber(self, ly: float) -> float:
+        """k = 2π mode / Ly."""
+        return 2.0 * math.pi * self.mode / ly
+
+
+@dataclass(frozen=True)
 class Fluid:
     density: float  # mean particles per cell
     collision: str  # "srd" or "srd+a"
@@ -73,6 +86,7 @@ class Fluid:
     kT: float
     thermostat: str  # "mbs" or "none"
     force: tuple[float, float, float]  # constant body force on every fluid particle
+    kolmogorov: Kolmogorov | None = None  # sinusoidal force along x; None: absent
 
     @property
     def angle_rad(self) -> float:
@@ -166,6 +180,8 @@ class Scene:
                 "kT": self.fluid.kT,
                 "thermostat": self.fluid.thermostat,
                 "force": list(self.fluid.force),
+                # only when present, so that the scenes without it keep their fingerprints
+                **({"kolmogorov": dataclasses.asdict(self.fluid.kolmogorov)} if self.fluid.kolmogorov else {}),
             },
             "run": dataclasses.asdict(self.run),
             "bodies": [
@@ -212,6 +228,9 @@ class Scene:
             "fluid_kT": float(f.kT),
             "fluid_thermostat": f.thermostat,
             "fluid_force": np.array(f.force, dtype=float),
+            # amplitude 0 and mode 0 when there is no Kolmogorov forcing (the keys are always there)
+            "fluid_kolmogorov_amplitude": float(f.kolmogorov.amplitude) if f.kolmogorov else 0.0,
+            "fluid_kolmogorov_mode": int(f.kolmogorov.mode) if f.kolmogorov else 0,
             "run_steps": int(self.run.steps),
             "run_seed": int(self.run.seed),
             "run_sample_every": int(self.run.sample_every),
@@ -416,6 +435,13 @@ def _floats(v) -> tuple[float, ...]:
     return tuple(float(x) for x in v)
 
 
+def _kolmogorov(data) -> Kolmogorov | None:
+    if data is None:  # absent or an empty key
+        return None
+    k = {**_defaults("fluid", "kolmogorov"), **data}
+    return Kolmogorov(amplitude=float(k["amplitude"]), mode=int(k["mode"]))
+
+
 def scene_from_dict(data: Mapping[str, Any]) -> Scene:
     """Validate a scene given as plain data (e.g. parsed YAML) and return it normalised.
 
@@ -472,6 +498,7 @@ def scene_from_dict(data: Mapping[str, Any]) -> Scene:
             kT=float(fluid["kT"]),
             thermostat=fluid["thermostat"],
             force=_floats(fluid["force"]),
+            kolmogorov=_kolmogorov(fluid.get("kolmogorov")),
         ),
         run=Run(steps=int(run["steps"]), seed=int(run["seed"]), sample_every=int(run["sample_every"])),
         bodies=tuple(bodies),
@@ -504,6 +531,12 @@ def _body_periodic_axes(scene: Scene) -> tuple[int, ...]:
 def _semantic_problems(scene: Scene) -> list[str]:
     problems = []
     box = scene.box
+    kolmogorov = scene.fluid.kolmogorov
+    if kolmogorov is not None and scene.has_walls:
+        problems.append(
+            f"fluid.kolmogorov = {_show(dataclasses.asdict(kolmogorov))} with walls: {scene.walls}: "
+            "Kolmogorov forcing needs a periodic y direction (walls: none)"
+        )
     dv = scene.steric.safety_distance
     for i, body in enumerate(scene.bodies):
         for k in range(3):
@@ -647,6 +680,11 @@ def _warnings(scene: Scene) -> list[str]:
                 f"fluid.force = {list(fluid.force)} with thermostat none: viscous heating raises "
                 "the temperature throughout the run"
             )
+    if fluid.kolmogorov is not None and fluid.thermostat == "none":
+        out.append(
+            f"fluid.kolmogorov = {_show(dataclasses.asdict(fluid.kolmogorov))} with thermostat none: "
+            "viscous heating raises the temperature throughout the run"
+        )
     if scene.has_bodies and fluid.thermostat == "none":
         out.append(
             f"thermostat none with {len(scene.bodies)} bodies: the body coupling (bounce-back, ghost "

@@ -42,6 +42,11 @@ class Simulation:
         self.angular = fl.collision == "srd+a"
         self.thermostat = fl.thermostat == "mbs"
         self.force = np.asarray(fl.force, dtype=np.float64)
+        if fl.kolmogorov is not None and self.walls:
+            raise ValueError(f"fluid.kolmogorov = {fl.kolmogorov}: needs walls: none")
+        # (amplitude, wavenumber) of f_x = A sin(k y), or () to call the constant-force kernel
+        self.kolmogorov = () if fl.kolmogorov is None else (
+            float(fl.kolmogorov.amplitude), fl.kolmogorov.wavenumber(float(self.box[1])))
         alpha = math.radians(fl.angle)
         self.cos_a, self.sin_a = math.cos(alpha), math.sin(alpha)
         self.grid = cells.CellGrid(scene.box, self.walls)
@@ -63,6 +68,8 @@ class Simulation:
             names.append("periodic y")
         if np.any(self.force != 0.0):
             names.append("body force")
+        if self.kolmogorov:
+            names.append("kolmogorov force")
         if self.bodies is not None:
             squirmers = int(np.count_nonzero(self.bodies.geom[:, 2]))
             names += [f"{self.bodies.n} rigid bodies (Omelyan)", "body bounce-back", "body ghost particles"]
@@ -121,7 +128,7 @@ class Simulation:
             body_args = (0, v3, m33, v3, m33, v3, v3, g4)
         streaming.stream_and_bin(self.x, self.v, self.dt, self.force, self.box, self.walls, shift,
                                  ncx, ncy, ncz, self.cell, self.counts, self.profile_partial,
-                                 *body_args, self.transfer_stream)
+                                 *body_args, self.transfer_stream, *self.kolmogorov)
         if b is not None:
             b.receive(coupling.sum_transfers(self.transfer_stream, self.transfer_stream.shape[0]))
         cells.build_cell_lists(self.cell, self.counts, self.cell_start, self.perm)
