@@ -1,0 +1,191 @@
+"""Stability sweep 2: the MPC time step h — viscosity, self-diffusion and Schmidt number.
+
+For each collision rule (srd, srd+a) and time step h, one periodic 16³ box of fluid at
+density 10, α = 130°, with the thermostat, started with a shear wave v_x = A sin(k y):
+
+* viscosity η from the wave's decay, A(t) = A0 exp(−η k² t/ρ) (an exact solution of the
+  Navier–Stokes equation, so the amplitude does not matter except through heating, which the
+  thermostat removes); compared with the plain-SRD formula (analysis.theory.srd_viscosity);
+* self-diffusion D from the mean-square displacement along y and z (not along the flow),
+  compared with the molecular-chaos formula (analysis.theory.srd_self_diffusion);
+* the Schmidt number Sc = η/(ρ D) from the two measured values.
+
+    python benchmarks/stability_timestep.py                # run, write CSV + figure
+    python benchmarks/stability_timestep.py --plot-only
+
+Writes results/stability/timestep.csv and timestep.png. One thread (the machine is shared).
+The periodic reorder of the particles by cell is switched off here (a larger SORT_EVERY): it
+permutes the arrays, and the mean-square displacement needs to follow each particle.
+"""
+
+import argparse
+import csv
+import math
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from analysis import stability  # noqa: E402
+from analysis.theory import srd_self_diffusion, srd_viscosity  # noqa: E402
+
+OUT = ROOT / "results" / "stability"
+L = 16
+DENSITY = 10.0
+ANGLE = 130.0
+# Initial shear-wave amplitude: large, because the mode's own thermal fluctuation (rms
+# sqrt(2kT/(N m)) = 0.007 here, correlated over the decay time) is what limits the fit; the
+# wave is divergence free (no compression) and its shear rate A k = 0.2 is small against 1/h.
+AMPLITUDE = 0.5
+NOISE_FLOOR = 0.05  # the fit stops where A(t) falls below this (7 times the thermal rms)
+
+
+def simulation(collision, dt, seed):
+    import engine.simulation
+    from engine.scene import scene_from_dict
+    from engine.simulation import Simulation
+
+    engine.simulation.SORT_EVERY = 1 << 40  # keep particle identities (see the module docstring)
+    return Simulation(scene_from_dict({
+        "box": [L, L, L], "walls": "none",
+        "fluid": {"density": DENSITY, "collision": collision, "angle": ANGLE, "dt": dt, "thermostat": "mbs"},
+        "run": {"steps": 1, "seed": seed, "sample_every": 1}}))
+
+
+def measure(collision, dt, seed, steps):
+    """(η, its error, D, its error, steps) of one run: shear-wave decay and transverse MSD."""
+    sim = simulation(collision, dt, seed)
+    k = 2.0 * math.pi / L
+    sim.v[:, 0] += AMPLITUDE * np.sin(k * sim.x[:, 1])
+    # run at least until the wave has decayed to the noise floor, and long enough for the MSD
+    decay_time = DENSITY / (srd_viscosity(DENSITY, ANGLE, dt) * (0.5 if collision == "srd+a" else 1.0) * k * k)
+    steps = max(steps, int(2.0 * math.log(AMPLITUDE / NOISE_FLOOR) * decay_time / dt))
+    displacement = np.zeros((sim.n_particles, 2))
+    t = np.empty(steps + 1)
+    amplitude = np.empty(steps + 1)
+    msd = np.empty(steps + 1)
+    for step in range(steps + 1):
+        t[step] = sim.time
+        # the projection on sin(k y) measured with the positions streamed next: A = 2⟨v_x sin(k y)⟩
+        amplitude[step] = 2.0 * float(np.mean(sim.v[:, 0] * np.sin(k * sim.x[:, 1])))
+        msd[step] = float(np.mean(np.sum(displacement**2, axis=1)))
+        if step == steps:
+            break
+        displacement += dt * sim.v[:, 1:]  # streaming moves each particle by h v (no walls, no bodies)
+        sim.do_step()
+    # skip the first 20 % of the decay: the kinetic stress needs a few free flights to build up
+    start = int(np.nonzero(amplitude < 0.8 * AMPLITUDE)[0][0])
+    rate, rate_err = stability.exponential_decay_rate(t[start:] - t[start], amplitude[start:], NOISE_FLOOR)
+    eta = rate * DENSITY / (k * k)
+    # D from the slope of the MSD over the second half of the run (after the velocity decorrelates)
+    half = steps // 2
+    slopes = np.diff(msd[half:]) / np.diff(t[half:])
+    D = float(np.mean(slopes)) / 4.0  # two transverse directions
+    blocks = np.array_split(slopes, 8)
+    D_err = float(np.std([b.mean() for b in blocks], ddof=1) / math.sqrt(len(blocks))) / 4.0
+    return eta, eta * rate_err / rate, D, D_err, steps
+
+
+def sweep(args):
+    import numba
+
+    numba.set_num_threads(1)
+    rows = []
+    for collision in args.collisions:
+        for dt in args.dt:
+            for seed in range(1, args.seeds + 1):
+                started = time.monotonic()
+                eta, eta_err, D, D_err, steps = measure(collision, dt, seed, args.steps)
+                eta_theory = float(srd_viscosity(DENSITY, ANGLE, dt))
+                D_theory = float(srd_self_diffusion(DENSITY, ANGLE, dt))
+                row = {"collision": collision, "dt": dt, "seed": seed, "steps": steps,
+                       "mean_free_path": dt, "eta": eta, "eta_error": eta_err, "eta_srd_formula": eta_theory,
+                       "D": D, "D_error": D_err, "D_srd_formula": D_theory,
+                       "schmidt": stability.schmidt_number(eta, DENSITY, D),
+                       "schmidt_srd_formula": stability.schmidt_number(eta_theory, DENSITY, D_theory),
+                       "wall_s": round(time.monotonic() - started, 1)}
+                rows.append(row)
+                print("  ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()),
+                      flush=True)
+    OUT.mkdir(parents=True, exist_ok=True)
+    with open(OUT / "timestep.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def read_rows():
+    with open(OUT / "timestep.csv") as f:
+        return [{k: (v if k == "collision" else float(v)) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
+def seed_means(rows, key):
+    """dt, mean and standard error over seeds of rows[key], one entry per dt."""
+    dts = sorted({r["dt"] for r in rows})
+    values = [[r[key] for r in rows if r["dt"] == dt] for dt in dts]
+    means = np.array([np.mean(v) for v in values])
+    errors = np.array([np.std(v, ddof=1) / math.sqrt(len(v)) if len(v) > 1 else np.nan for v in values])
+    return np.array(dts), means, errors
+
+
+def analyse_and_plot(sc_threshold):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = read_rows()
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
+    for collision, marker in (("srd", "o"), ("srd+a", "s")):
+        sel = [r for r in rows if r["collision"] == collision]
+        if not sel:
+            continue
+        dt, eta, eta_e = seed_means(sel, "eta")
+        _, D, D_e = seed_means(sel, "D")
+        eta_f = np.array([srd_viscosity(DENSITY, ANGLE, h) for h in dt])
+        D_f = np.array([srd_self_diffusion(DENSITY, ANGLE, h) for h in dt])
+        sc = eta / (DENSITY * D)
+        sc_e = sc * np.hypot(eta_e / eta, D_e / D)
+        axes[0].errorbar(dt, eta / eta_f - 1, eta_e / eta_f, fmt=marker, capsize=2, label=collision)
+        axes[1].errorbar(dt, D / D_f - 1, D_e / D_f, fmt=marker, capsize=2, label=collision)
+        axes[2].errorbar(dt, sc, sc_e, fmt=marker, capsize=2, label=f"{collision} (measured η, D)")
+        for h, a, b, c in zip(dt, eta / eta_f - 1, D / D_f - 1, sc):
+            print(f"{collision:6s} dt={h:<5g} eta/formula-1={a:+.3f}  D/formula-1={b:+.3f}  Sc={c:.2f}")
+    grid = np.geomspace(min(r["dt"] for r in rows), max(r["dt"] for r in rows), 100)
+    axes[2].plot(grid, [stability.schmidt_number(srd_viscosity(DENSITY, ANGLE, h), DENSITY,
+                                                 srd_self_diffusion(DENSITY, ANGLE, h)) for h in grid],
+                 "k-", lw=1, label="srd formulas")
+    axes[2].axhline(sc_threshold, color="r", ls=":", label=f"warning: Sc < {sc_threshold:g}")
+    for ax, label in zip(axes, ("η / η_SRD formula − 1", "D / D_molecular chaos − 1", "Sc = η / (ρ D)")):
+        ax.set_xscale("log")
+        ax.set_xlabel("time step h (= mean free path λ/a)")
+        ax.set_ylabel(label)
+        ax.legend(fontsize=8)
+    axes[0].axhspan(-0.05, 0.05, color="0.9", zorder=0)
+    axes[2].set_yscale("log")
+    fig.suptitle(f"MPC fluid, ρ = {DENSITY:g}, α = {ANGLE:g}°, box {L}³, MBS thermostat", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(OUT / "timestep.png", dpi=130)
+    print(f"wrote {OUT / 'timestep.png'}")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--collisions", nargs="+", default=["srd", "srd+a"], choices=["srd", "srd+a"])
+    p.add_argument("--dt", type=float, nargs="+", default=[0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 1.0])
+    p.add_argument("--seeds", type=int, default=3)
+    p.add_argument("--steps", type=int, default=300, help="minimum steps per run")
+    p.add_argument("--sc-threshold", type=float, default=5.0, help="drawn on the figure (engine/regimes.py)")
+    p.add_argument("--plot-only", action="store_true")
+    args = p.parse_args()
+    if not args.plot_only:
+        sweep(args)
+    analyse_and_plot(args.sc_threshold)
+
+
+if __name__ == "__main__":
+    main()
