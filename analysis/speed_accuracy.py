@@ -99,7 +99,8 @@ def job_id(setting: Mapping) -> str:
         return (f"poiseuille/{setting['collision']}_n{_number_text(setting['density'])}"
                 f"_dt{_number_text(setting['dt'])}_{threads}")
     if kind in ("swim", "passive"):
-        return f"{kind}/bx{_number_text(setting['bx'])}_{threads}"
+        side = f"_L{int(setting['box'][0])}" if setting.get("box_study") else ""
+        return f"{kind}/bx{_number_text(setting['bx'])}{side}_{threads}"
     raise SpeedAccuracyInputError(f"setting kind = {kind!r}: expected 'poiseuille', 'swim' or 'passive'")
 
 
@@ -230,9 +231,11 @@ def _body_settings(grid, kind):
         return []
     fluid = _fluid_block(grid)
     settings = []
+    # box_over_bz: one value, or a list (a box-size study: the job names then carry the side L)
+    ratios = block["box_over_bz"]
+    box_study = isinstance(ratios, (list, tuple))
     for bx in block["bx"]:
         bz = float(block["aspect"]) * float(bx)
-        side = int(math.ceil(float(block["box_over_bz"]) * bz))
         if kind == "swim":
             sizing = swim_sizing(bz=bz, bx=bx, B1=block["B1"], eta_prior=block["eta_prior"], dt=block["dt"],
                                  target_error=block["target_error"], noise_factor=block.get("noise_factor", 1.0),
@@ -242,15 +245,20 @@ def _body_settings(grid, kind):
             sizing = equipartition_sizing(dt=block["dt"], target_error=block["target_error"],
                                           discard_time=block["discard_time"])
             B1 = 0.0
-        for threads in block.get("threads", [1]):
-            settings.append({
-                "kind": kind, "bx": float(bx), "bz": bz, "B1": B1, "beta": float(block.get("beta", 0.0)),
-                "box": [side, side, side], "density": float(block["density"]), "dt": float(block["dt"]),
-                "collision": block["collision"], "threads": int(threads), "angle": float(fluid["angle"]),
-                "kT": float(fluid["kT"]), "thermostat": fluid["thermostat"], "steps": sizing["steps"],
-                "discard_time": float(block["discard_time"]), "target_error": float(block["target_error"]),
-                "seed": int(block.get("seed", 1)),
-            })
+        for ratio in (ratios if box_study else [ratios]):
+            side = int(math.ceil(float(ratio) * bz))
+            for threads in block.get("threads", [1]):
+                setting = {
+                    "kind": kind, "bx": float(bx), "bz": bz, "B1": B1, "beta": float(block.get("beta", 0.0)),
+                    "box": [side, side, side], "density": float(block["density"]), "dt": float(block["dt"]),
+                    "collision": block["collision"], "threads": int(threads), "angle": float(fluid["angle"]),
+                    "kT": float(fluid["kT"]), "thermostat": fluid["thermostat"], "steps": sizing["steps"],
+                    "discard_time": float(block["discard_time"]), "target_error": float(block["target_error"]),
+                    "seed": int(block.get("seed", 1)),
+                }
+                if box_study:
+                    setting["box_study"] = True
+                settings.append(setting)
     return settings
 
 
@@ -420,13 +428,19 @@ def _knobs_text(row) -> str:
     return f"bx = {row['bx']:g} (bz = {row['bz']:g}), box {row['box']}, dt = {row['dt']:g}, {int(row['threads'])} thread(s)"
 
 
+COST_WORDS = {"core_s_per_time_unit": "core-s (threads × wall) per unit time",
+              "cpu_s_per_time_unit": "CPU s per unit time"}
+
+
 def recommendations_markdown(table: pd.DataFrame, tolerances: Mapping[str, float | None], *, sigmas=1.0,
-                             grid="quick") -> str:
+                             grid="quick", cost="core_s_per_time_unit") -> str:
     """recommendations.md: per observable the verdict of `recommend`, computed from `table`."""
-    chosen = recommend(table, tolerances, sigmas=sigmas)
+    if cost not in COST_WORDS:
+        raise SpeedAccuracyInputError(f"cost = {cost!r}: one of {sorted(COST_WORDS)}")
+    chosen = recommend(table, tolerances, sigmas=sigmas, cost=cost)
     lines = [f"# Speed–accuracy recommendations ({grid} grid)", "",
              f"Computed from table.csv by analysis.speed_accuracy.recommend: per observable the cheapest "
-             f"setting (core-seconds per unit simulated time) with |error| + {sigmas:g} σ ≤ tolerance, "
+             f"setting ({COST_WORDS[cost]}) with |error| + {sigmas:g} σ ≤ tolerance, "
              "σ the statistical uncertainty of the error.", ""]
     for _, entry in chosen.iterrows():
         name = entry["observable"]
@@ -446,7 +460,7 @@ def recommendations_markdown(table: pd.DataFrame, tolerances: Mapping[str, float
         else:
             lines.append(f"**Cheapest within {100 * entry['tolerance']:g} %:** {_knobs_text(entry)} "
                          f"(job `{entry['job']}`): error {100 * entry['error']:+.1f} ± "
-                         f"{100 * entry['error_uncertainty']:.1f} %, {entry['core_s_per_time_unit']:.3g} core-s per "
-                         f"unit time ({int(entry['candidates'])} of {int(entry['rows'])} settings meet it).")
+                         f"{100 * entry['error_uncertainty']:.1f} %, {entry[cost]:.3g} {COST_WORDS[cost]} "
+                         f"({int(entry['candidates'])} of {int(entry['rows'])} settings meet it).")
         lines.append("")
     return "\n".join(lines)

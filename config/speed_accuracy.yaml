@@ -16,6 +16,12 @@ tolerances:
   equipartition_omega_perp: 0.05
   equipartition_omega_axial: 0.05
 sigmas: 1.0
+# The cost that ranks settings (Pareto plots, recommendations). Both are in table.csv:
+#   core_s_per_time_unit: threads x wall time / simulated time (what a dedicated machine would bill)
+#   cpu_s_per_time_unit:  CPU time of the job process / simulated time
+# On the shared 2-core machine the wall time mostly measures the other users' load (a job got
+# 25-30 % of a core at load average 5), so the CPU time ranks the settings here.
+cost: cpu_s_per_time_unit
 
 grids:
   # ~9.5e9 particle-steps, about 17 core-minutes at the engine's ~100 ns per particle-step
@@ -71,7 +77,7 @@ grids:
       aspect: 2
       B1: 0.05
       beta: 0.0
-      box_over_bz: 4.125
+      box_over_bz: [4.125, 6]   # box-size knob: the finite-size effect of the periodic images
       density: 10
       collision: srd+a
       dt: 0.02

@@ -133,6 +133,18 @@ def test_recommend_picks_the_cheapest_setting_within_tolerance_with_margin():
     assert sa.recommend(synthetic_table(), tolerances, sigmas=0.0).set_index("observable").loc["viscosity_srd", "job"] == "cheap_noisy"
 
 
+def test_recommend_ranks_by_the_cost_column_it_is_given():
+    table = synthetic_table()
+    table["cpu_s_per_time_unit"] = table["core_s_per_time_unit"]
+    table.loc[table["job"] == "better_dearer", "cpu_s_per_time_unit"] = 0.5  # cheap in CPU time, dear in wall
+    chosen = sa.recommend(table, {"viscosity_srd": 0.03}, cost="cpu_s_per_time_unit").set_index("observable")
+    assert chosen.loc["viscosity_srd", "job"] == "better_dearer"
+    text = sa.recommendations_markdown(table, {"viscosity_srd": 0.03}, cost="cpu_s_per_time_unit")
+    assert "job `better_dearer`" in text and "0.5 CPU s per unit time" in text
+    with pytest.raises(sa.SpeedAccuracyInputError, match="cost"):
+        sa.recommendations_markdown(table, {}, cost="wall")
+
+
 def test_recommend_rejects_a_table_without_errors():
     with pytest.raises(sa.SpeedAccuracyInputError, match="error_uncertainty"):
         sa.recommend(synthetic_table().drop(columns="error_uncertainty"), {})

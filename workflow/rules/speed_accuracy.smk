@@ -98,6 +98,7 @@ for _grid, _jobs in SPEED_ACCURACY_GRIDS.items():
         params:
             observables=_observables,
             tolerances=SPEED_ACCURACY["tolerances"],
+            cost=SPEED_ACCURACY["cost"],
             grid=_grid,
         script:
             "../scripts/speed_accuracy_pareto.py"
@@ -113,7 +114,8 @@ for _grid, _jobs in SPEED_ACCURACY_GRIDS.items():
                    category="Speed and accuracy", labels={"grid": _grid, "item": "recommendations"}),
         params:
             tolerances=SPEED_ACCURACY["tolerances"],
-            sigmas=SPEED_ACCURACY.get("sigmas", 1.0),
+            sigmas=SPEED_ACCURACY["sigmas"],
+            cost=SPEED_ACCURACY["cost"],
             grid=_grid,
         script:
             "../scripts/speed_accuracy_recommendations.py"

@@ -28,7 +28,9 @@ $defs:
       aspect: {type: number, minimum: 1, description: "bz / bx"}
       B1: {type: number, description: "squirming amplitude (swim only)"}
       beta: {type: number, description: "B2 / B1 (swim only)"}
-      box_over_bz: {$ref: "#/$defs/positive", description: "cubic periodic box of side ceil(box_over_bz * bz)"}
+      box_over_bz:
+        description: cubic periodic box of side ceil(box_over_bz * bz); a list makes a box-size study
+        anyOf: [{$ref: "#/$defs/positive"}, {$ref: "#/$defs/positives"}]
       density: {$ref: "#/$defs/positive"}
       collision: {$ref: "#/$defs/collision"}
       dt: {$ref: "#/$defs/positive"}
@@ -110,6 +112,10 @@ properties:
     type: number
     minimum: 0
     default: 1.0
+  cost:
+    description: The cost column that ranks settings (Pareto front, recommendations).
+    enum: [core_s_per_time_unit, cpu_s_per_time_unit]
+    default: core_s_per_time_unit
   grids:
     type: object
     required: [quick]

@@ -20,6 +20,9 @@ from analysis import speed_accuracy as sa  # noqa: E402
 plt.style.use(Path("analysis/style.mplstyle").resolve())
 table = pd.read_csv(snakemake.input[0])  # noqa: F821
 tolerances = snakemake.params.tolerances  # noqa: F821
+cost_column = snakemake.params.cost  # noqa: F821
+COST_LABEL = {"core_s_per_time_unit": "cost: core-seconds (threads × wall) per unit simulated time",
+              "cpu_s_per_time_unit": "cost: CPU seconds per unit simulated time"}
 
 
 def label(row):
@@ -36,7 +39,7 @@ def colour_key(row):
 
 for name, png, pdf in zip(snakemake.params.observables, snakemake.output.png, snakemake.output.pdf):  # noqa: F821
     rows = table[table["observable"] == name].reset_index(drop=True)
-    cost = rows["core_s_per_time_unit"].to_numpy()
+    cost = rows[cost_column].to_numpy()
     error = rows["error"].abs().to_numpy()
     front = sa.pareto_front(cost, error)
     fig, ax = plt.subplots()
@@ -45,7 +48,7 @@ for name, png, pdf in zip(snakemake.params.observables, snakemake.output.png, sn
     kind = rows["kind"].iloc[0]
     for key in keys:
         part = rows[[colour_key(r) == key for _, r in rows.iterrows()]]
-        ax.errorbar(part["core_s_per_time_unit"], part["error"].abs(), yerr=part["error_uncertainty"], fmt="o",
+        ax.errorbar(part[cost_column], part["error"].abs(), yerr=part["error_uncertainty"], fmt="o",
                     color=colours[key], capsize=2, label=(f"{key:g} particles/cell" if kind == "poiseuille" else f"bx = {key:g}"))
     order = np.argsort(cost[front])
     ax.plot(cost[front][order], error[front][order], "-", color="0.3", lw=0.9, zorder=0, label="Pareto front")
@@ -59,7 +62,7 @@ for name, png, pdf in zip(snakemake.params.observables, snakemake.output.png, sn
     ax.set_xscale("log")
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_ylim(bottom=0)
-    ax.set_xlabel("cost: core-seconds per unit simulated time")
+    ax.set_xlabel(COST_LABEL[cost_column])
     ax.set_ylabel("|relative difference| vs finest setting" if "finest" in against else "|relative error| vs theory")
     ax.set_title(f"{what}\n(against {against}; {snakemake.params.grid} grid)")  # noqa: F821
     ax.legend(loc="best")
