@@ -2,16 +2,37 @@
 
 Each check takes a validated Scene and returns messages that name the offending number;
 `engine.scene` issues them as MPCWarning before any work starts. Thresholds come from
-measurements (docs/stability.md), not from taste; each is covered by a test.
+measurements (docs/stability.md, benchmarks/stability_*.py), not from taste; each is covered
+by a test just below and just above it (tests/test_regimes.py).
+
+The few formulas needed here (sound speed, squirming speed, plain-SRD transport
+coefficients) are repeated from analysis/ on purpose: the engine does not import the
+analysis package. Units: MPC units, m = a = 1.
 """
 
 from __future__ import annotations
+
+import math
+
+# Surface Mach number max|u_sq|/c above which the measured swim speed of a neutral spherical
+# squirmer leaves its low-speed value by more than 5 % (benchmarks/stability_mach.py).
+MACH_MAX = 1.0
+# Schmidt number eta/(rho D) below which the fluid is gas-like: plain SRD's self-diffusion then
+# exceeds its molecular-chaos value by less than 5 %, i.e. the hydrodynamic (collective) part
+# of the particles' motion has gone (measured 5 % at Sc = 1.9; benchmarks/stability_timestep.py).
+SCHMIDT_MIN = 2.0
+# SRD+a has no closed forms for eta and D; its measured Sc over the plain-SRD formula value at
+# the same parameters is 0.25 at dt = 0.02 and 0.43 at dt = 0.2, where SRD+a crosses SCHMIDT_MIN
+# (density 10, 130 degrees). The factor at the crossing puts the warning where it was measured.
+SRDA_SCHMIDT_FACTOR = 0.43
 
 
 def regime_warnings(scene) -> list[str]:
     """Messages for every known-bad regime the scene is in (empty: none)."""
     out = []
     out += _plain_srd_with_bodies(scene)
+    out += _surface_mach_number(scene)
+    out += _schmidt_number(scene)
     return out
 
 
@@ -23,4 +44,87 @@ def _plain_srd_with_bodies(scene) -> list[str]:
         return [f"fluid.collision = srd with {len(scene.bodies)} bodies: plain SRD does not conserve "
                 "angular momentum, so the torques on the bodies and their rotational friction are "
                 "wrong; use srd+a (as the paper does)"]
+    return []
+
+
+# --- Mach number of the squirming surface ------------------------------------------------
+
+
+def sound_speed(kT: float) -> float:
+    """Adiabatic sound speed of the MPC ideal gas, sqrt(5 kT / 3 m), m = 1."""
+    return math.sqrt(5.0 * kT / 3.0)
+
+
+def max_surface_speed(body) -> float:
+    """max over the surface of |u_sq| = |B1 (1 + beta zeta)| (rho/bx^2)/n_m (EQUATIONS.md §2).
+
+    On the surface zeta = z/bz, rho = bx sqrt(1 - zeta^2), n_m = sqrt((z/bz^2)^2 + (rho/bx^2)^2);
+    sampled on 2001 values of zeta (the speed is smooth; the sampled maximum is within 1e-6).
+    """
+    best = 0.0
+    for i in range(2001):
+        zeta = -1.0 + i / 1000.0
+        rho = body.bx * math.sqrt(max(1.0 - zeta * zeta, 0.0))
+        z = body.bz * zeta
+        normal = math.hypot(z / body.bz**2, rho / body.bx**2)
+        best = max(best, abs(body.B1 * (1.0 + body.beta * zeta)) * (rho / body.bx**2) / normal)
+    return best
+
+
+def _surface_mach_number(scene) -> list[str]:
+    # The MPC fluid is compressible: its density responds to pressure with c^2 = 5kT/3. The
+    # theory is incompressible Stokes flow; the measured swim speed stays within 5 % of its
+    # low-speed value up to MACH_MAX (docs/stability.md, "Mach number").
+    out = []
+    c = sound_speed(scene.fluid.kT)
+    for i, body in enumerate(scene.bodies):
+        if body.is_squirmer:
+            mach = max_surface_speed(body) / c
+            if mach > MACH_MAX:
+                out.append(
+                    f"bodies[{i}]: surface Mach number max|u_sq| / sqrt(5kT/3) = {mach:.3g} > {MACH_MAX:g}: "
+                    "the squirming surface moves faster than the fluid can relax its density "
+                    "(compressible), so the swim speed departs from the incompressible theory by "
+                    "more than 5 % (measured, docs/stability.md)")
+    return out
+
+
+# --- Schmidt number of the fluid ---------------------------------------------------------
+
+
+def srd_viscosity(fluid) -> float:
+    """Plain-SRD shear viscosity, kinetic + collisional (Kikuchi et al. 2003), m = a = 1."""
+    n, h, alpha = fluid.density, fluid.dt, math.radians(fluid.angle)
+    f = n - 1.0 + math.exp(-n)
+    kinetic = (n * fluid.kT * h / 2.0) * (5.0 * n / (f * (2.0 - math.cos(alpha) - math.cos(2.0 * alpha))) - 1.0)
+    collisional = (1.0 - math.cos(alpha)) * f / (18.0 * h)
+    return kinetic + collisional
+
+
+def srd_self_diffusion(fluid) -> float:
+    """Self-diffusion of plain SRD under molecular chaos, (kT h/2)[3n/((1 - cos a) f) - 1]."""
+    n, h, alpha = fluid.density, fluid.dt, math.radians(fluid.angle)
+    f = n - 1.0 + math.exp(-n)
+    return 0.5 * fluid.kT * h * (3.0 * n / ((1.0 - math.cos(alpha)) * f) - 1.0)
+
+
+def schmidt_number(fluid) -> float:
+    """Sc = eta / (rho D): the plain-SRD formulas; for srd+a times SRDA_SCHMIDT_FACTOR (rough)."""
+    sc = srd_viscosity(fluid) / (fluid.density * srd_self_diffusion(fluid))
+    return sc * SRDA_SCHMIDT_FACTOR if fluid.collision == "srd+a" else sc
+
+
+def _schmidt_number(scene) -> list[str]:
+    # Sc is the ratio of momentum to mass diffusion. For Sc of order one momentum spreads no
+    # faster than the particles themselves: the fluid is gas-like ("particle regime",
+    # Ripoll et al., PRE 72, 016701 (2005)), hydrodynamic interactions are not established
+    # before the particles carrying them have moved away.
+    if scene.fluid.mean_free_path > 1.0:
+        return []  # scene.py already warns about the mean free path, the stronger cause
+    sc = schmidt_number(scene.fluid)
+    if sc < SCHMIDT_MIN:
+        return [f"fluid: Schmidt number eta/(rho D) = {sc:.3g} < {SCHMIDT_MIN:g} (dt = {scene.fluid.dt}, "
+                f"density = {scene.fluid.density}, angle = {scene.fluid.angle}): momentum diffuses hardly "
+                "faster than the particles, the fluid is gas-like rather than liquid-like and "
+                "hydrodynamic interactions are weak; use a smaller dt (docs/stability.md)"]
     return []

@@ -30,3 +30,99 @@ def test_plain_srd_with_bodies_warns(squirmer_scene):
 def test_srd_plus_a_with_bodies_does_not_warn_about_angular_momentum(squirmer_scene):
     squirmer_scene["fluid"]["collision"] = "srd+a"
     assert not any("angular momentum" in m for m in _messages(squirmer_scene))
+
+
+# ------------------------------------------------------------ surface Mach number
+
+
+def _squirmer(scene, B1, beta=0.0):
+    scene["bodies"][0]["B1"] = B1
+    scene["bodies"][0]["beta"] = beta
+    return scene
+
+
+def test_max_surface_speed_against_closed_forms():
+    from engine.regimes import max_surface_speed
+    from engine.scene import Body
+
+    def body(bz, bx, B1, beta):
+        return Body(bz=bz, bx=bx, B1=B1, beta=beta, position=(0, 0, 0), orientation=(0, 0, 1))
+
+    # beta = 0: |u_sq| = B1 at the equator and less elsewhere, for any aspect ratio
+    assert max_surface_speed(body(6, 3, 0.05, 0.0)) == pytest.approx(0.05, rel=1e-12)
+    assert max_surface_speed(body(3, 3, -0.2, 0.0)) == pytest.approx(0.2, rel=1e-12)
+    # sphere, beta = 3: max of sin t (1 + 3 cos t) at cos t = (sqrt(73) - 1)/12
+    c = (73**0.5 - 1) / 12
+    assert max_surface_speed(body(3, 3, 1.0, 3.0)) == pytest.approx((1 - c * c) ** 0.5 * (1 + 3 * c), rel=1e-6)
+
+
+def test_max_surface_speed_agrees_with_the_analysis_copy():
+    from analysis.stability import max_surface_speed as analysis_speed
+    from engine.regimes import max_surface_speed
+    from engine.scene import Body
+
+    for bz, bx, B1, beta in ((6, 3, 0.05, -4.0), (9, 3, 0.1, 2.0), (4.5, 3, 0.3, 0.5)):
+        b = Body(bz=bz, bx=bx, B1=B1, beta=beta, position=(0, 0, 0), orientation=(0, 0, 1))
+        assert max_surface_speed(b) == pytest.approx(analysis_speed(bz, bx, B1, beta), rel=1e-6)
+
+
+def test_mach_warning_at_its_threshold(squirmer_scene):
+    from engine.regimes import MACH_MAX, sound_speed
+
+    b1_star = MACH_MAX * sound_speed(1.0)  # beta = 0: max |u_sq| = B1
+    assert not any("Mach" in m for m in _messages(_squirmer(squirmer_scene, 0.98 * b1_star)))
+    (message,) = [m for m in _messages(_squirmer(squirmer_scene, 1.02 * b1_star)) if "Mach" in m]
+    assert f"bodies[0]: surface Mach number max|u_sq| / sqrt(5kT/3) = {1.02 * MACH_MAX:.3g} > {MACH_MAX:g}" in message
+
+
+def test_paper_squirmer_is_far_below_the_mach_threshold(squirmer_scene):
+    # B1 = 0.05 (Ma = 0.039) and the paper's strongest pusher/puller, beta = -4 / +4
+    for beta in (-4.0, 0.0, 4.0):
+        assert not any("Mach" in m for m in _messages(_squirmer(squirmer_scene, 0.05, beta)))
+
+
+# ------------------------------------------------------------ Schmidt number
+
+
+def _fluid(dt, collision="srd", density=10.0, angle=130.0):
+    return {"box": [8, 8, 8], "fluid": {"density": density, "collision": collision, "angle": angle, "dt": dt},
+            "run": {"steps": 100}}
+
+
+def test_schmidt_number_at_the_papers_parameters():
+    """eta = 41.17 and D = 0.0103 (EQUATIONS.md §9): plain-SRD Sc = 400 at rho 10, 130°, h 0.02."""
+    from engine.regimes import schmidt_number
+    from engine.scene import scene_from_dict
+
+    assert schmidt_number(scene_from_dict(_fluid(0.02)).fluid) == pytest.approx(41.17 / (10 * 0.01029), rel=2e-3)
+
+
+def _threshold_dt(collision):
+    """The time step at which the scene's Schmidt estimate equals SCHMIDT_MIN (it falls with dt)."""
+    from scipy.optimize import brentq
+
+    from engine.regimes import SCHMIDT_MIN, schmidt_number
+    from engine.scene import scene_from_dict
+
+    return brentq(lambda dt: schmidt_number(scene_from_dict(_fluid(dt, collision)).fluid) - SCHMIDT_MIN, 0.02, 1.0)
+
+
+@pytest.mark.parametrize("collision", ["srd", "srd+a"])
+def test_schmidt_warning_at_its_threshold(collision):
+    from engine.regimes import SCHMIDT_MIN
+
+    dt = _threshold_dt(collision)
+    assert not any("Schmidt" in m for m in _messages(_fluid(0.98 * dt, collision)))
+    (message,) = [m for m in _messages(_fluid(1.02 * dt, collision)) if "Schmidt" in m]
+    assert "Schmidt number" in message and f"< {SCHMIDT_MIN:g}" in message and "gas-like" in message
+
+
+def test_schmidt_warning_leaves_long_free_paths_to_the_mean_free_path_warning():
+    messages = _messages(_fluid(1.5))
+    assert any("mean free path" in m for m in messages)
+    assert not any("Schmidt" in m for m in messages)
+
+
+def test_papers_fluid_does_not_warn_about_schmidt():
+    for collision in ("srd", "srd+a"):
+        assert not any("Schmidt" in m for m in _messages(_fluid(0.02, collision)))
