@@ -15,8 +15,9 @@ from __future__ import annotations
 import math
 
 # Surface Mach number max|u_sq|/c above which the measured swim speed of a neutral spherical
-# squirmer leaves its low-speed value by more than 5 % (benchmarks/stability_mach.py).
-MACH_MAX = 1.0
+# squirmer leaves its low-speed value by more than 5 % (benchmarks/stability_mach.py: +5 % at
+# Ma = 1.64 for R = 3 and 1.82 for R = 2, i.e. at Re = 2.4 and 1.8: Ma, not Re, sets it).
+MACH_MAX = 1.6
 # Schmidt number eta/(rho D) below which the fluid is gas-like: plain SRD's self-diffusion then
 # exceeds its molecular-chaos value by less than 5 %, i.e. the hydrodynamic (collective) part
 # of the particles' motion has gone (measured 5 % at Sc = 1.9; benchmarks/stability_timestep.py).
@@ -74,7 +75,7 @@ def max_surface_speed(body) -> float:
 def _surface_mach_number(scene) -> list[str]:
     # The MPC fluid is compressible: its density responds to pressure with c^2 = 5kT/3. The
     # theory is incompressible Stokes flow; the measured swim speed stays within 5 % of its
-    # low-speed value up to MACH_MAX (docs/stability.md, "Mach number").
+    # low-speed value up to MACH_MAX and then rises (docs/stability.md, "Mach number").
     out = []
     c = sound_speed(scene.fluid.kT)
     for i, body in enumerate(scene.bodies):
@@ -84,8 +85,8 @@ def _surface_mach_number(scene) -> list[str]:
                 out.append(
                     f"bodies[{i}]: surface Mach number max|u_sq| / sqrt(5kT/3) = {mach:.3g} > {MACH_MAX:g}: "
                     "the squirming surface moves faster than the fluid can relax its density "
-                    "(compressible), so the swim speed departs from the incompressible theory by "
-                    "more than 5 % (measured, docs/stability.md)")
+                    "(compressible), so the swim speed exceeds the incompressible theory by more "
+                    "than 5 % (measured for a neutral sphere, docs/stability.md)")
     return out
 
 
