@@ -144,7 +144,7 @@ def analyse_and_plot():
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--radii", type=float, nargs="+", default=[3.0, 2.0], choices=sorted(BOX))
-    p.add_argument("--B1", type=float, nargs="+", default=[0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.3])
+    p.add_argument("--B1", type=float, nargs="+", default=[0.1, 0.45, 1.0, 1.8, 2.5, 3.5])
     p.add_argument("--steps", type=int, default=4000, help="steps per run (more for B1 < 0.1)")
     p.add_argument("--discard", type=float, default=10.0, help="start-up time dropped (MPC units)")
     p.add_argument("--seed", type=int, default=1)
