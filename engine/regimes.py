@@ -124,7 +124,8 @@ def _schmidt_number(scene) -> list[str]:
         return []  # scene.py already warns about the mean free path, the stronger cause
     sc = schmidt_number(scene.fluid)
     if sc < SCHMIDT_MIN:
-        return [f"fluid: Schmidt number eta/(rho D) = {sc:.3g} < {SCHMIDT_MIN:g} (dt = {scene.fluid.dt}, "
+        rough = " (rough estimate for srd+a)" if scene.fluid.collision == "srd+a" else ""
+        return [f"fluid: Schmidt number eta/(rho D) = {sc:.3g}{rough} < {SCHMIDT_MIN:g} (dt = {scene.fluid.dt}, "
                 f"density = {scene.fluid.density}, angle = {scene.fluid.angle}): momentum diffuses hardly "
                 "faster than the particles, the fluid is gas-like rather than liquid-like and "
                 "hydrodynamic interactions are weak; use a smaller dt (docs/stability.md)"]
