@@ -471,8 +471,12 @@ def test_density_warning_is_specific_to_srd_plus_a():
 def test_reynolds_threshold_uses_plain_srd_viscosity_for_srd():
     """For srd, eta = 41.17: B1 = 0.2 gives Re = 0.241 (no warning), B1 = 0.5 gives 0.602."""
     base = with_changes(PAPER_PAIR, **{"fluid.collision": "srd"})
-    assert warned(with_changes(base, **{"bodies.0.B1": 0.2})) == []
-    (message,) = warned(with_changes(base, **{"bodies.0.B1": 0.5}))
+
+    def reynolds_warnings(scene):  # srd with bodies also warns about angular momentum (regimes.py)
+        return [m for m in warned(scene) if "Reynolds" in m]
+
+    assert reynolds_warnings(with_changes(base, **{"bodies.0.B1": 0.2})) == []
+    (message,) = reynolds_warnings(with_changes(base, **{"bodies.0.B1": 0.5}))
     assert "= 0.602 > 0.5" in message
 
 
