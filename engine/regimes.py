@@ -26,6 +26,11 @@ SCHMIDT_MIN = 2.0
 # the same parameters is 0.25 at dt = 0.02 and 0.43 at dt = 0.2, where SRD+a crosses SCHMIDT_MIN
 # (density 10, 130 degrees). The factor at the crossing puts the warning where it was measured.
 SRDA_SCHMIDT_FACTOR = 0.43
+# 1 − e below which analysis.theory's flow field (the comparison the engine's bodies are judged
+# by) carries a relative error > 1e-10 in double precision: measured ≈ 3.4e-17/(1 − e) against
+# mpmath, i.e. 1e-10 at 1 − e = 3.4e-7, bz/bx ≈ 1200 (benchmarks/stability_theory.py). Towards the
+# sphere (e → 0) and for the coefficients (U0, friction) it stays at rounding level.
+THEORY_ONE_MINUS_E_MIN = 3.4e-7
 
 
 def regime_warnings(scene) -> list[str]:
@@ -34,6 +39,7 @@ def regime_warnings(scene) -> list[str]:
     out += _plain_srd_with_bodies(scene)
     out += _surface_mach_number(scene)
     out += _schmidt_number(scene)
+    out += _needle_theory_accuracy(scene)
     return out
 
 
@@ -130,3 +136,27 @@ def _schmidt_number(scene) -> list[str]:
                 "faster than the particles, the fluid is gas-like rather than liquid-like and "
                 "hydrodynamic interactions are weak; use a smaller dt (docs/stability.md)"]
     return []
+
+
+# --- accuracy of the analytic theory for needles ------------------------------------------
+
+
+def one_minus_eccentricity(body) -> float:
+    """1 − e = q²/(1 + √(1 − q²)), q = bx/bz: free of the cancellation of 1 − e for needles."""
+    q2 = (body.bx / body.bz) ** 2
+    return q2 / (1.0 + math.sqrt(1.0 - q2))
+
+
+def _needle_theory_accuracy(scene) -> list[str]:
+    # Near the surface of a needle the theory's reduced functions need 1 − w with w ≈ e², and
+    # rounding w costs a relative eps/(1 − e) there (docs/stability.md, "Theory near e -> 0, 1").
+    out = []
+    for i, body in enumerate(scene.bodies):
+        one_minus_e = one_minus_eccentricity(body)
+        if one_minus_e < THEORY_ONE_MINUS_E_MIN:
+            out.append(
+                f"bodies[{i}]: 1 - e = {one_minus_e:.3g} < {THEORY_ONE_MINUS_E_MIN:g} (bz/bx = {body.bz / body.bx:.4g}): "
+                "the analytic flow field of analysis.theory (Eq. 26) is accurate only to "
+                f"~{3.4e-17 / one_minus_e:.1g} relative for so slender a needle (rounding near the "
+                "surface, docs/stability.md)")
+    return out

@@ -126,3 +126,42 @@ def test_schmidt_warning_leaves_long_free_paths_to_the_mean_free_path_warning():
 def test_papers_fluid_does_not_warn_about_schmidt():
     for collision in ("srd", "srd+a"):
         assert not any("Schmidt" in m for m in _messages(_fluid(0.02, collision)))
+
+
+# ------------------------------------------------------------ theory accuracy for needles
+
+
+def _needle(aspect):
+    """A passive needle of bz = 12 in a box where it fits, with the aspect ratio bz/bx."""
+    return {"box": [64, 64, 64], "fluid": {"density": 10, "collision": "srd+a", "angle": 130, "dt": 0.02},
+            "run": {"steps": 10, "sample_every": 10},
+            "bodies": [{"bz": 12.0, "bx": 12.0 / aspect, "B1": 0.0, "beta": 0.0, "position": [32, 32, 32],
+                        "orientation": [0, 0, 1]}]}
+
+
+def test_one_minus_eccentricity_is_accurate_for_needles():
+    from engine.regimes import one_minus_eccentricity
+    from engine.scene import Body
+
+    import mpmath as mp
+
+    for aspect in (2.0, 1e3, 1e6):
+        body = Body(bz=12.0, bx=12.0 / aspect, B1=0, beta=0, position=(0, 0, 0), orientation=(0, 0, 1))
+        with mp.workdps(40):
+            exact = 1 - mp.sqrt(1 - (mp.mpf(body.bx) / body.bz) ** 2)
+        assert one_minus_eccentricity(body) == pytest.approx(float(exact), rel=1e-14)
+
+
+def test_needle_theory_warning_at_its_threshold():
+    from engine.regimes import THEORY_ONE_MINUS_E_MIN
+
+    aspect_star = 1.0 / (2.0 * THEORY_ONE_MINUS_E_MIN) ** 0.5  # 1 - e ~ (bx/bz)^2 / 2
+    assert not any("analysis.theory" in m for m in _messages(_needle(0.98 * aspect_star)))
+    (message,) = [m for m in _messages(_needle(1.02 * aspect_star)) if "analysis.theory" in m]
+    assert message.startswith("bodies[0]: 1 - e = ") and f"< {THEORY_ONE_MINUS_E_MIN:g}" in message
+
+
+def test_papers_shapes_do_not_warn_about_theory_accuracy(squirmer_scene):
+    for bx in (1.0, 2.0, 3.0, 6.0):  # bz/bx = 6 ... 1
+        squirmer_scene["bodies"][0]["bx"] = bx
+        assert not any("analysis.theory" in m for m in _messages(squirmer_scene))
