@@ -146,7 +146,7 @@ def local_coordinate(xa, corner, length):
     return u
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath={"contract"})
 def collide(x, v, perm, cell_start, shift, ncx, ncy, box, walls, angular, thermostat,
             cos_a, sin_a, density, kT, seed, step, sample, cell_e2, cell_dof, skip):
     """One collision step for all cells but those flagged in `skip` (cells touching a body);
