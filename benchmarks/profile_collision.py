@@ -7,7 +7,9 @@ Prints ns per particle (per cell, for the per-cell random numbers) for
   - the 23 collision sums of `cell_sums.add_particle`, in cell order with identity
     permutation (pure arithmetic), and as the engine runs it (one step after a reorder),
   - the collide kernel for SRD / SRD+a with and without the MBS thermostat,
-  - the per-cell random numbers: one Philox block, the rotation axis, the Gamma draw.
+  - the per-cell random numbers: one Philox block, the rotation axis, the Gamma draw,
+  - the collide kernel (SRD+a + MBS) compiled with and without FMA contraction, timed
+    alternately in the same process (the engine compiles it with fastmath={"contract"}).
 """
 
 import argparse
@@ -125,6 +127,22 @@ def main():
             print(f"  {name:36s}{cpu_ns(collision.collide, n, r, *args_c):7.1f} per particle")
     print(f"  one Philox block (vectorised loop)  {cpu_ns(philox_only, ncells, r, ncells, out):7.1f} per cell")
     print(f"  rotation axis (unit_vector)         {cpu_ns(axis_only, ncells, r, ncells, out):7.1f} per cell")
+    args_c = (sim.x, sim.v, sim.perm, sim.cell_start, shift, ncx, ncy, sim.box, False, True, True,
+              sim.cos_a, sim.sin_a, sim.density, sim.kT, sim.seed, sim.step, False, sim.cell_e2,
+              sim.cell_dof, sim.skip)
+    variants = {"without FMA contraction": njit(parallel=True)(collision.collide.py_func),
+                "with FMA contraction": njit(parallel=True, fastmath={"contract"})(collision.collide.py_func)}
+    v0 = sim.v.copy()
+    ab = {name: [] for name in variants}
+    for repeat in range(r + 1):
+        for name, kernel in variants.items():
+            sim.v[:] = v0
+            t0 = time.process_time()
+            kernel(*args_c)
+            if repeat:  # the first round compiles
+                ab[name].append(1e9 * (time.process_time() - t0) / n)
+    for name, values in ab.items():
+        print(f"  collide srd+a + mbs, {name:24s}{float(np.median(values)):7.1f} per particle")
     shape = 1.5 * (sim.density - 1.0)
     print(f"  MBS Gamma draw, shape {shape:4.1f}          {cpu_ns(gamma_only, ncells, r, ncells, shape, out):7.1f} per cell")
 
