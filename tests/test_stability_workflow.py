@@ -1,0 +1,74 @@
+"""The `stability` target (workflow/rules/stability.smk), through Snakemake's command line.
+
+Dry runs in a copy of the repository (results, engine and analysis as they are, the stored
+CSVs of the long sweeps included): the default target `stability` runs the cheap scripts and
+only re-plots the long sweeps; STABILITY_FULL=1 adds the sweeps; `rule all` does not reach it.
+"""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+RULES = "workflow/rules/stability.smk"
+CHEAP = {"stability", "stability_theory", "stability_steric", "stability_mach_plot", "stability_timestep_plot",
+         "stability_thermostat_plot"}
+SWEEPS = {"stability_mach_sweep", "stability_timestep_sweep", "stability_thermostat_sweep"}
+
+
+@pytest.fixture(scope="module")
+def repo_copy(tmp_path_factory):
+    copy = tmp_path_factory.mktemp("stability") / "repo"
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".snakemake")
+    for name in ("workflow", "config", "analysis", "engine", "benchmarks", "tests"):
+        shutil.copytree(REPO / name, copy / name, ignore=ignore)
+    shutil.copytree(REPO / "results" / "stability", copy / "results" / "stability")
+    shutil.copy(REPO / "Snakefile", copy / "Snakefile")
+    return copy
+
+
+def dry_run(copy, *args, snakefile=RULES, full=False):
+    env = {**os.environ, "STABILITY_FULL": "1" if full else "0"}
+    # --forceall: every job of the target is scheduled, whatever the stored files' times
+    command = [sys.executable, "-m", "snakemake", "-s", str(copy / snakefile), "--directory", str(copy), "-n",
+               "--forceall", *args]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=300, env=env)
+    output = result.stdout + result.stderr
+    assert result.returncode == 0, output[-4000:]
+    table = output.split("Job stats:")[-1]
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", table, re.MULTILINE)}
+
+
+def test_stability_target_runs_the_cheap_scripts_and_replots_the_sweeps(repo_copy):
+    jobs = dry_run(repo_copy, "stability")
+    assert set(jobs) - {"total"} == CHEAP
+    assert all(jobs[rule] == 1 for rule in CHEAP)
+
+
+def test_full_flag_adds_the_long_sweeps(repo_copy):
+    jobs = dry_run(repo_copy, "stability", full=True)
+    assert set(jobs) - {"total"} == CHEAP | SWEEPS
+
+
+def test_every_figure_has_a_caption_file():
+    text = (REPO / RULES).read_text()
+    captions = set(re.findall(r'caption=f?"\.\./report/(stability_\{?\w+\}?\.rst)"', text))
+    assert captions, "no report(...) captions found"
+    for name in ("theory", "steric", "thermostat", "mach", "timestep"):
+        assert (REPO / "workflow" / "report" / f"stability_{name}.rst").read_text().strip()
+
+
+def _included():
+    return re.search(r'^include:\s*"workflow/rules/stability\.smk"', (REPO / "Snakefile").read_text(), re.MULTILINE)
+
+
+@pytest.mark.skipif(not _included(), reason='Snakefile lacks include: "workflow/rules/stability.smk" (the lead adds it)')
+def test_stability_through_the_top_level_snakefile_and_not_in_rule_all(repo_copy):
+    assert set(dry_run(repo_copy, "stability", snakefile="Snakefile")) - {"total"} == CHEAP
+    default = dry_run(repo_copy, snakefile="Snakefile")
+    assert not any(rule.startswith("stability") for rule in default)
