@@ -215,7 +215,7 @@ def analyse_and_plot():
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--per-decade", type=int, default=2, help="eccentricities per decade towards each end")
+    p.add_argument("--per-decade", type=int, default=3, help="eccentricities per decade towards each end")
     p.add_argument("--plot-only", action="store_true")
     args = p.parse_args()
     if not args.plot_only:
