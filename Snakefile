@@ -3,6 +3,7 @@
 #
 #   snakemake                                    the default (reduced) sweep, config/config.yaml
 #   snakemake --configfile config/paper.yaml     the paper's study
+#   snakemake speed_accuracy / stability         issue 6: cost against error, where methods break
 # See docs/pipeline.md.
 
 include: "workflow/rules/theory.smk"
@@ -12,6 +13,7 @@ include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/speed_accuracy.smk"
+include: "workflow/rules/stability.smk"
 
 
 rule all:
