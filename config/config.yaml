@@ -12,7 +12,7 @@ scene_template: config/scenes/pair_slit.yaml
 seeds: 3
 engine:
   threads: 1                      # two one-thread runs at a time on 2 cores
-  cost_ns_per_particle_step: 125  # CPU time of one engine thread on this scene, measured 2026-12-14 on the loaded 2-core VM (docs/performance.md)
+  cost_ns_per_particle_step: 150  # CPU time per particle-step of this whole sweep (1976 core-s for 9 runs), measured 2026-12-14 23:22-23:56 (docs/performance.md)
   parallel_efficiency: 0.8
   checkpoint_every: 0
 sampling:
