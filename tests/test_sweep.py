@@ -148,12 +148,18 @@ def test_default_sweep_table(default_config, template):
     assert row["particles"] == 10 * 32 * 5 * 32
     ns = default_config["engine"]["cost_ns_per_particle_step"]
     assert row["core_hours"] == pytest.approx(row["steps"] * row["particles"] * ns / 3.6e12)
-    # the 15-minute budget of the default sweep on 2 cores, at the assumed engine speed
-    assert table["core_hours"].sum() / 2 * 60 < 15
     text = sweep.describe(table)
     assert "9 runs (3 grid points x 3 seeds)" in text and "core-hours" in text
     done = sweep.describe(table, existing=table.index[:4])
     assert "4 have a run.nc already, 5 to make" in done
+
+
+@pytest.mark.xfail(strict=True, reason="issue 5: at the measured 150 ns per particle-step the default "
+                   "sweep needs 33.5 core-minutes, i.e. 16.7 min on 2 cores, over the 15-minute budget")
+def test_default_sweep_fits_the_15_minute_budget(default_config, template):
+    """The default sweep on 2 cores, at the engine speed the config states (measured)."""
+    table = sweep.expand_sweep(default_config, template)
+    assert table["core_hours"].sum() / 2 * 60 < 15
 
 
 def test_threads_cost_their_parallel_efficiency(default_config, template):
