@@ -1,5 +1,5 @@
 # The default sweep: a REDUCED version of the paper's Fig. 7 (pushers, neutral squirmers and
-# pullers colliding in a slit) that runs in about 15 minutes on a 2-core machine.
+# pullers colliding in a slit) that runs in about 17 minutes on an idle 2-core machine (33 core-minutes, measured).
 # Reduced against the paper (config/paper.yaml): bodies bx = 2, bz = 4 instead of 3, 6; box
 # Lx = Lz = 8 bz = 32 instead of 15 bz = 90, slit Ly = 5 instead of 7; run to t U0/sigma = 3
 # instead of 6; 3 seeds instead of >= 5; only beta in {-4, 0, 4} at theta0 = 3 pi/8.
