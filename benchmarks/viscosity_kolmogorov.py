@@ -14,7 +14,7 @@ DIR/NAME.nc (re-analyse with ``kolmogorov_viscosity(engine.io.read_run(path))``)
 
 Run lengths: the noise of u is the thermal fluctuation of the forced mode, variance 2kT/(ρV)
 per sample and correlation time τ_k = ρ/(η k²), so P particle-steps give a relative error of
-about sqrt(4 kT τ_k/(P h u²)); the lengths below aim at 0.4-0.6 %.
+about sqrt(4 kT τ_k/(P h u²)); the lengths below aim at 0.4-0.85 %.
 """
 
 import argparse
@@ -27,11 +27,11 @@ import numba
 
 # name: (collision, Ly, target velocity amplitude u, steps, sample_every)
 CASES = {
-    "srda_ly16": ("srd+a", 16, 0.05, 300_000, 50),
-    "srd_ly16": ("srd", 16, 0.05, 200_000, 50),
-    "srda_ly32": ("srd+a", 32, 0.05, 400_000, 50),
-    "srd_ly32": ("srd", 32, 0.05, 250_000, 50),
-    "srda_ly16_u0.1": ("srd+a", 16, 0.10, 80_000, 50),  # linearity: same η at twice the flow
+    "srda_ly16": ("srd+a", 16, 0.05, 300_000, 50),  # 0.4 % (estimate of the docstring)
+    "srd_ly16": ("srd", 16, 0.05, 120_000, 50),  # 0.5 %
+    "srda_ly32": ("srd+a", 32, 0.05, 200_000, 50),  # 0.85 %
+    "srd_ly32": ("srd", 32, 0.05, 120_000, 50),  # 0.7 %
+    "srda_ly16_u0.1": ("srd+a", 16, 0.10, 80_000, 50),  # 0.5 %; linearity: same η at twice the flow
 }
 DENSITY, ANGLE, DT, LX, LZ = 10.0, 130.0, 0.02, 16, 16
 SRDA_ESTIMATE = 18.0  # only to choose A for the target u (η enters u = ρ A/(η k²))

@@ -109,6 +109,7 @@ def stream_once(sim, *kolmogorov):
                              sim.transfer_stream, *kolmogorov)
 
 
+@pytest.mark.filterwarnings("ignore:fluid.force = .* accelerates without bound")  # one step only
 class TestStreaming:
     def test_one_flight_follows_the_formula(self):
         """r += v h + f h²/2, v += f h with f_x = g + A sin(k y) at the start-of-step y."""
@@ -324,3 +325,66 @@ def test_smoke_kolmogorov(smoke_run, tmp_path):
     from_file = kolmogorov_viscosity(read_run(path))
     assert from_file.viscosity == pytest.approx(result.viscosity, rel=1e-12)
     assert from_file.viscosity_error == pytest.approx(result.viscosity_error, rel=1e-12)
+
+
+# --- slow validations at the paper's parameters -------------------------------------------------
+
+# Box 16 × 16 × 16 (40 960 particles), mode 1 (wavelength 16 cells), u ≈ 0.05, density 10, 130°,
+# dt 0.02, MBS thermostat, seed 11 (the benchmark's runs use seed 1). Lengths from the estimate
+# of the module docstring: SRD τ_k = 1.6, 0.6 % in 90 000 steps; SRD+a τ_k = 3.6, 0.8 % in
+# 110 000 steps. benchmarks/viscosity_kolmogorov.py has the longer runs and Ly = 32.
+SLOW = {"srd": (0.031742, 90_000), "srd+a": (0.013879, 110_000)}
+POISEUILLE_SRD_A = 18.49  # ± 0.09, this engine's slit runs (docs/validation_fluid.md)
+INDEPENDENT_KOLMOGOROV = {"srd": 40.3, "srd+a": 17.59}  # EQUATIONS.md §9
+_slow_runs = {}
+
+
+def measured(collision):
+    if collision not in _slow_runs:
+        amplitude, steps = SLOW[collision]
+        scene = scene_from_dict({
+            "box": [16, 16, 16], "walls": "none",
+            "fluid": {"density": 10, "collision": collision, "angle": 130, "dt": 0.02, "thermostat": "mbs",
+                      "kolmogorov": {"amplitude": amplitude, "mode": 1}},
+            "run": {"steps": steps, "sample_every": 50, "seed": 11},
+        })
+        runner = Runner(scene)
+        runner.run(progress=False)
+        _slow_runs[collision] = (scene, runner, kolmogorov_viscosity(runner.sample_arrays(), scene=scene))
+        print(f"\n{collision}: {_slow_runs[collision][2].summary()}")
+    return _slow_runs[collision]
+
+
+@pytest.mark.slow
+def test_srd_kolmogorov_viscosity_against_kikuchi_tuzel():
+    """The formula is a molecular-chaos approximation; at the paper's short mean free path
+    (0.02 a) the real fluid is about 2 % less viscous: an independent Kolmogorov simulation
+    found 40.3 ± 0.2, and the benchmark's runs (seed 1) 40.35 ± 0.21 at Ly = 16. So: within
+    3 % of the formula (as the Poiseuille test), and within 3 combined σ of 40.3."""
+    _, _, result = measured("srd")
+    expected = srd_viscosity(10, 130, 0.02)
+    independent = INDEPENDENT_KOLMOGOROV["srd"]
+    print(f"SRD: eta = {result.viscosity:.4g} ± {result.viscosity_error:.2g}, formula {expected:.4g} "
+          f"({100 * (result.viscosity / expected - 1):+.2f} %), independent Kolmogorov {independent}")
+    assert result.relative_error < 0.01
+    assert abs(result.velocity_amplitude) < 0.06 and result.reynolds_number < 0.1
+    assert result.viscosity == pytest.approx(expected, rel=0.03)
+    assert abs(result.viscosity - independent) < 3.0 * math.hypot(result.viscosity_error, 0.2)
+
+
+@pytest.mark.slow
+def test_srd_a_kolmogorov_viscosity_is_the_poiseuille_one():
+    """Without walls, SRD+a at the paper's parameters is as viscous as in the slit: within 3 % of
+    this engine's Poiseuille value 18.49 ± 0.09, and clearly above the independent Kolmogorov
+    value 17.59 ± 0.09 (more than 2 combined σ; the benchmark's runs: 18.29 ± 0.10 at Ly = 16),
+    i.e. the +4-5 % against 17.59 is the collision rule's, not the walls'."""
+    _, _, result = measured("srd+a")
+    independent = INDEPENDENT_KOLMOGOROV["srd+a"]
+    print(f"SRD+a: eta = {result.viscosity:.4g} ± {result.viscosity_error:.2g}: "
+          f"{100 * (result.viscosity / POISEUILLE_SRD_A - 1):+.2f} % against Poiseuille {POISEUILLE_SRD_A}, "
+          f"{100 * (result.viscosity / independent - 1):+.2f} % against the independent {independent}, "
+          f"{100 * (result.viscosity / 17.8 - 1):+.2f} % against the paper's 17.8")
+    assert result.relative_error < 0.01
+    assert abs(result.velocity_amplitude) < 0.06 and result.reynolds_number < 0.1
+    assert result.viscosity == pytest.approx(POISEUILLE_SRD_A, rel=0.03)
+    assert result.viscosity - independent > 2.0 * math.hypot(result.viscosity_error, 0.09)
