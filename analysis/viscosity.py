@@ -563,7 +563,8 @@ class KolmogorovViscosity:
     relaxation_time: float  # τ_k = ρ/(η k²) from the measured η
     mean_profile: np.ndarray  # the retained samples' mean v_x per bin (as sampled)
     profile_error: np.ndarray  # its standard error per bin (from the blocks)
-    reduced_chi2: float  # of the fit against profile_error: ≈ 1 for a sinusoidal profile
+    reduced_chi2: float  # of the fit against profile_error. Well below 1 is normal (0.01-0.5 seen):
+    #                      profile_error holds the slow modes the fit absorbs; ≫ 1: not a sine
     bin_edges: np.ndarray
 
     @property
