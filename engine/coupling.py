@@ -116,18 +116,38 @@ def bounce_off_bodies(x, v, i, h, box, periodic_y, nb, C_new, D_new, C_half, D_h
     return False
 
 
+HALF_DIAGONAL = 0.8660254037844386  # of a unit cell: no point of a cell is farther from its centre
+
+
+@njit(cache=True, inline="always")
+def may_touch_body(d0, d1, d2, D, b, bz, bx):
+    """Whether a cell whose centre lies at d from the centre of body b may hold part of it.
+
+    If a point q of the spheroid lies within the half diagonal h of the cell's centre p,
+    then |p / axes| <= |q / axes| + h / bx <= 1 + h / bx (bx <= bz): the cell's centre lies
+    in the spheroid grown by the factor 1 + h / bx. Cells outside it hold no body point,
+    so they need no ghost particles (a grown bounding sphere would list 2-3x as many).
+    """
+    p0 = D[b, 0, 0] * d0 + D[b, 0, 1] * d1 + D[b, 0, 2] * d2
+    p1 = D[b, 1, 0] * d0 + D[b, 1, 1] * d1 + D[b, 1, 2] * d2
+    p2 = D[b, 2, 0] * d0 + D[b, 2, 1] * d1 + D[b, 2, 2] * d2
+    return surface_scale(p0, p1, p2, bz, bx) <= 1.0 + HALF_DIAGONAL / bx + 1e-9
+
+
 @njit(cache=True)
-def mark_body_cells(C, geom, shift, ncx, ncy, ncz, walls, skip, cell_list):
+def mark_body_cells(C, D, geom, shift, ncx, ncy, ncz, walls, skip, cell_list):
     """Flag every cell that may hold part of a body; returns how many were listed.
 
-    A cell is taken if its centre lies within bz + sqrt(3)/2 of a body's centre (the
-    bounding sphere of the body, grown by half a cell diagonal). Cells are listed in
-    ascending order, so that the reduction over them has a fixed order.
+    A cell is taken if it may touch a body (`may_touch_body`; D the bodies' lab -> body
+    frames). Cells are listed in ascending order, so that the reduction over them has a
+    fixed order.
     """
     nlisted = 0
     ny_layers = ncy
     for b in range(C.shape[0]):
-        reach = geom[b, 0] + 0.8660254037844386
+        bz = geom[b, 0]
+        bx = geom[b, 1]
+        reach = bz + HALF_DIAGONAL
         ix0 = int(math.floor(C[b, 0] - shift[0] - reach))
         iz0 = int(math.floor(C[b, 2] - shift[2] - reach))
         if walls:
@@ -148,10 +168,7 @@ def mark_body_cells(C, geom, shift, ncx, ncy, ncz, walls, skip, cell_list):
                         iy = jy % ny_layers
                     cx = jx + shift[0] + 0.5
                     cz = jz + shift[2] + 0.5
-                    dx = cx - C[b, 0]
-                    dy = cy - C[b, 1]
-                    dz = cz - C[b, 2]
-                    if dx * dx + dy * dy + dz * dz > reach * reach:
+                    if not may_touch_body(cx - C[b, 0], cy - C[b, 1], cz - C[b, 2], D, b, bz, bx):
                         continue
                     c = ((jz % ncz) * ncy + iy) * ncx + (jx % ncx)
                     if skip[c] == 0:
@@ -162,7 +179,7 @@ def mark_body_cells(C, geom, shift, ncx, ncy, ncz, walls, skip, cell_list):
     return nlisted
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})  # as collision.collide: a cell collides alike on either path
 def _collide_body_cell(k, c, x, v, perm, cell_start, shift, ncx, ncy, box, walls, angular,
                        thermostat, cos_a, sin_a, density, kT, seed, step, sample, cell_e2,
                        cell_dof, C, D, U, W, geom, transfer, acc, rule, ghost, owner, cap):
@@ -187,9 +204,8 @@ def _collide_body_cell(k, c, x, v, perm, cell_start, shift, ncx, ncy, box, walls
         e0 = _nearest(corner0 + 0.5 - C[b, 0], box[0], True)
         e1 = _nearest(corner1 + 0.5 - C[b, 1], box[1], periodic_y)
         e2 = _nearest(corner2 + 0.5 - C[b, 2], box[2], True)
-        reach = bz + 0.8660254037844386
-        if e0 * e0 + e1 * e1 + e2 * e2 > reach * reach:
-            continue
+        if not may_touch_body(e0, e1, e2, D, b, bz, bx):
+            continue  # no candidate could fall inside body b: its draws are never needed
         base = b << 20
         ncand, draw = rng.poisson(density, seed, rng.BODY_GHOSTS, step, c, base)
         for _ in range(min(ncand, cap)):
@@ -230,6 +246,10 @@ def _collide_body_cell(k, c, x, v, perm, cell_start, shift, ncx, ncy, box, walls
                          angular, thermostat, kT, seed, step, rule, sample, cell_e2, cell_dof)
     if kappa < 0.0:
         return
+    if sample and end == start:
+        # ghosts only: no fluid to take the temperature of (collision.collide skips such cells)
+        cell_e2[c] = 0.0
+        cell_dof[c] = 0.0
     # what the ghosts gained goes to their body; lever arms from the body's centre
     w0, w1, w2 = rule[12], rule[13], rule[14]
     for g in range(ng):
@@ -250,7 +270,7 @@ def _collide_body_cell(k, c, x, v, perm, cell_start, shift, ncx, ncy, box, walls
         add_transfer(transfer, k, b, r0, r1, r2, j0, j1, j2)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath={"contract"})
 def collide_body_cells(x, v, perm, cell_start, shift, ncx, ncy, box, walls, angular, thermostat,
                        cos_a, sin_a, density, kT, seed, step, sample, cell_e2, cell_dof,
                        cell_list, nlisted, C, D, U, W, geom, transfer):

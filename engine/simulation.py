@@ -133,7 +133,7 @@ class Simulation:
             b.receive(coupling.sum_transfers(self.transfer_stream, self.transfer_stream.shape[0]))
         cells.build_cell_lists(self.cell, self.counts, self.cell_start, self.perm)
         if b is not None:
-            nlisted = coupling.mark_body_cells(b.C, b.geom, shift, ncx, ncy, ncz, self.walls,
+            nlisted = coupling.mark_body_cells(b.C, b.D_new, b.geom, shift, ncx, ncy, ncz, self.walls,
                                                self.skip, self.cell_list)
         collision.collide(self.x, self.v, self.perm, self.cell_start, shift, ncx, ncy, self.box,
                           self.walls, self.angular, self.thermostat, self.cos_a, self.sin_a,
@@ -144,7 +144,7 @@ class Simulation:
                                         self.box, self.walls, self.angular, self.thermostat,
                                         self.cos_a, self.sin_a, self.density, self.kT, self.seed,
                                         self.step, sample, self.cell_e2, self.cell_dof,
-                                        self.cell_list, nlisted, b.C, b.frames(), b.U,
+                                        self.cell_list, nlisted, b.C, b.D_new, b.U,
                                         b.angular_velocity(), b.geom, self.transfer_cells)
             b.receive(coupling.sum_transfers(self.transfer_cells, nlisted))
             self.skip[self.cell_list[:nlisted]] = 0

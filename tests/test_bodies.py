@@ -50,7 +50,7 @@ def test_listed_cells_cover_every_point_of_every_body():
     ncx, ncy, ncz = sim.grid.shape
     skip = np.zeros(sim.grid.ncells, dtype=np.uint8)
     listed = np.empty(sim.grid.ncells, dtype=np.int64)
-    n = coupling.mark_body_cells(b.C, b.geom, shift, ncx, ncy, ncz, False, skip, listed)
+    n = coupling.mark_body_cells(b.C, b.frames(), b.geom, shift, ncx, ncy, ncz, False, skip, listed)
     rng = np.random.default_rng(4)
     pts = rng.uniform(0, 1, (200_000, 3)) * sim.box
     inside = pts[b.inside(pts)]
@@ -109,3 +109,16 @@ def test_run_file_holds_the_body_trajectories(tmp_path):
     assert np.allclose(np.linalg.norm(e, axis=-1), 1.0, atol=1e-12)
     q = ds["quaternion"].values
     assert np.allclose(np.linalg.norm(q, axis=-1), 1.0, atol=1e-12)
+
+
+def test_temperature_sample_counts_only_cells_with_fluid():
+    """Cells that hold only ghost particles (inside a body, or a body beside a wall) have no
+    fluid temperature: the sample must leave them out on the body-cell path as elsewhere."""
+    sim = Simulation(_pair_scene(thermostat="mbs"))
+    for _ in range(3):
+        sim.do_step()
+    sim.do_step(sample=True)
+    empty = np.diff(sim.cell_start) == 0
+    assert empty.sum() > 10  # the bodies' interiors hold no fluid
+    assert np.all(sim.cell_dof[empty] == 0.0)
+    assert np.all(sim.cell_e2[empty] == 0.0)
