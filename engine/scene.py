@@ -32,7 +32,7 @@ import jsonschema
 import numpy as np
 import yaml
 
-from .regimes import regime_warnings
+from .regimes import regime_warnings, srd_viscosity
 
 __all__ = [
     "SceneError",
@@ -620,17 +620,8 @@ _BX_MIN_CELLS = 3.0
 _SRDA_OVER_SRD_VISCOSITY = 17.8 / 41.17
 
 
-def _srd_viscosity(fluid: Fluid) -> float:
-    """Plain-SRD shear viscosity (kinetic + collisional; Kikuchi et al. 2003), m = a = 1."""
-    n, h, alpha = fluid.density, fluid.dt, fluid.angle_rad
-    f = n - 1.0 + math.exp(-n)
-    kinetic = (n * fluid.kT * h / 2.0) * (5.0 * n / (f * (2.0 - math.cos(alpha) - math.cos(2.0 * alpha))) - 1.0)
-    collisional = (1.0 - math.cos(alpha)) * f / (18.0 * h)
-    return kinetic + collisional
-
-
 def _rough_viscosity(fluid: Fluid) -> float:
-    eta = _srd_viscosity(fluid)
+    eta = srd_viscosity(fluid)
     return eta * _SRDA_OVER_SRD_VISCOSITY if fluid.collision == "srd+a" else eta
 
 
