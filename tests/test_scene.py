@@ -488,8 +488,8 @@ def test_plain_srd_viscosity_matches_the_quoted_values():
     def fluid(density, dt):
         return quiet(with_changes(MINIMAL, **{"fluid.density": density, "fluid.dt": dt})).fluid
 
-    assert scene_module._srd_viscosity(fluid(10, 0.02)) == pytest.approx(41.17, abs=0.005)
-    assert scene_module._srd_viscosity(fluid(5, 0.1)) == pytest.approx(3.96, abs=0.005)
+    assert scene_module.srd_viscosity(fluid(10, 0.02)) == pytest.approx(41.17, abs=0.005)
+    assert scene_module.srd_viscosity(fluid(5, 0.1)) == pytest.approx(3.96, abs=0.005)
     assert scene_module._rough_viscosity(fluid(10, 0.02)) == pytest.approx(17.8, abs=0.005)
 
 
