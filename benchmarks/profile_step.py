@@ -1,9 +1,13 @@
-"""Where the time of one MPC step goes: CPU time per kernel, in ns per particle-step.
+"""Where the time of one MPC step goes: CPU time per operation, in ns per particle-step.
 
     python benchmarks/profile_step.py [--box 64 64 64] [--walls] [--steps 10] [--threads 1]
+    python benchmarks/profile_step.py --scene config/scenes/pair_slit.yaml --steps 200
 
-CPU time (time.process_time) rather than wall time, so that a single-threaded profile stays
-meaningful on a shared machine; with more threads it sums over threads.
+Times each operation of `Simulation.phases` (the same calls, in the same order, that a run
+makes), so every component the scene assembled is listed with its cost. CPU time
+(time.process_time) rather than wall time, so that a single-threaded profile stays meaningful
+on a shared machine; with more threads it sums over threads. The end-of-step row carries the
+reorder by cell, paid every SORT_EVERY steps: use a multiple of SORT_EVERY steps.
 """
 
 import argparse
@@ -15,56 +19,43 @@ import numpy as np
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__)
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--scene", help="a scene file (its bodies, walls and fluid); overrides the options below")
     p.add_argument("--box", type=int, nargs=3, default=[64, 64, 64])
     p.add_argument("--walls", action="store_true")
     p.add_argument("--collision", default="srd+a")
     p.add_argument("--thermostat", default="mbs")
-    p.add_argument("--steps", type=int, default=10)
+    p.add_argument("--steps", type=int, default=20)
     p.add_argument("--threads", type=int, default=1)
     args = p.parse_args()
     numba.set_num_threads(args.threads)
     warnings.simplefilter("ignore")
-    from engine import cells, collision, streaming
     from engine.bench import _scene
-    from engine.simulation import Simulation
+    from engine.scene import load_scene
+    from engine.simulation import SORT_EVERY, Simulation
 
-    sim = Simulation(_scene(args.box, args.walls, collision=args.collision, thermostat=args.thermostat))
-    for _ in range(21):  # compile, and pass one reorder by cell
+    if args.scene:
+        scene = load_scene(args.scene)
+        what = args.scene
+    else:
+        scene = _scene(args.box, args.walls, collision=args.collision, thermostat=args.thermostat)
+        what = f"box {args.box}, walls {args.walls}, {args.collision}, thermostat {args.thermostat}"
+    sim = Simulation(scene)
+    for _ in range(SORT_EVERY + 1):  # compile, and pass one reorder by cell
         sim.do_step()
-    ncx, ncy, ncz = sim.grid.shape
-    v3, m33, g4 = sim._no_bodies
-    parts = {"grid shift": [], "stream + bin": [], "counting sort": [], "collide + thermostat": [],
-             "reorder (amortised)": []}
-    for _ in range(args.steps):
-        t = [time.process_time()]
-        shift = cells.grid_shift(sim.seed, sim.step)
-        t.append(time.process_time())
-        streaming.stream_and_bin(sim.x, sim.v, sim.dt, sim.force, sim.box, sim.walls, shift, ncx, ncy, ncz,
-                                 sim.cell, sim.counts, sim.profile_partial, 0, v3, m33, v3, m33, v3, v3, g4,
-                                 sim.transfer_stream)
-        t.append(time.process_time())
-        cells.build_cell_lists(sim.cell, sim.counts, sim.cell_start, sim.perm)
-        t.append(time.process_time())
-        collision.collide(sim.x, sim.v, sim.perm, sim.cell_start, shift, ncx, ncy, sim.box, sim.walls,
-                          sim.angular, sim.thermostat, sim.cos_a, sim.sin_a, sim.density, sim.kT, sim.seed,
-                          sim.step, False, sim.cell_e2, sim.cell_dof, sim.skip)
-        t.append(time.process_time())
-        sim._reorder_by_cell()
-        t.append(time.process_time())
-        sim.step += 1
-        n = sim.n_particles
-        for (name, values), a, b in zip(parts.items(), t[:-1], t[1:]):
-            scale = 1.0 / 20.0 if name.startswith("reorder") else 1.0  # done every 20 steps in a run
-            values.append(scale * (b - a) * 1e9 / n)
-    total = 0.0
-    print(f"box {args.box}, walls {args.walls}, {args.collision}, thermostat {args.thermostat}, "
-          f"{sim.n_particles} particles, {args.threads} thread(s); CPU ns per particle-step (median of {args.steps})")
-    for name, values in parts.items():
-        m = float(np.median(values))
-        total += m
-        print(f"  {name:24s} {m:8.2f}")
-    print(f"  {'total':24s} {total:8.2f}")
+    phases = sim.phases()
+    cpu = np.zeros((args.steps, len(phases)))
+    for s in range(args.steps):
+        for k, (_, phase) in enumerate(phases):
+            t0 = time.process_time()
+            phase(False)
+            cpu[s, k] = time.process_time() - t0
+    per_particle = cpu * 1e9 / sim.n_particles
+    print(f"{what}: {sim.n_particles} particles, {args.threads} thread(s); "
+          f"CPU ns per particle-step, mean over {args.steps} steps (median in brackets)")
+    for k, (name, _) in enumerate(phases):
+        print(f"  {name:40s} {per_particle[:, k].mean():8.2f}  ({np.median(per_particle[:, k]):.2f})")
+    print(f"  {'total':40s} {per_particle.sum(axis=1).mean():8.2f}")
 
 
 if __name__ == "__main__":

@@ -6,6 +6,9 @@ One step is
 
 with the collision-cell grid shifted at random every step, and the particles physically
 reordered by cell every `SORT_EVERY` steps so that a cell's particles sit close in memory.
+Bodies add their free flight before the streaming (which bounces fluid off them) and, after
+the fluid's collision, that of the cells they touch, with their ghost particles;
+`Simulation.phases` lists the operations of a scene's step in order.
 A component exists only if the scene asks for it (walls, the angular-momentum term,
 the thermostat); `Simulation.components` names the ones assembled.
 """
@@ -113,42 +116,83 @@ class Simulation:
 
     def do_step(self, sample=False):
         """Advance by one MPC step; with `sample`, record the cells' kinetic energies."""
+        for _, phase in self.phases():
+            phase(sample)
+
+    def phases(self):
+        """The step as (name, operation(sample)) pairs, in order; only what the scene needs.
+
+        `do_step` runs them; `benchmarks/profile_step.py` times each one.
+        """
+        with_bodies = self.bodies is not None
+        steps = [("grid shift", self._shift_grid)]
+        if with_bodies:
+            steps.append(("bodies: free flight + steric", self._move_bodies))
+        steps += [("stream + bin" + (" + body bounce-back" if with_bodies else ""), self._stream),
+                  ("counting sort", self._sort)]
+        if with_bodies:
+            steps.append(("list body cells", self._list_body_cells))
+        steps.append(("collide" + (" + thermostat" if self.thermostat else ""), self._collide))
+        if with_bodies:
+            steps.append(("collide body cells (body ghosts)", self._collide_body_cells))
+        steps.append(("end of step (+ reorder every %d)" % SORT_EVERY, self._end_step))
+        return steps
+
+    def _shift_grid(self, sample):
         if numba.get_num_threads() != self.nranges:
             self.nranges = numba.get_num_threads()
             self.counts = np.zeros((self.nranges, self.grid.ncells), dtype=np.int32)
-        shift = cells.grid_shift(self.seed, self.step)
+        self._shift = cells.grid_shift(self.seed, self.step)
+
+    def _move_bodies(self, sample):
+        self.bodies.advance_free(self.dt)
+
+    def _stream(self, sample):
         ncx, ncy, ncz = self.grid.shape
         b = self.bodies
         if b is not None:
-            b.advance_free(self.dt)
             body_args = (b.n, b.C, b.D_new, b.C_half, b.D_half, b.U_half, b.W_half, b.geom)
             self.transfer_stream[:] = 0.0
         else:
             v3, m33, g4 = self._no_bodies
             body_args = (0, v3, m33, v3, m33, v3, v3, g4)
-        streaming.stream_and_bin(self.x, self.v, self.dt, self.force, self.box, self.walls, shift,
+        streaming.stream_and_bin(self.x, self.v, self.dt, self.force, self.box, self.walls, self._shift,
                                  ncx, ncy, ncz, self.cell, self.counts, self.profile_partial,
                                  *body_args, self.transfer_stream, *self.kolmogorov)
         if b is not None:
             b.receive(coupling.sum_transfers(self.transfer_stream, self.transfer_stream.shape[0]))
+
+    def _sort(self, sample):
         cells.build_cell_lists(self.cell, self.counts, self.cell_start, self.perm)
-        if b is not None:
-            nlisted = coupling.mark_body_cells(b.C, b.D_new, b.geom, shift, ncx, ncy, ncz, self.walls,
-                                               self.skip, self.cell_list)
-        collision.collide(self.x, self.v, self.perm, self.cell_start, shift, ncx, ncy, self.box,
+
+    def _list_body_cells(self, sample):
+        ncx, ncy, ncz = self.grid.shape
+        b = self.bodies
+        self._nlisted = coupling.mark_body_cells(b.C, b.D_new, b.geom, self._shift, ncx, ncy, ncz,
+                                                 self.walls, self.skip, self.cell_list)
+
+    def _collide(self, sample):
+        ncx, ncy, _ = self.grid.shape
+        collision.collide(self.x, self.v, self.perm, self.cell_start, self._shift, ncx, ncy, self.box,
                           self.walls, self.angular, self.thermostat, self.cos_a, self.sin_a,
                           self.density, self.kT, self.seed, self.step, sample,
                           self.cell_e2, self.cell_dof, self.skip)
-        if b is not None:
-            coupling.collide_body_cells(self.x, self.v, self.perm, self.cell_start, shift, ncx, ncy,
-                                        self.box, self.walls, self.angular, self.thermostat,
-                                        self.cos_a, self.sin_a, self.density, self.kT, self.seed,
-                                        self.step, sample, self.cell_e2, self.cell_dof,
-                                        self.cell_list, nlisted, b.C, b.D_new, b.U,
-                                        b.angular_velocity(), b.geom, self.transfer_cells)
-            b.receive(coupling.sum_transfers(self.transfer_cells, nlisted))
-            self.skip[self.cell_list[:nlisted]] = 0
-            b.wrap()
+
+    def _collide_body_cells(self, sample):
+        ncx, ncy, _ = self.grid.shape
+        b = self.bodies
+        nlisted = self._nlisted
+        coupling.collide_body_cells(self.x, self.v, self.perm, self.cell_start, self._shift, ncx, ncy,
+                                    self.box, self.walls, self.angular, self.thermostat,
+                                    self.cos_a, self.sin_a, self.density, self.kT, self.seed,
+                                    self.step, sample, self.cell_e2, self.cell_dof,
+                                    self.cell_list, nlisted, b.C, b.D_new, b.U,
+                                    b.angular_velocity(), b.geom, self.transfer_cells)
+        b.receive(coupling.sum_transfers(self.transfer_cells, nlisted))
+        self.skip[self.cell_list[:nlisted]] = 0
+        b.wrap()
+
+    def _end_step(self, sample):
         self.step += 1
         if self.step % SORT_EVERY == 0:
             self._reorder_by_cell()
