@@ -1,3 +1,25 @@
 """Compiled MPC core: an SRD / SRD+a fluid with embedded spheroidal squirmers."""
 
+import os
+
+import numba.core.config as _numba_config
+
 __version__ = "0.1.0"
+
+
+def _use_a_numba_cache_per_source():
+    """Point numba's on-disk cache at a folder named by the hash of the engine's sources.
+
+    numba checks a cached kernel only against the file that defines it: a kernel that
+    inlines functions from another module (collide inlines the wall ghosts, which inline
+    the random numbers) would keep running its old code after that module changed. One
+    cache folder per source hash makes every change of any engine file a fresh compile.
+    The folder lies under $NUMBA_CACHE_DIR if set, else under engine/__pycache__/.
+    """
+    from .provenance import ENGINE_DIR, source_hash  # needs only engine.__file__ here
+
+    base = os.environ.get("NUMBA_CACHE_DIR") or str(ENGINE_DIR / "__pycache__" / "numba")
+    _numba_config.CACHE_DIR = os.path.join(base, "engine-" + source_hash()[:16])
+
+
+_use_a_numba_cache_per_source()
