@@ -209,7 +209,9 @@ def _collide_body_cell(k, c, x, v, perm, cell_start, shift, ncx, ncy, box, walls
         base = b << 20
         ncand, draw = rng.poisson(density, seed, rng.BODY_GHOSTS, step, c, base)
         for _ in range(min(ncand, cap)):
-            u0, u1, u2, _ = rng.uniform4(seed, rng.BODY_GHOSTS, step, c, draw)
+            word0, word1, word2, word3 = rng.words4(seed, rng.BODY_GHOSTS, step, c, draw)
+            u0, u1, u2 = rng.unit_from_word(word0), rng.unit_from_word(word1), rng.unit_from_word(word2)
+            candidate_draw = draw
             draw += 1
             r0 = e0 - 0.5 + u0
             r1 = e1 - 0.5 + u1
@@ -220,10 +222,12 @@ def _collide_body_cell(k, c, x, v, perm, cell_start, shift, ncx, ncy, box, walls
             if surface_scale(p0, p1, p2, bz, bx) >= 1.0:
                 continue
             s0, s1, s2 = surface_velocity_body(p0, p1, p2, bz, bx, geom[b, 2], geom[b, 3])
-            z0, z1, z2, z3 = rng.uniform4(seed, rng.BODY_GHOSTS, step, c, draw)
+            # thermal velocity: ziggurat normals from the candidate's fourth word and two more
+            word4, word5, _, _ = rng.words4(seed, rng.BODY_GHOSTS, step, c, draw)
+            n0 = rng.normal_from_word(word3, seed, rng.BODY_GHOSTS, step, c, candidate_draw, 3)
+            n1 = rng.normal_from_word(word4, seed, rng.BODY_GHOSTS, step, c, draw, 0)
+            n2 = rng.normal_from_word(word5, seed, rng.BODY_GHOSTS, step, c, draw, 1)
             draw += 1
-            n0, n1 = rng.box_muller(z0, z1)
-            n2, _ = rng.box_muller(z2, z3)
             g0 = U[b, 0] + W[b, 1] * r2 - W[b, 2] * r1 \
                 + D[b, 0, 0] * s0 + D[b, 1, 0] * s1 + D[b, 2, 0] * s2 + sd * n0
             g1 = U[b, 1] + W[b, 2] * r0 - W[b, 0] * r2 \

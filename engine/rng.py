@@ -82,6 +82,84 @@ def uniform4(seed, purpose, step, index, draw):
 
 
 @njit(cache=True, inline="always")
+def words4(seed, purpose, step, index, draw):
+    """The four 32-bit words of one Philox block at counter (index, step, draw, 0)."""
+    return philox4x32(index, step, draw, 0, seed, purpose)
+
+
+@njit(cache=True, inline="always")
+def unit_from_word(word):
+    """A uniform number in (0, 1) from one 32-bit word."""
+    return (float(word) + 0.5) * _TWO_M32
+
+
+# --- Normal numbers: the ziggurat (Marsaglia & Tsang, J. Stat. Softw. 5, 8 (2000)) ---------
+#
+# 256 layers of equal area v under f(x) = exp(-x^2/2): layer i spans [0, X[i]) in x and
+# [F[i], F[i+1]] in height (layer 0 is the base strip with the tail beyond R). One 32-bit
+# word gives the layer (8 bits), the sign (1 bit) and a uniform in the layer (23 bits), as
+# numpy's float32 ziggurat lays them out; the layer and the value use disjoint bits (the
+# original's overlap is the defect Doornik (2005) found). About 98.8 % of draws return from
+# the first comparison, with no transcendental function: 3x cheaper than Box-Muller here.
+# The rest (wedges, tail) draw further words from the counters (index, step, draw,
+# 1 + slot + 4 attempt), disjoint from every regular block (whose fourth counter word is 0).
+
+ZIGGURAT_LAYERS = 256
+_ZIG_R = 3.6541528853610088  # right edge of layer 1 = start of the tail
+_ZIG_V = 4.92867323399e-3  # area of every layer
+
+
+def _ziggurat_tables():
+    x = np.zeros(ZIGGURAT_LAYERS + 1)
+    x[0] = _ZIG_V / math.exp(-0.5 * _ZIG_R * _ZIG_R)
+    x[1] = _ZIG_R
+    for i in range(1, ZIGGURAT_LAYERS - 1):
+        x[i + 1] = math.sqrt(-2.0 * math.log(_ZIG_V / x[i] + math.exp(-0.5 * x[i] * x[i])))
+    return x, np.exp(-0.5 * x * x)
+
+
+ZIG_X, ZIG_F = _ziggurat_tables()
+_TWO_M23 = 1.0 / 8388608.0
+
+
+@njit(cache=True)
+def _normal_beyond_rectangle(word, seed, purpose, step, index, draw, slot):
+    """The ziggurat's rare branch: wedge test or tail, new words until a draw is accepted."""
+    attempt = 0
+    while True:
+        i = word & uint32(255)
+        x = float(word >> uint32(9)) * _TWO_M23 * ZIG_X[i]
+        negative = (word >> uint32(8)) & uint32(1)
+        if x < ZIG_X[i + 1]:
+            return -x if negative else x
+        r0, r1, r2, _ = philox4x32(index, step, draw, 1 + slot + 4 * attempt, seed, purpose)
+        attempt += 1
+        if i == 0:
+            while True:  # Marsaglia's tail beyond R: sampled within the tail, never restarted
+                a = -math.log(unit_from_word(r1)) / _ZIG_R
+                b = -math.log(unit_from_word(r2))
+                if b + b > a * a:
+                    return -(_ZIG_R + a) if negative else _ZIG_R + a
+                r0, r1, r2, _ = philox4x32(index, step, draw, 1 + slot + 4 * attempt, seed, purpose)
+                attempt += 1
+        y = ZIG_F[i] + unit_from_word(r1) * (ZIG_F[i + 1] - ZIG_F[i])
+        if y < math.exp(-0.5 * x * x):
+            return -x if negative else x
+        word = r0
+
+
+@njit(cache=True, inline="always")
+def normal_from_word(word, seed, purpose, step, index, draw, slot):
+    """A standard normal number from `word`, word `slot` (0-3) of the block at
+    (seed, purpose, step, index, draw): the block's key, for the rare extra draws."""
+    i = word & uint32(255)
+    x = float(word >> uint32(9)) * _TWO_M23 * ZIG_X[i]
+    if x < ZIG_X[i + 1]:
+        return -x if (word >> uint32(8)) & uint32(1) else x
+    return _normal_beyond_rectangle(word, seed, purpose, step, index, draw, slot)
+
+
+@njit(cache=True, inline="always")
 def box_muller(u1, u2):
     """Two independent standard normals from two uniforms in (0, 1)."""
     radius = math.sqrt(-2.0 * math.log(u1))
@@ -119,9 +197,10 @@ def unit_vector(seed, purpose, step, index, draw):
 def gamma(shape, seed, purpose, step, index, first_draw):
     """A Gamma(shape, scale 1) number by Marsaglia & Tsang (2000).
 
-    Each rejection attempt takes one Philox block (a normal from two words, the acceptance
-    uniform from the third) at counters first_draw, first_draw + 1, ...; shapes below 1 use
-    the boost Gamma(shape + 1) * U**(1/shape) with U from the fourth word of the first block.
+    Each rejection attempt takes one Philox block (a ziggurat normal from the first word,
+    the acceptance uniform from the third) at counters first_draw, first_draw + 1, ...;
+    shapes below 1 use the boost Gamma(shape + 1) * U**(1/shape) with U from the fourth word
+    of the first block.
     """
     boost_u = -1.0
     if shape < 1.0:
@@ -131,11 +210,12 @@ def gamma(shape, seed, purpose, step, index, first_draw):
     c = 1.0 / math.sqrt(9.0 * d)
     draw = first_draw
     while True:
-        u1, u2, u3, u4 = uniform4(seed, purpose, step, index, draw)
+        w0, _, w2, w3 = words4(seed, purpose, step, index, draw)
         if boost_u == 0.0:
-            boost_u = u4
+            boost_u = unit_from_word(w3)
+        x = normal_from_word(w0, seed, purpose, step, index, draw, 0)
+        u3 = unit_from_word(w2)
         draw += 1
-        x, _ = box_muller(u1, u2)
         t = 1.0 + c * x
         if t <= 0.0:
             continue

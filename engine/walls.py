@@ -84,9 +84,13 @@ def accumulate_wall_ghosts(acc, cell, iy, shift_y, ly, density, kT, seed, step):
     count, draw = rng.poisson(density * width, seed, rng.WALL_GHOSTS, step, cell, 0)
     sd = math.sqrt(kT)
     for _ in range(count):
-        a0, a1, a2, _ = rng.uniform4(seed, rng.WALL_GHOSTS, step, cell, draw)
-        b0, b1, b2, b3 = rng.uniform4(seed, rng.WALL_GHOSTS, step, cell, draw + 1)
+        # position from three words of one block, the velocity's three normals (ziggurat)
+        # from its fourth word and two of the next block's
+        r0, r1, r2, r3 = rng.words4(seed, rng.WALL_GHOSTS, step, cell, draw)
+        s0, s1, _, _ = rng.words4(seed, rng.WALL_GHOSTS, step, cell, draw + 1)
+        w0 = rng.normal_from_word(r3, seed, rng.WALL_GHOSTS, step, cell, draw, 3)
+        w1 = rng.normal_from_word(s0, seed, rng.WALL_GHOSTS, step, cell, draw + 1, 0)
+        w2 = rng.normal_from_word(s1, seed, rng.WALL_GHOSTS, step, cell, draw + 1, 1)
+        add_particle(acc, rng.unit_from_word(r0), u_lo + width * rng.unit_from_word(r1),
+                     rng.unit_from_word(r2), sd * w0, sd * w1, sd * w2)
         draw += 2
-        w0, w1 = rng.box_muller(b0, b1)
-        w2, _ = rng.box_muller(b2, b3)
-        add_particle(acc, a0, u_lo + width * a1, a2, sd * w0, sd * w1, sd * w2)
