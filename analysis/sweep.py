@@ -340,9 +340,26 @@ def memory_mb(particles: float, bytes_per_particle: float, base_mb: float) -> in
     return int(math.ceil(base_mb + particles * bytes_per_particle / 2**20))
 
 
-def describe(table: pd.DataFrame, existing=frozenset()) -> str:
+def wall_minutes(core_hours_, cores: int, threads: int) -> float:
+    """Estimated wall time of runs of the given core-hours on `cores` cores, `threads` each.
+
+    The runs share cores // threads slots; longest first, each to the slot free soonest
+    (Graham's LPT rule, what a scheduler that starts the next job as a slot frees does
+    to within 4/3). An odd number of equal runs on two slots leaves one running alone at the
+    end, which the plain core-hours / cores misses.
+    """
+    threads = max(1, min(threads, cores))  # Snakemake scales a rule's threads down to the cores
+    slots = [0.0] * (cores // threads)
+    for hours in sorted(core_hours_, reverse=True):
+        k = slots.index(min(slots))
+        slots[k] += hours / threads
+    return 60.0 * max(slots)
+
+
+def describe(table: pd.DataFrame, existing=frozenset(), cores: int | None = None, threads: int = 1) -> str:
     """The line printed before any job starts: runs, points, seeds, cost; with ``existing``
-    (the runs whose run.nc is already there) also what is left to make."""
+    (the runs whose run.nc is already there) also what is left to make; with ``cores`` the
+    estimated wall time of what is left on that many cores."""
     points = table["point"].nunique()
     seeds = table["seed_index"].nunique()
     text = (
@@ -355,4 +372,7 @@ def describe(table: pd.DataFrame, existing=frozenset()) -> str:
             f"; {len(table) - len(todo)} have a run.nc already, {len(todo)} to make "
             f"({todo['core_hours'].sum():.3g} core-hours)"
         )
+    if cores and len(todo):
+        text += (f"; about {wall_minutes(todo['core_hours'], cores, threads):.0f} min of runs on "
+                 f"{cores} core{'s' if cores > 1 else ''}")
     return text

@@ -39,9 +39,12 @@ RUNS = list(SWEEP.index)
 # its command imports; see shared NOTES.md).
 ENGINE_FINGERPRINT = f"{engine_version()}+{source_hash()}"
 
+# Runs are shared by every sweep (a run's path is its parameters); the rest is per sweep.
 RUN_DIR = "results/runs"
-AGGREGATE_DIR = "results/aggregate"
-FIGURE_DIR = "results/figures"
+OUTPUT_DIR = config["outputs"].rstrip("/")
+AGGREGATE_DIR = f"{OUTPUT_DIR}/aggregate"
+FIGURE_DIR = f"{OUTPUT_DIR}/figures"
+SUMMARY = f"{OUTPUT_DIR}/summary.md"
 
 
 def run_file(run, name):
@@ -69,7 +72,7 @@ def run_engine_runtime(wildcards, threads, attempt):
 if workflow.is_main_process:
     existing = [run for run in RUNS if Path(run_file(run, "run.nc")).exists()]
     print(
-        f"[{config['name']}] {sweep.describe(SWEEP, existing)} "
+        f"[{config['name']}] {sweep.describe(SWEEP, existing, workflow.cores, config['engine']['threads'])} "
         f"(engine cost {config['engine']['cost_ns_per_particle_step']} ns per particle-step, "
         f"{config['engine']['threads']} thread(s) per run)",
         file=sys.stderr,
