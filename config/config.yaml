@@ -1,13 +1,13 @@
 # The default sweep: a REDUCED version of the paper's Fig. 7 (pushers, neutral squirmers and
-# pullers colliding in a slit) that runs in about 17 minutes on an idle 2-core machine (33 core-minutes, measured).
+# pullers colliding in a slit) meant to run in 15 minutes or less on an idle 2-core machine (measured: README).
 # Reduced against the paper (config/paper.yaml): bodies bx = 2, bz = 4 instead of 3, 6; box
-# Lx = Lz = 8 bz = 32 instead of 15 bz = 90, slit Ly = 5 instead of 7; run to t U0/sigma = 3
+# Lx = Lz = 6 bz = 24 instead of 15 bz = 90, slit Ly = 5 instead of 7; run to t U0/sigma = 3
 # instead of 6; 3 seeds instead of >= 5; only beta in {-4, 0, 4} at theta0 = 3 pi/8.
 name: default (reduced)
 reduced: >
-  Reduced sweep: bx = 2, bz = 4 (paper 3, 6), Lx = Lz = 8 bz = 32 (paper 15 bz = 90), Ly = 5
+  Reduced sweep: bx = 2, bz = 4 (paper 3, 6), Lx = Lz = 6 bz = 24 (paper 15 bz = 90), Ly = 5
   (paper 7), run to tU0/sigma = 3 (paper 6), 3 seeds (paper >= 5), beta in {-4, 0, 4} at
-  theta0 = 3pi/8 only; 51 200 fluid particles per run (paper 567 000).
+  theta0 = 3pi/8 only; 28 800 fluid particles per run (paper 567 000).
 scene_template: config/scenes/pair_slit.yaml
 seeds: 3
 engine:
@@ -25,7 +25,7 @@ base:
   Ly: 5
   walls: slit
   wall_potential: true
-  L_factor: 8
+  L_factor: 6
   theta0_over_pi: 0.375
   dcm_over_bz: 3
   duration: 3

@@ -145,21 +145,34 @@ def test_default_sweep_table(default_config, template):
     assert sorted(table["beta"].unique()) == [-4, 0, 4]
     assert sweep.swept_parameters(table) == ["beta"]
     row = table.iloc[0]
-    assert row["particles"] == 10 * 32 * 5 * 32
+    assert row["particles"] == 10 * 24 * 5 * 24
     ns = default_config["engine"]["cost_ns_per_particle_step"]
     assert row["core_hours"] == pytest.approx(row["steps"] * row["particles"] * ns / 3.6e12)
     text = sweep.describe(table)
     assert "9 runs (3 grid points x 3 seeds)" in text and "core-hours" in text
     done = sweep.describe(table, existing=table.index[:4])
     assert "4 have a run.nc already, 5 to make" in done
+    on_two = sweep.describe(table, existing=table.index[:4], cores=2)
+    left = sweep.wall_minutes(table["core_hours"].iloc[4:], 2, 1)
+    assert f"about {left:.0f} min of runs on 2 cores" in on_two
 
 
-@pytest.mark.xfail(strict=True, reason="issue 5: at the measured 150 ns per particle-step the default "
-                   "sweep needs 33.5 core-minutes, i.e. 16.7 min on 2 cores, over the 15-minute budget")
 def test_default_sweep_fits_the_15_minute_budget(default_config, template):
-    """The default sweep on 2 cores, at the engine speed the config states (measured)."""
+    """The default sweep's runs on 2 cores, at the engine speed the config states (measured):
+    9 one-thread runs on two cores take 5 rounds, not 4.5."""
     table = sweep.expand_sweep(default_config, template)
-    assert table["core_hours"].sum() / 2 * 60 < 15
+    threads = default_config["engine"]["threads"]
+    assert sweep.wall_minutes(table["core_hours"], 2, threads) < 15
+
+
+def test_wall_time_packs_runs_onto_the_cores():
+    assert sweep.wall_minutes([1.0] * 9, 2, 1) == pytest.approx(5 * 60)
+    assert sweep.wall_minutes([1.0] * 8, 2, 1) == pytest.approx(4 * 60)
+    assert sweep.wall_minutes([2.0, 1.0, 1.0], 2, 1) == pytest.approx(2 * 60)
+    # two-thread runs on 2 cores run one at a time, each on both cores
+    assert sweep.wall_minutes([1.0] * 3, 2, 2) == pytest.approx(3 * 30)
+    # Snakemake runs a 2-thread rule on a 1-core machine with one thread
+    assert sweep.wall_minutes([1.0], 1, 2) == pytest.approx(60)
 
 
 def test_threads_cost_their_parallel_efficiency(default_config, template):
