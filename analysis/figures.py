@@ -7,6 +7,8 @@
   where no fixed point exists.
 - ``comparison``: walls against periodic y, or spheres against spheroids: the time series of
   the base point and of its variant side by side.
+- ``box_size``: the fixed-point <cos theta> and cooperative speed against the box side Lx/bz
+  (the finite-size effect of the periodic images; config/box_size.yaml scans it).
 
 Every function takes the aggregate dataset (analysis.aggregate) and/or the fixed-point table
 (analysis.fixed_points) and the base point of the sweep; each draws what the sweep holds and
@@ -231,6 +233,40 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
     bottom.set_xlim(tau[0], tau[-1])
     top.legend(loc="upper left", fontsize=6.5)
     top.set_title(_base_title(base, exclude=("beta", parameter)))
+    return figure
+
+
+def box_size(table: pd.DataFrame, base: dict):
+    """Fixed-point <cos theta> (top) and cooperative speed / U0 (bottom) against Lx/bz, for
+    every beta at the base point: bootstrap intervals over the captured seeds; an open
+    marker at the late-window mean over all seeds where no fixed point exists."""
+    use_style()
+    figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 5.0))
+    rows = rows_around_base(table, base, ("beta", "L_factor"))
+    if rows.empty:
+        _note(top, "the base point is not in this sweep")
+        return figure
+    betas = np.unique(rows["beta"])
+    for i, beta in enumerate(betas):
+        color, _ = _beta_style(beta, i, len(betas))
+        r = rows[np.isclose(rows["beta"], beta)].sort_values("L_factor")
+        found = r[r["fixed_point"]]
+        for ax, name in ((top, "cos_theta"), (bottom, "speed")):
+            err = np.vstack([found[name] - found[f"{name}_low"], found[f"{name}_high"] - found[name]])
+            ax.errorbar(found["L_factor"], found[name], yerr=err, color=color, marker="o", capsize=3,
+                        label=_beta_label(beta))
+        missing = r[~r["fixed_point"]]
+        top.scatter(missing["L_factor"], missing["cos_theta_all_seeds"], facecolors="none", edgecolors=color,
+                    marker="o", label=f"{_beta_label(beta)}, no fixed point" if len(missing) else None)
+    values = np.unique(rows["L_factor"])
+    top.set_ylabel(r"fixed-point $\langle\cos\theta\rangle$")
+    bottom.set_ylabel(r"cooperative speed / $U_0$")
+    bottom.set_xlabel(r"box side $L_x/b_z = L_z/b_z$")
+    top.legend(loc="lower right", fontsize=6.5)
+    title = _base_title(base, exclude=("beta",))
+    if values.size == 1:
+        title = f"only Lx/bz = {values[0]:g} in this sweep; " + title
+    top.set_title(title)
     return figure
 
 

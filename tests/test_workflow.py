@@ -223,7 +223,7 @@ def test_the_whole_pipeline_and_its_report(repo_copy):
     assert table.loc[4.0, "fixed_point"] and not table.loc[-4.0, "fixed_point"]
     assert table.loc[4.0, "cos_theta"] == pytest.approx(1.0, abs=1e-6)  # the stand-in's pullers end parallel
     assert table.loc[4.0, "speed"] == pytest.approx(0.8, abs=1e-6)
-    for name in ("fig7_squirmer_types", "fig9_initial_angle", "phase_beta_aspect", "phase_beta_slit_width", "walls_vs_periodic", "spheres_vs_spheroids"):
+    for name in ("fig7_squirmer_types", "fig9_initial_angle", "phase_beta_aspect", "phase_beta_slit_width", "walls_vs_periodic", "spheres_vs_spheroids", "box_size"):
         assert (results / f"figures/{name}.png").stat().st_size > 10_000
         assert (results / f"figures/{name}.pdf").exists()
     summary = (results / "summary.md").read_text()
@@ -254,6 +254,7 @@ def synthetic_aggregate():
     base = canonical_point(SMALL["base"] | {"duration": 3})
     points = [{"beta": b} for b in (-4, 0, 4)] + [{"aspect": 3, "beta": b} for b in (0, 4)]
     points += [{"theta0_over_pi": t} for t in (0.125, 0.25)] + [{"walls": "none"}, {"aspect": 1}]
+    points += [{"L_factor": 12, "beta": b} for b in (-4, 4)]
     for changes in points:
         p = {**base, **changes}
         pull = p["beta"] > 0 and p["walls"] == "slit" and p["aspect"] > 1
@@ -285,6 +286,7 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
         "phase_slit": figures.phase_diagram(table, base, y="Ly_over_bz"),
         "walls": figures.comparison(timeseries, base, "walls", "none", ("walls", "periodic y")),
         "spheres": figures.comparison(timeseries, base, "aspect", 1.0, ("spheroid", "sphere")),
+        "box_size": figures.box_size(table, base),
     }
     fig7 = made["fig7"]
     assert len(fig7.axes[0].lines) == 3 and len(fig7.axes[1].collections) == 3  # three beta, shaded
@@ -292,6 +294,11 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
     phase = made["phase_aspect"].axes[0]
     found, missing = phase.collections[0], phase.collections[1]
     assert len(found.get_offsets()) == 2 and len(missing.get_offsets()) == 4  # fixed points: beta 4 at bz/bx 2, 3
+    box_top = made["box_size"].axes[0]
+    drawn = [list(c.lines[0].get_xdata()) for c in box_top.containers]  # one errorbar per beta
+    assert drawn == [[], [], [8, 12]]  # beta = -4, 0: none; beta = 4: fixed points at L_factor 8 and 12
+    pushers = [c for c in box_top.collections if "-4" in str(c.get_label()) and "no fixed point" in str(c.get_label())]
+    assert len(pushers) == 1 and len(pushers[0].get_offsets()) == 2  # open markers at 8, 12
     for name, figure in made.items():
         paths = figures.save(figure, tmp_path / name)
         assert all(p.stat().st_size > 5_000 for p in paths)

@@ -7,6 +7,7 @@ FIGURES = (
     "phase_beta_slit_width",
     "walls_vs_periodic",
     "spheres_vs_spheroids",
+    "box_size",
 )
 
 

@@ -10,7 +10,7 @@ rule summary:
         fixed_points=f"{AGGREGATE_DIR}/fixed_points.csv",
         timeseries=f"{AGGREGATE_DIR}/timeseries.nc",
     output:
-        report("results/summary.md", caption="../report/summary.rst", category="Summary"),
+        report(SUMMARY, caption="../report/summary.rst", category="Summary"),
     params:
         base=config["base"],
         name=config["name"],
@@ -31,7 +31,7 @@ PIPELINE_TARGETS = [
     f"{AGGREGATE_DIR}/fixed_points.csv",
     f"{AGGREGATE_DIR}/fixed_points.nc",
     *FIGURE_FILES,
-    "results/summary.md",
+    SUMMARY,
 ]
 
 
@@ -43,7 +43,7 @@ PIPELINE_TARGETS = [
 rule reference:
     input:
         figures=[f"{FIGURE_DIR}/{name}.png" for name in FIGURES],
-        summary="results/summary.md",
+        summary=SUMMARY,
         engine_logs=expand(run_file("{run}", "engine.log"), run=RUNS),
     output:
         figures=[f"results/reference/{name}.png" for name in FIGURES],

@@ -17,6 +17,13 @@ properties:
       the paper's study.
     type: string
     default: ""
+  outputs:
+    description: >
+      Folder of the sweep's aggregate, figures and summary (the runs themselves are kept in
+      results/runs whatever this says, so that two sweeps share every run they have in common).
+    type: string
+    pattern: "^[A-Za-z0-9_./-]+$"
+    default: results
   scene_template:
     description: >
       Scene YAML whose fluid and steric.safety_distance every run uses; the sweep sets box,

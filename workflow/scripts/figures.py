@@ -24,6 +24,8 @@ elif name == "walls_vs_periodic":
     figure = figures.comparison(timeseries, base, "walls", "none", ("walls", "periodic y"))
 elif name == "spheres_vs_spheroids":
     figure = figures.comparison(timeseries, base, "aspect", 1.0, (f"bz/bx = {base['aspect']:g}", "sphere"))
+elif name == "box_size":
+    figure = figures.box_size(table, base)
 else:
     raise ValueError(f"figure = {name!r}: no such figure")
 

@@ -1,0 +1,44 @@
+# Issue 6's box-size knob for the pair scene: the default sweep's pullers (beta = 4, the only
+# squirmers with a fixed point) in boxes of side Lx = Lz = 6, 8 and 12 bz, 3 seeds each, so that
+# the fixed-point <cos theta> can be compared with its value in the largest box.
+#   python -m snakemake --cores 2 --configfile config/box_size.yaml
+# Outputs go to results/box_size/ (aggregate, figures, summary); the runs are shared with the
+# default sweep in results/runs/ (its Lx = 6 bz pullers are the same runs). About 0.8
+# core-hours at the engine's measured speed.
+name: box size (reduced pair scene)
+reduced: >
+  Reduced pair scene: bx = 2, bz = 4 (paper 3, 6), Lx = Lz = 6, 8, 12 bz (paper 15 bz), Ly = 5
+  (paper 7), run to tU0/sigma = 3 (paper 6), 3 seeds (paper >= 5), pullers (beta = 4) at
+  theta0 = 3pi/8 only; 28 800 to 115 200 fluid particles per run (paper 567 000).
+scene_template: config/scenes/pair_slit.yaml
+seeds: 3
+engine:
+  threads: 1                      # two one-thread runs at a time on 2 cores
+  cost_ns_per_particle_step: 150  # as config/config.yaml
+  parallel_efficiency: 0.8
+  checkpoint_every: 0
+sampling:
+  samples_per_time_unit: 20       # samples per sigma/U0
+base:
+  aspect: 2
+  bx: 2
+  beta: 4
+  B1: 0.05
+  Ly: 5
+  walls: slit
+  wall_potential: true
+  L_factor: 6
+  theta0_over_pi: 0.375
+  dcm_over_bz: 3
+  duration: 3
+outputs: results/box_size
+studies:
+  box_size:
+    description: pullers in periodic boxes of side Lx = Lz = 6, 8 and 12 bz
+    product:
+      L_factor: [6, 8, 12]
+fixed_points:
+  late_fraction: 0.34
+  capture_distance_over_bx: 0.5
+  min_captured_fraction: 0.5
+  stationarity_confidence: 0.99
