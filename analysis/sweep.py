@@ -358,8 +358,8 @@ def wall_minutes(core_hours_, cores: int, threads: int) -> float:
 
 def describe(table: pd.DataFrame, existing=frozenset(), cores: int | None = None, threads: int = 1) -> str:
     """The line printed before any job starts: runs, points, seeds, cost; with ``existing``
-    (the runs whose run.nc is already there) also what is left to make; with ``cores`` the
-    estimated wall time of what is left on that many cores."""
+    (the runs whose run.nc this engine has made already) also what is left to make; with
+    ``cores`` the estimated wall time of what is left on that many cores."""
     points = table["point"].nunique()
     seeds = table["seed_index"].nunique()
     text = (
@@ -369,7 +369,7 @@ def describe(table: pd.DataFrame, existing=frozenset(), cores: int | None = None
     todo = table.loc[~table.index.isin(list(existing))]
     if len(todo) < len(table):
         text += (
-            f"; {len(table) - len(todo)} have a run.nc already, {len(todo)} to make "
+            f"; {len(table) - len(todo)} made by this engine already, {len(todo)} to make "
             f"({todo['core_hours'].sum():.3g} core-hours)"
         )
     if cores and len(todo):

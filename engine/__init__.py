@@ -7,7 +7,7 @@ import numba.core.config as _numba_config
 __version__ = "0.1.0"
 
 
-def _use_a_numba_cache_per_source():
+def _source_hash_and_numba_cache():
     """Point numba's on-disk cache at a folder named by the hash of the engine's sources.
 
     numba checks a cached kernel only against the file that defines it: a kernel that
@@ -18,8 +18,12 @@ def _use_a_numba_cache_per_source():
     """
     from .provenance import ENGINE_DIR, source_hash  # needs only engine.__file__ here
 
+    digest = source_hash()
     base = os.environ.get("NUMBA_CACHE_DIR") or str(ENGINE_DIR / "__pycache__" / "numba")
-    _numba_config.CACHE_DIR = os.path.join(base, "engine-" + source_hash()[:16])
+    _numba_config.CACHE_DIR = os.path.join(base, "engine-" + digest[:16])
+    return digest
 
 
-_use_a_numba_cache_per_source()
+# The hash of the sources this process runs (taken at import, before any kernel compiles):
+# run files and checkpoints carry it, so that a run is traced to its exact code.
+SOURCE_HASH = _source_hash_and_numba_cache()

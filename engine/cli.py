@@ -60,6 +60,7 @@ def main(argv=None):
 
 
 def _run(args):
+    from . import SOURCE_HASH
     from .checkpoint import CheckpointError, default_checkpoint_path, load_checkpoint
     from .scene import SceneError, load_scene
 
@@ -81,6 +82,11 @@ def _run(args):
             resume_from = load_checkpoint(ckpt_path)  # raises CheckpointError naming the path
             if resume_from[1].get("scene_fingerprint") != scene.fingerprint():
                 raise ValueError(f"checkpoint {ckpt_path} belongs to another scene than {args.scene}")
+            made_by = resume_from[1].get("engine_source_hash")
+            if made_by != SOURCE_HASH:
+                # its continuation would be neither engine's run: the bytes would match no rerun
+                raise ValueError(f"checkpoint {ckpt_path} was written by engine source {str(made_by)[:16]}, "
+                                 f"this engine is {SOURCE_HASH[:16]}: delete it to start the run afresh")
         threads = _set_threads(args.threads)
     except (SceneError, CheckpointError, ValueError, OSError) as err:
         return _fail(err)

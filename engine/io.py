@@ -168,7 +168,7 @@ def _netcdf_attr(key: str, value) -> Any:
     raise ValueError(f"attribute {key!r} = {value!r}: netCDF attributes must be str, int, float or 1-D numeric arrays")
 
 
-def _dataset(scene, arrays, engine_version, git_revision, extra_attrs) -> xr.Dataset:
+def _dataset(scene, arrays, engine_version, git_revision, source_hash, extra_attrs) -> xr.Dataset:
     data_vars = {}
     for name, array in arrays.items():
         spec = VARIABLES[name]
@@ -189,6 +189,8 @@ def _dataset(scene, arrays, engine_version, git_revision, extra_attrs) -> xr.Dat
         "engine_version": str(engine_version),
         "git_revision": str(git_revision),
     }
+    if source_hash:
+        attrs["engine_source_hash"] = str(source_hash)
     attrs |= scene.attrs()
     for key, value in (extra_attrs or {}).items():
         if key in attrs:
@@ -204,14 +206,18 @@ def write_run(
     *,
     engine_version: str,
     git_revision: str,
+    source_hash: str = "",
     extra_attrs: Mapping[str, Any] | None = None,
 ) -> None:
     """Write a run's samples and provenance to `path`, atomically (`path`.tmp, then os.replace).
 
     `samples` maps registered variable names to arrays whose first axis is time; see
-    VARIABLES for their dims. Raises ValueError for missing, unknown or misshapen samples.
+    VARIABLES for their dims; `source_hash` (engine.SOURCE_HASH of the process that ran)
+    becomes the attribute engine_source_hash. Raises ValueError for missing, unknown or
+    misshapen samples.
     """
-    dataset = _dataset(scene, _checked_samples(scene, samples), engine_version, git_revision, extra_attrs)
+    dataset = _dataset(scene, _checked_samples(scene, samples), engine_version, git_revision, source_hash,
+                       extra_attrs)
     # no _FillValue: every sample is defined, and CF readers should not look for missing data
     encoding = {name: {"_FillValue": None} for name in dataset.variables}
     with atomic_path(path) as tmp:

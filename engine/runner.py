@@ -6,7 +6,7 @@ import time
 
 import numpy as np
 
-from . import checkpoint, io, provenance
+from . import SOURCE_HASH, checkpoint, io, provenance
 from .simulation import Simulation
 
 log = logging.getLogger("engine")
@@ -79,7 +79,7 @@ class Runner:
         for name, values in self.samples.items():
             arrays["sample_" + name] = np.asarray(values)
         meta = {"scene_fingerprint": self.scene.fingerprint(), "step": self.sim.step,
-                "engine_version": provenance.engine_version()}
+                "engine_version": provenance.engine_version(), "engine_source_hash": SOURCE_HASH}
         checkpoint.save_checkpoint(path, arrays, meta)
 
     def restore(self, arrays, meta):
@@ -89,5 +89,5 @@ class Runner:
             self.samples[name] = list(stored) if stored.size else []
 
     def write(self, path):
-        io.write_run(path, self.scene, self.sample_arrays(),
-                     engine_version=provenance.engine_version(), git_revision=provenance.git_revision())
+        io.write_run(path, self.scene, self.sample_arrays(), engine_version=provenance.engine_version(),
+                     git_revision=provenance.git_revision(), source_hash=SOURCE_HASH)

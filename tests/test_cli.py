@@ -62,3 +62,36 @@ def test_good_scene_writes_a_cf_file(tmp_path):
     for name in ("temperature", "momentum", "velocity_profile"):
         assert "units" in ds[name].attrs and "long_name" in ds[name].attrs
     assert ds.attrs["fluid_angle"] == 130
+
+
+def test_resume_refuses_a_checkpoint_of_another_engine(tmp_path):
+    """A checkpoint continued by changed code would give bytes that no run of either engine
+    makes: the resume is refused, naming the file, and nothing is written."""
+    from engine import SOURCE_HASH
+    from engine.checkpoint import load_checkpoint, save_checkpoint
+    from engine.runner import Runner
+
+    scene = make_scene(box=(4, 4, 4), steps=40, sample_every=2)
+    runner = Runner(scene)
+    for _ in range(10):
+        runner.sim.do_step()
+    ckpt = tmp_path / "out.ckpt.npz"  # the CLI's default checkpoint beside out.nc
+    runner.save_checkpoint(ckpt)
+    arrays, meta = load_checkpoint(ckpt)
+    assert meta["engine_source_hash"] == SOURCE_HASH
+    save_checkpoint(ckpt, arrays, {**meta, "engine_source_hash": "0" * 64})
+    r, out = _run(tmp_path, scene.to_dict(), "--resume")
+    assert r.returncode != 0 and "engine source 0000000000000000" in r.stderr and str(ckpt) in r.stderr
+    assert not out.exists()
+
+
+def test_run_file_names_the_engine_source_it_ran(tmp_path):
+    import xarray as xr
+
+    from engine import SOURCE_HASH
+    from engine.provenance import source_hash
+
+    r, out = _run(tmp_path, _good())
+    assert r.returncode == 0, r.stderr
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["engine_source_hash"] == SOURCE_HASH == source_hash()

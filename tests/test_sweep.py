@@ -151,7 +151,7 @@ def test_default_sweep_table(default_config, template):
     text = sweep.describe(table)
     assert "9 runs (3 grid points x 3 seeds)" in text and "core-hours" in text
     done = sweep.describe(table, existing=table.index[:4])
-    assert "4 have a run.nc already, 5 to make" in done
+    assert "4 made by this engine already, 5 to make" in done
     on_two = sweep.describe(table, existing=table.index[:4], cores=2)
     left = sweep.wall_minutes(table["core_hours"].iloc[4:], 2, 1)
     assert f"about {left:.0f} min of runs on 2 cores" in on_two

@@ -30,6 +30,7 @@ import sys
 
 import numpy as np
 
+from engine import SOURCE_HASH
 from engine.io import write_run
 from engine.scene import load_scene
 
@@ -77,7 +78,7 @@ samples = {
     "angular_velocity": np.zeros((n, 2, 3)),
     "quaternion": np.stack([q1, q2], axis=1),
 }
-write_run(args.out, scene, samples, engine_version="fake", git_revision="fake")
+write_run(args.out, scene, samples, engine_version="fake", git_revision="fake", source_hash=SOURCE_HASH)
 '''
 
 SMALL = {
@@ -147,7 +148,7 @@ def test_default_sweep_prints_its_size_and_cost(repo_copy):
     assert re.search(r"\[default \(reduced\)\] Sweep: 9 runs \(3 grid points x 3 seeds\), estimated [0-9.]+ core-hours", output)
     counts = job_counts(output)
     assert counts["run_engine"] == 9 and counts["observables"] == 9 and counts["aggregate"] == 1
-    assert counts["summary"] == 1 and sum(v for k, v in counts.items() if k.startswith("figure_")) == 6
+    assert counts["summary"] == 1 and sum(v for k, v in counts.items() if k.startswith("figure_")) == 7
 
 
 @pytest.mark.slow
@@ -193,7 +194,7 @@ def test_cached_reruns(repo_copy):
     # the same config again: nothing to do
     _, output = run("-n", "--configfile", config, "--until", "run_engine")
     assert job_counts(output).get("total", 0) == 0
-    assert "4 have a run.nc already, 0 to make" in output
+    assert "4 made by this engine already, 0 to make" in output
 
     # one more grid value: only the new point's runs
     more = write_config(repo_copy / "more.yaml", {**SMALL, "studies": {"squirmer_type": {"product": {"beta": [-4, 0, 4]}}}})
@@ -206,6 +207,7 @@ def test_cached_reruns(repo_copy):
         f.write("\n# an edit of the engine\n")
     _, output = run("-n", "--configfile", config, "--until", "run_engine")
     assert job_counts(output)["run_engine"] == 4
+    assert "made by this engine already" not in output  # all four are to make again
     assert "Params have changed since last execution" in output
 
 

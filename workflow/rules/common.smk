@@ -37,7 +37,8 @@ RUNS = list(SWEEP.index)
 
 # An engine change reruns every run it made (Snakemake sees a rule's params, not the modules
 # its command imports; see shared NOTES.md).
-ENGINE_FINGERPRINT = f"{engine_version()}+{source_hash()}"
+ENGINE_SOURCE_HASH = source_hash()
+ENGINE_FINGERPRINT = f"{engine_version()}+{ENGINE_SOURCE_HASH}"
 
 # Runs are shared by every sweep (a run's path is its parameters); the rest is per sweep.
 RUN_DIR = "results/runs"
@@ -69,8 +70,20 @@ def run_engine_runtime(wildcards, threads, attempt):
     return sweep.runtime_minutes(cost, threads, engine["runtime_safety_factor"]) * 2 ** (attempt - 1)
 
 
+def made_by_this_engine(path):
+    """Whether run.nc at `path` exists and was written by this engine's sources (a run of
+    another engine is rerun: its params differ)."""
+    import netCDF4
+
+    try:
+        with netCDF4.Dataset(path) as run:
+            return getattr(run, "engine_source_hash", None) == ENGINE_SOURCE_HASH
+    except OSError:
+        return False
+
+
 if workflow.is_main_process:
-    existing = [run for run in RUNS if Path(run_file(run, "run.nc")).exists()]
+    existing = [run for run in RUNS if made_by_this_engine(run_file(run, "run.nc"))]
     print(
         f"[{config['name']}] {sweep.describe(SWEEP, existing, workflow.cores, config['engine']['threads'])} "
         f"(engine cost {config['engine']['cost_ns_per_particle_step']} ns per particle-step, "
