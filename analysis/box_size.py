@@ -10,16 +10,13 @@ point exists, its <cos theta> and speed with their bootstrap intervals, the diff
 
 from __future__ import annotations
 
-import re
 import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from analysis.sweep import canonical_point, run_path
-
-_SPEED_LINE = re.compile(r"(\d+) steps in ([0-9.]+) s: ([0-9.]+) ns per particle-step")
+from analysis.sweep import GRID_PARAMETERS, canonical_point, engine_log_speed, run_path
 
 
 def converged_difference(rows: pd.DataFrame) -> pd.DataFrame:
@@ -41,15 +38,9 @@ def converged_difference(rows: pd.DataFrame) -> pd.DataFrame:
 def run_seconds(runs: Path, row: pd.Series, seeds: int) -> list[float]:
     """Engine wall seconds of every seed of the grid point of `row` (from its engine.log under
     the sweep's run folder `runs`)."""
-    point = canonical_point({k: row[k] for k in ("aspect", "bx", "beta", "B1", "Ly", "walls", "wall_potential",
-                                                  "L_factor", "theta0_over_pi", "dcm_over_bz", "duration")})
-    seconds = []
-    for seed in range(seeds):
-        log = runs / run_path(point, seed) / "engine.log"
-        match = _SPEED_LINE.search(log.read_text()) if log.exists() else None
-        if match:
-            seconds.append(float(match.group(2)))
-    return seconds
+    point = canonical_point({k: row[k] for k in GRID_PARAMETERS})
+    speeds = [engine_log_speed(runs / run_path(point, seed) / "engine.log") for seed in range(seeds)]
+    return [speed[0] for speed in speeds if speed]
 
 
 def markdown(results: Path, runs: Path = Path("results/runs")) -> str:

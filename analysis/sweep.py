@@ -23,8 +23,10 @@ from __future__ import annotations
 import hashlib
 import itertools
 import math
+import re
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -354,6 +356,17 @@ def wall_minutes(core_hours_, cores: int, threads: int) -> float:
         k = slots.index(min(slots))
         slots[k] += hours / threads
     return 60.0 * max(slots)
+
+
+_ENGINE_SPEED_LINE = re.compile(r"(\d+) steps in ([0-9.]+) s: ([0-9.]+) ns per particle-step")
+
+
+def engine_log_speed(log) -> tuple[float, float] | None:
+    """(wall seconds, ns per particle-step) from the line the engine logs at the end of a run
+    ("N steps in T s: X ns per particle-step ..."); None if the log is missing or has none."""
+    log = Path(log)
+    match = _ENGINE_SPEED_LINE.search(log.read_text()) if log.exists() else None
+    return (float(match.group(2)), float(match.group(3))) if match else None
 
 
 def describe(table: pd.DataFrame, existing=frozenset(), cores: int | None = None, threads: int = 1) -> str:

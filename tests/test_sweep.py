@@ -253,3 +253,13 @@ def test_schema_errors_name_the_key_and_the_value(default_config):
     walls["studies"]["squirmer_type"]["product"]["walls"] = ["slit", "periodic"]
     with pytest.raises(WorkflowError, match="periodic"):
         validate(walls, SCHEMA)
+
+
+def test_engine_log_speed_reads_the_last_line_of_a_run(tmp_path):
+    log = tmp_path / "engine.log"
+    log.write_text("warning: x\n2026-12-15 01:55:50,297 engine: 29041 steps in 145.7 s: "
+                   "182.9 ns per particle-step with 1 threads\n")
+    assert sweep.engine_log_speed(log) == (145.7, 182.9)
+    assert sweep.engine_log_speed(tmp_path / "missing.log") is None
+    log.write_text("killed before the end\n")
+    assert sweep.engine_log_speed(log) is None

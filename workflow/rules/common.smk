@@ -15,7 +15,8 @@ sys.path.insert(0, str(REPO))
 os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), os.environ.get("PYTHONPATH")) if p)
 
 from analysis import sweep
-from engine.provenance import engine_version, source_hash
+from engine import SOURCE_HASH as ENGINE_SOURCE_HASH  # hashed once, when the engine is imported
+from engine.provenance import engine_version
 
 
 def repo_path(path):
@@ -37,7 +38,6 @@ RUNS = list(SWEEP.index)
 
 # An engine change reruns every run it made (Snakemake sees a rule's params, not the modules
 # its command imports; see shared NOTES.md).
-ENGINE_SOURCE_HASH = source_hash()
 ENGINE_FINGERPRINT = f"{engine_version()}+{ENGINE_SOURCE_HASH}"
 
 # Runs are shared by every sweep (a run's path is its parameters); the rest is per sweep.

@@ -4,23 +4,23 @@ were made (command, date, machine, engine, the engine's measured speed)."""
 import datetime
 import os
 import platform
-import re
 import shutil
 import statistics
 from pathlib import Path
+
+from analysis.sweep import engine_log_speed
 
 p = snakemake.params  # noqa: F821 - set by Snakemake
 for source, target in zip(snakemake.input.figures, snakemake.output.figures):  # noqa: F821
     shutil.copyfile(source, target)
 shutil.copyfile(snakemake.input.summary, snakemake.output.summary)  # noqa: F821
 
-# The engine logs its speed at the end of a run: "N steps in T s: X ns per particle-step ..."
 speeds, seconds = [], []
 for log in snakemake.input.engine_logs:  # noqa: F821
-    match = re.search(r"(\d+) steps in ([0-9.]+) s: ([0-9.]+) ns per particle-step", Path(log).read_text())
-    if match:
-        seconds.append(float(match.group(2)))
-        speeds.append(float(match.group(3)))
+    speed = engine_log_speed(log)
+    if speed:
+        seconds.append(speed[0])
+        speeds.append(speed[1])
 
 
 def cpu_model():
