@@ -185,6 +185,31 @@ class Equipartition:
     # pooled over equivalent components: (U_x, U_y, U_z), (Ω_b,x, Ω_b,y), Ω_b,z; each (ratio, error)
     pooled: dict = dataclasses.field(default_factory=dict)
 
+    @classmethod
+    def combined(cls, results, durations):
+        """Independent runs of one body pooled, each weighted by its analysed time `durations`.
+
+        Not by inverse variance: a block error of ⟨x²⟩ grows with the ratio itself, so weighting
+        by it would pull the pooled ratio low.
+        """
+        results = list(results)
+        w = np.asarray(durations, dtype=np.float64)
+        if len(results) != w.size or w.size == 0 or np.any(~(w > 0)):
+            raise ValidationInputError(f"one positive duration per result needed, got {list(w)} "
+                                       f"for {len(results)} results")
+        w = w / w.sum()
+
+        def mean(values, errors):
+            values, errors = np.asarray(values), np.asarray(errors)
+            return np.tensordot(w, values, 1), np.sqrt(np.tensordot(w**2, errors**2, 1))
+
+        u, ue = mean([r.velocity for r in results], [r.velocity_error for r in results])
+        a, ae = mean([r.angular for r in results], [r.angular_error for r in results])
+        pooled = {name: tuple(float(x) for x in mean([r.pooled[name][0] for r in results],
+                                                     [r.pooled[name][1] for r in results]))
+                  for name in results[0].pooled}
+        return cls(u, ue, a, ae, pooled)
+
     def largest_deviation(self):
         """(name, relative deviation 1 − ratio, its error) of the worst component."""
         ratios = np.concatenate([self.velocity, self.angular])

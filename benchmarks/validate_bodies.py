@@ -8,7 +8,7 @@ docs/validation_bodies.md and keeps the raw samples in results/validation_bodies
     python benchmarks/validate_bodies.py swim --bz 6 --bx 3 --B1 0.05 --beta 0 --box 26 --steps 10000
     python benchmarks/validate_bodies.py flow --bz 6 --bx 3 --B1 0.05 --beta 0 --box 30 --steps 10000
     python benchmarks/validate_bodies.py report NAME [NAME ...] # re-analyse saved runs
-    python benchmarks/validate_bodies.py report --combine NAME NAME  # flow runs pooled over seeds
+    python benchmarks/validate_bodies.py report --combine NAME NAME  # runs of one body pooled over seeds
     python benchmarks/validate_bodies.py figure4 NAME [NAME ...] --fit-lags 100 --max-lag-time 2000
                                                               # <e(t).e(0)> of saved runs (Fig. 4)
     python benchmarks/validate_bodies.py figure6 NAME [NAME ...] --bin 1   # flow field of runs (Fig. 6)
@@ -175,12 +175,7 @@ def report(name):
     print(f"== {name}: {kind}, bz={info['bz']} bx={info['bx']} box={info['box']} steps={info['steps']}{done} "
           f"({info['wall_s'] / 60:.1f} min, {info['date']}, engine {info.get('engine', 'unrecorded')})")
     if kind in ("equipartition", "orientation"):  # a passive body's trace holds both
-        eq = bv.equipartition(trace, n_blocks=20)
-        for label, r, e in (("<U^2> M/kT'", eq.velocity, eq.velocity_error),
-                            ("<Ob^2> I/kT", eq.angular, eq.angular_error)):
-            print(f"  {label}: " + "  ".join(f"{x:.4f}±{y:.4f}" for x, y in zip(r, e)))
-        print("  largest deviation 1-ratio: %s %.4f ± %.4f" % eq.largest_deviation())
-        print("  pooled: " + "  ".join(f"{k} {r:.4f}±{e:.4f}" for k, (r, e) in eq.pooled.items()))
+        print_equipartition(bv.equipartition(trace, n_blocks=20))
     if kind == "orientation":
         dt = float(trace.time[1] - trace.time[0])
         if info.get("collision", "srd+a") == "srd":
@@ -232,14 +227,32 @@ def report_flow_field(field, info):
                   f" ± {cmp.amplitude_error:.3f}, chi2/bin = {cmp.chi2_per_bin:.2f}")
 
 
+def print_equipartition(eq):
+    for label, r, e in (("<U^2> M/kT'", eq.velocity, eq.velocity_error),
+                        ("<Ob^2> I/kT", eq.angular, eq.angular_error)):
+        print(f"  {label}: " + "  ".join(f"{x:.4f}±{y:.4f}" for x, y in zip(r, e)))
+    print("  largest deviation 1-ratio: %s %.4f ± %.4f" % eq.largest_deviation())
+    print("  pooled: " + "  ".join(f"{k} {r:.4f}±{e:.4f}" for k, (r, e) in eq.pooled.items()))
+
+
 def report_combined(names):
-    """Flow runs of one squirmer pooled (an ensemble average): swim speed and flow field."""
+    """Runs of one body pooled over seeds: flow runs (swim speed and flow field, an ensemble
+    average) or passive runs (equipartition, each run weighted by its analysed time)."""
     infos = [run_info(name) for name in names]
-    scenes = [tuple({"collision": "srd+a", **i}.get(k) for k in ("kind", "collision", "bz", "bx", "B1", "beta", "box"))
+    passive = all(i["kind"] in ("equipartition", "orientation") for i in infos)
+    keys = ("collision", "bz", "bx", "box") if passive else ("kind", "collision", "bz", "bx", "B1", "beta", "box")
+    scenes = [tuple({"collision": "srd+a", **i}.get(k) for k in keys)
               for i in infos]  # runs from before --collision were srd+a
-    if any(i["kind"] != "flow" for i in infos) or len(set(scenes)) != 1:
-        raise SystemExit(f"--combine takes flow runs of one scene; got {scenes}")
+    if not (passive or all(i["kind"] == "flow" for i in infos)) or len(set(scenes)) != 1:
+        raise SystemExit(f"--combine takes flow runs of one scene, or passive runs of one body; got {scenes}")
     info = infos[0]
+    if passive:
+        traces = [bv.BodyTrace.load(OUT / f"{n}.npz").after(i["discard"]) for n, i in zip(names, infos)]
+        durations = [float(t.time[-1] - t.time[0]) for t in traces]
+        print(f"== {' + '.join(names)}: equipartition over {sum(durations):.0f} time units "
+              f"({', '.join(f'{d:.0f}' for d in durations)})")
+        print_equipartition(bv.Equipartition.combined([bv.equipartition(t, n_blocks=20) for t in traces], durations))
+        return
     print(f"== {' + '.join(names)}")
     speeds = [bv.swim_speed_measured(bv.BodyTrace.load(OUT / f"{n}.npz").after(i["discard"]), n_blocks=20)
               for n, i in zip(names, infos)]
@@ -321,7 +334,7 @@ def main(argv=None):
     p.add_argument("name", nargs="*", help="report, figure4, figure6: the saved runs' names")
     p.add_argument("--max-lag-time", type=float, default=2000.0, help="figure4: the longest lag drawn")
     p.add_argument("--stem", default="figure_4", help="figure4: the file name, without extension")
-    p.add_argument("--combine", action="store_true", help="report: pool the named flow runs of one scene")
+    p.add_argument("--combine", action="store_true", help="report: pool the named runs of one scene (flow) or one passive body (equipartition)")
     p.add_argument("--bin", type=int, default=2, help="figure6: bins of this many grid spacings (0.5 cells)")
     p.add_argument("--extent", type=float, default=2.0, help="figure6: half-plane drawn up to this many bz")
     p.add_argument("--bz", type=float)

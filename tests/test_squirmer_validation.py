@@ -124,6 +124,21 @@ def test_equipartition_divides_out_the_momentum_constraint():
     assert np.allclose(bv.equipartition(trace, momentum_constraint=False).velocity, 0.5, atol=0.05)
 
 
+def test_equipartition_of_runs_combined_by_their_analysed_time():
+    def run(ratio, error):
+        return bv.Equipartition(np.full(3, ratio), np.full(3, error), np.full(3, ratio), np.full(3, error),
+                                {"U": (ratio, error), "Omega_perp": (ratio, error), "Omega_axial": (ratio, error)})
+
+    both = bv.Equipartition.combined([run(1.06, 0.02), run(1.00, 0.01)], durations=[1000.0, 3000.0])
+    assert np.allclose(both.velocity, 1.015) and np.allclose(both.angular, 1.015)
+    assert np.allclose(both.angular_error, math.hypot(0.25 * 0.02, 0.75 * 0.01))
+    assert both.pooled["Omega_axial"] == pytest.approx((1.015, math.hypot(0.005, 0.0075)))
+    with pytest.raises(bv.ValidationInputError, match="positive duration"):
+        bv.Equipartition.combined([run(1.0, 0.01)], durations=[0.0])
+    with pytest.raises(bv.ValidationInputError, match="one positive duration per result"):
+        bv.Equipartition.combined([run(1.0, 0.01), run(1.0, 0.01)], durations=[1.0])
+
+
 def test_largest_deviation_names_the_worst_component():
     eq = bv.Equipartition(np.array([1.0, 0.99, 1.01]), np.full(3, 0.01),
                           np.array([0.98, 1.0, 0.9]), np.full(3, 0.02))

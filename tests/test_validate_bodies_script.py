@@ -100,3 +100,21 @@ def test_report_combine_pools_flow_runs_of_one_scene_and_refuses_others(script, 
     script.main(ARGS + ["--chunk-steps", "80"])  # an orientation run: not a flow run
     with pytest.raises(SystemExit, match="flow runs of one scene"):
         script.main(["report", "--combine", names[0], TAG])
+
+
+def test_report_combine_pools_the_equipartition_of_passive_runs_by_their_length(script, tmp_path, capsys):
+    script.main(ARGS)
+    script.main([{"240": "160", "3": "4"}.get(a, a) for a in ARGS])  # another seed, two thirds as long
+    names = [TAG, "orientation_bz2_bx1_L10_s4"]
+    capsys.readouterr()
+    script.main(["report", "--combine", *names])
+    pooled = capsys.readouterr().out
+    assert "equipartition over" in pooled
+    eqs = [bv.equipartition(bv.BodyTrace.load(tmp_path / f"{n}.npz"), n_blocks=20) for n in names]
+    expected = (eqs[0].angular * (236 / 4) + eqs[1].angular * (156 / 4)) / ((236 + 156) / 4)
+    line = next(line for line in pooled.splitlines() if "<Ob^2> I/kT" in line)
+    measured = [float(part.split("±")[0]) for part in line.split(":")[1].split()]
+    assert np.allclose(measured, expected, atol=1e-4)  # weighted by the analysed time, 236 and 156 steps
+    script.main([{"10": "12"}.get(a, a) for a in ARGS])  # the same body in another box
+    with pytest.raises(SystemExit, match="passive runs of one body"):
+        script.main(["report", "--combine", TAG, "orientation_bz2_bx1_L12_s3"])
