@@ -1,16 +1,16 @@
 # Issue 6's box-size knob for the pair scene: the default sweep's pullers (beta = 4, which have
-# a fixed point) and pushers (beta = -4, which should not) in boxes of side Lx = Lz = 6, 8 and
-# 12 bz, 3 seeds each, so that the fixed-point <cos theta> and whether a fixed point exists can
+# a fixed point) and pushers (beta = -4, which should not) in boxes of side Lx = Lz = 6, 8, 12
+# and 15 bz (the paper's), 3 seeds each, so that the fixed-point <cos theta> and whether a fixed point exists can
 # be compared with the largest box.
 #   python -m snakemake --cores 2 --configfile config/box_size.yaml
 # Outputs go to results/box_size/ (aggregate, figures, summary); the runs are shared with the
-# default sweep in results/runs/ (its Lx = 6 bz runs are the same runs). About 1.5
-# core-hours at the engine's measured speed (45 min on 2 cores).
+# default sweep in results/runs/ (its Lx = 6 bz runs are the same runs). About 2.5
+# core-hours at the engine's measured speed (75 min on 2 cores; the 15 bz boxes alone 1.1).
 name: box size (reduced pair scene)
 reduced: >
-  Reduced pair scene: bx = 2, bz = 4 (paper 3, 6), Lx = Lz = 6, 8, 12 bz (paper 15 bz), Ly = 5
+  Reduced pair scene: bx = 2, bz = 4 (paper 3, 6), Lx = Lz = 6, 8, 12, 15 bz (paper 15 bz), Ly = 5
   (paper 7), run to tU0/sigma = 3 (paper 6), 3 seeds (paper >= 5), pullers and pushers
-  (beta = 4, -4) at theta0 = 3pi/8 only; 28 800 to 115 200 fluid particles per run (paper 567 000).
+  (beta = 4, -4) at theta0 = 3pi/8 only; 28 800 to 180 000 fluid particles per run (paper 567 000).
 scene_template: config/scenes/pair_slit.yaml
 seeds: 3
 engine:
@@ -35,9 +35,9 @@ base:
 outputs: results/box_size
 studies:
   box_size:
-    description: pullers and pushers in periodic boxes of side Lx = Lz = 6, 8 and 12 bz
+    description: pullers and pushers in periodic boxes of side Lx = Lz = 6, 8, 12 and 15 bz
     product:
-      L_factor: [6, 8, 12]
+      L_factor: [6, 8, 12, 15]
       beta: [-4, 4]
 fixed_points:
   late_fraction: 0.34
