@@ -13,8 +13,10 @@
   beside measurement (the paper's Fig. 6; benchmarks/validate_bodies.py figure6).
 - ``orientation_correlation``: <e(t).e(0)> of passive spheroids with its exponential fit and
   the theory exp(-2 D_R t) (the paper's Fig. 4; benchmarks/validate_bodies.py figure4).
+- ``swim_speed_against_eccentricity``: <e.U>/B1 of squirmers against e beside Eq. 29 (the
+  paper's Fig. 5; benchmarks/validate_bodies.py figure5).
 
-The sweep's figures (all but the last two, which draw single-body validation runs) take the
+The sweep's figures (all but the last three, which draw single-body validation runs) take the
 aggregate dataset (analysis.aggregate) and/or the fixed-point table (analysis.fixed_points)
 and the base point of the sweep; each draws what the sweep holds and says so in the panel
 when a parameter was not varied (the reduced default sweep varies beta only). ``save``
@@ -303,6 +305,28 @@ def orientation_correlation(curves: list[dict]):
     left.set_ylabel(r"$\langle \mathbf{e}(t)\cdot\mathbf{e}(0)\rangle$")
     right.set_ylabel(r"$\int_0^t \langle\Omega_\perp(0)\Omega_\perp(s)\rangle ds \;/\; D_R^{\perp}$")
     left.legend(fontsize=6)
+    return figure
+
+
+def swim_speed_against_eccentricity(points: list[dict], e, theory):
+    """The paper's Fig. 5: <e.U>/B1 against the eccentricity e (markers with one-sigma bars,
+    one colour per beta) and the theory U0/B1 of Eq. 29 (`theory` at the eccentricities `e`,
+    a line). Each point dict holds `e`, `u` (<e.U>/B1), `error`, `beta` and `label`."""
+    use_style()
+    figure, ax = plt.subplots(figsize=(4.2, 3.2), constrained_layout=True)
+    ax.plot(e, theory, color="black", linewidth=1.0, label="Eq. 29")
+    betas = sorted({p["beta"] for p in points})
+    for i, beta in enumerate(betas):
+        mine = [p for p in points if p["beta"] == beta]
+        # beta != 0 nudged sideways so that bars at the same e do not hide each other
+        nudge = 0.01 * (i - betas.index(0.0)) if 0.0 in betas else 0.0
+        ax.errorbar([p["e"] + nudge for p in mine], [p["u"] for p in mine], [p["error"] for p in mine],
+                    linestyle="none", marker="o" if beta == 0 else "^",
+                    color="black" if beta == 0 else f"C{i}",  # the paper's black dots
+                    label=rf"simulation, $\beta = {beta:g}$")
+    ax.set_xlabel("eccentricity $e$")
+    ax.set_ylabel(r"$\langle \mathbf{e}\cdot\mathbf{U}\rangle / B_1$")
+    ax.legend(fontsize=7)
     return figure
 
 

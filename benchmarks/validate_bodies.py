@@ -11,6 +11,7 @@ docs/validation_bodies.md and keeps the raw samples in results/validation_bodies
     python benchmarks/validate_bodies.py report --combine NAME NAME  # runs of one body pooled over seeds
     python benchmarks/validate_bodies.py figure4 NAME [NAME ...] --fit-lags 100 --max-lag-time 2000
                                                               # <e(t).e(0)> of saved runs (Fig. 4)
+    python benchmarks/validate_bodies.py figure5 NAME [NAME ...]   # <e.U>/B1 against e of swim runs (Fig. 5)
     python benchmarks/validate_bodies.py figure6 NAME [NAME ...] --bin 1   # flow field of runs (Fig. 6)
 
 `--threads 1` is the default: on the loaded 2-core machine one thread ran 2-4 times faster
@@ -298,6 +299,34 @@ def figure4(names, fit_time, max_lag_time, stem="figure_4"):
     print("  wrote " + ", ".join(map(str, paths)))
 
 
+def figure5(names, stem="figure_5"):
+    """The paper's Fig. 5 from saved swim and flow runs: <e.U>/B1 against e, the seeds of one
+    (bz, bx, B1, beta) pooled by inverse variance, beside Eq. 29: results/validation_bodies/STEM.png."""
+    from analysis import figures
+
+    groups = {}
+    for name in names:
+        info = run_info(name)
+        if info["kind"] not in ("swim", "flow"):
+            raise SystemExit(f"figure5 takes swim or flow runs; {name} is a {info['kind']} run")
+        u, ue = bv.swim_speed_measured(bv.BodyTrace.load(OUT / f"{name}.npz").after(info["discard"]), n_blocks=20)
+        groups.setdefault((info["bz"], info["bx"], info["B1"], info["beta"]), []).append((u, ue))
+    points = []
+    for (bz, bx, B1, beta), speeds in sorted(groups.items()):
+        weights = np.array([1.0 / e**2 for _, e in speeds])
+        u = float(np.sum(weights * [s for s, _ in speeds]) / weights.sum())
+        ue = float(1.0 / math.sqrt(weights.sum()))
+        u0 = float(swim_speed(bz, bx, B1))
+        points.append({"e": math.sqrt(1.0 - (bx / bz) ** 2), "u": u / B1, "error": ue / B1, "beta": float(beta),
+                       "label": f"({bz:g}, {bx:g})"})
+        print(f"  bz={bz:g} bx={bx:g} B1={B1:g} beta={beta:g}: {len(speeds)} run(s), <e.U>/U0 = "
+              f"{u / u0:.3f} ± {ue / u0:.3f}")
+    e = np.linspace(0.0, 0.99, 200)
+    theory = np.array([float(swim_speed(1.0, math.sqrt(1.0 - x * x), 1.0)) for x in e])
+    paths = figures.save(figures.swim_speed_against_eccentricity(points, e, theory), OUT / stem)
+    print("  wrote " + ", ".join(map(str, paths)))
+
+
 def figure6(names, factor, extent):
     """The paper's Fig. 6 from saved flow runs (one squirmer; several runs are combined):
     results/validation_bodies/NAME_figure_6.png (the first run's name)."""
@@ -330,10 +359,11 @@ ENGINE_VERSION = "unknown"  # taken when a run starts: others edit the tree mean
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("kind", choices=["equipartition", "orientation", "swim", "flow", "report", "figure4",
-                                      "figure6"])
-    p.add_argument("name", nargs="*", help="report, figure4, figure6: the saved runs' names")
+                                      "figure5", "figure6"])
+    p.add_argument("name", nargs="*", help="report, figure4, figure5, figure6: the saved runs' names")
     p.add_argument("--max-lag-time", type=float, default=2000.0, help="figure4: the longest lag drawn")
-    p.add_argument("--stem", default="figure_4", help="figure4: the file name, without extension")
+    p.add_argument("--stem", help="figure4, figure5: the file name, without extension "
+                   "(default figure_4, figure_5)")
     p.add_argument("--combine", action="store_true", help="report: pool the named runs of one scene (flow) or one passive body (equipartition)")
     p.add_argument("--bin", type=int, default=2, help="figure6: bins of this many grid spacings (0.5 cells)")
     p.add_argument("--extent", type=float, default=2.0, help="figure6: half-plane drawn up to this many bz")
@@ -362,7 +392,10 @@ def main(argv=None):
             report(name)
         return
     if args.kind == "figure4":
-        figure4(args.name, args.fit_lags[0], args.max_lag_time, args.stem)
+        figure4(args.name, args.fit_lags[0], args.max_lag_time, args.stem or "figure_4")
+        return
+    if args.kind == "figure5":
+        figure5(args.name, args.stem or "figure_5")
         return
     if args.kind == "figure6":
         figure6(args.name, args.bin, args.extent)

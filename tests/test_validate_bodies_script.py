@@ -118,3 +118,23 @@ def test_report_combine_pools_the_equipartition_of_passive_runs_by_their_length(
     script.main([{"10": "12"}.get(a, a) for a in ARGS])  # the same body in another box
     with pytest.raises(SystemExit, match="passive runs of one body"):
         script.main(["report", "--combine", TAG, "orientation_bz2_bx1_L12_s3"])
+
+
+def test_figure5_pools_seeds_per_body_and_draws_them_against_eq_29(script, tmp_path, capsys):
+    swim = ["swim", "--bz", "3", "--bx", "1.5", "--B1", "0.1", "--box", "14", "--steps", "120", "--discard", "0"]
+    for seed in ("2", "3"):
+        script.main(swim + ["--seed", seed])
+    names = ["swim_bz3_bx1.5_L14_s2_B0.1_beta0", "swim_bz3_bx1.5_L14_s3_B0.1_beta0"]
+    capsys.readouterr()
+    script.main(["figure5", *names])
+    assert "2 run(s)" in capsys.readouterr().out  # the two seeds of one body are one point
+    assert (tmp_path / "figure_5.png").stat().st_size > 10_000
+    script.main(ARGS)
+    with pytest.raises(SystemExit, match="swim or flow runs"):
+        script.main(["figure5", TAG])
+    from analysis import figures
+
+    points = [{"e": 0.0, "u": 0.64, "error": 0.02, "beta": b, "label": "sphere"} for b in (-3.0, 0.0, 3.0)]
+    figure = figures.swim_speed_against_eccentricity(points, np.linspace(0, 0.9, 10), np.full(10, 0.7))
+    assert len(figure.axes[0].lines) >= 4  # the theory line and one marker line per beta
+    assert len(figure.axes[0].containers) == 3  # one error-bar set per beta
