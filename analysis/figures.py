@@ -311,7 +311,7 @@ def orientation_correlation(curves: list[dict]):
 def swim_speed_against_eccentricity(points: list[dict], e, theory):
     """The paper's Fig. 5: <e.U>/B1 against the eccentricity e (markers with one-sigma bars,
     one colour per beta) and the theory U0/B1 of Eq. 29 (`theory` at the eccentricities `e`,
-    a line). Each point dict holds `e`, `u` (<e.U>/B1), `error`, `beta` and `label`."""
+    a line). Each point dict holds `e`, `u` (<e.U>/B1), `error` and `beta`."""
     use_style()
     figure, ax = plt.subplots(figsize=(4.2, 3.2), constrained_layout=True)
     ax.plot(e, theory, color="black", linewidth=1.0, label="Eq. 29")

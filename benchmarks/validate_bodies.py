@@ -236,6 +236,13 @@ def print_equipartition(eq):
     print("  pooled: " + "  ".join(f"{k} {r:.4f}±{e:.4f}" for k, (r, e) in eq.pooled.items()))
 
 
+def pooled_speed(speeds):
+    """The inverse-variance mean of the (<e.U>, error) pairs of independent runs, and its error
+    (the error of a mean velocity does not grow with the velocity: no bias from the weights)."""
+    weights = np.array([1.0 / e**2 for _, e in speeds])
+    return float(np.sum(weights * [u for u, _ in speeds]) / weights.sum()), float(1.0 / math.sqrt(weights.sum()))
+
+
 def report_combined(names):
     """Runs of one body pooled over seeds: flow runs (swim speed and flow field, an ensemble
     average) or passive runs (equipartition, each run weighted by its analysed time)."""
@@ -255,11 +262,8 @@ def report_combined(names):
         print_equipartition(bv.Equipartition.combined([bv.equipartition(t, n_blocks=20) for t in traces], durations))
         return
     print(f"== {' + '.join(names)}")
-    speeds = [bv.swim_speed_measured(bv.BodyTrace.load(OUT / f"{n}.npz").after(i["discard"]), n_blocks=20)
-              for n, i in zip(names, infos)]
-    weights = np.array([1.0 / e**2 for _, e in speeds])
-    u = float(np.sum(weights * [s for s, _ in speeds]) / weights.sum())
-    ue = float(1.0 / math.sqrt(weights.sum()))
+    u, ue = pooled_speed([bv.swim_speed_measured(bv.BodyTrace.load(OUT / f"{n}.npz").after(i["discard"]), n_blocks=20)
+                          for n, i in zip(names, infos)])
     u0 = float(swim_speed(info["bz"], info["bx"], info["B1"]))
     print(f"  <e.U> (weighted mean) = {u:.5f} ± {ue:.5f}   theory U0 = {u0:.5f}   ratio {u / u0:.3f} ± {ue / u0:.3f}")
     report_flow_field(bv.BodyFrameFlowField.combined([bv.BodyFrameFlowField.load(OUT / f"{n}_flow.npz")
@@ -313,12 +317,9 @@ def figure5(names, stem="figure_5"):
         groups.setdefault((info["bz"], info["bx"], info["B1"], info["beta"]), []).append((u, ue))
     points = []
     for (bz, bx, B1, beta), speeds in sorted(groups.items()):
-        weights = np.array([1.0 / e**2 for _, e in speeds])
-        u = float(np.sum(weights * [s for s, _ in speeds]) / weights.sum())
-        ue = float(1.0 / math.sqrt(weights.sum()))
+        u, ue = pooled_speed(speeds)
         u0 = float(swim_speed(bz, bx, B1))
-        points.append({"e": math.sqrt(1.0 - (bx / bz) ** 2), "u": u / B1, "error": ue / B1, "beta": float(beta),
-                       "label": f"({bz:g}, {bx:g})"})
+        points.append({"e": math.sqrt(1.0 - (bx / bz) ** 2), "u": u / B1, "error": ue / B1, "beta": float(beta)})
         print(f"  bz={bz:g} bx={bx:g} B1={B1:g} beta={beta:g}: {len(speeds)} run(s), <e.U>/U0 = "
               f"{u / u0:.3f} ± {ue / u0:.3f}")
     e = np.linspace(0.0, 0.99, 200)
