@@ -269,7 +269,8 @@ def box_size(table: pd.DataFrame, base: dict):
     top.set_ylabel(r"fixed-point $\langle\cos\theta\rangle$")
     bottom.set_ylabel(r"cooperative speed / $U_0$")
     bottom.set_xlabel(r"box side $L_x/b_z = L_z/b_z$")
-    top.legend(loc="lower right", fontsize=6.5)
+    # the legend goes where the lines leave room (the top panel's pullers and pushers fill it)
+    bottom.legend(*top.get_legend_handles_labels(), loc="center right", bbox_to_anchor=(1.0, 0.42), fontsize=6.5)
     title = _base_title(base, exclude=("beta",))
     if values.size == 1:
         title = f"only Lx/bz = {values[0]:g} in this sweep; " + title
