@@ -1,0 +1,44 @@
+# The run length of the pair scene: do the default sweep's pushers (beta = -4) separate after
+# tU0/sigma = 3, as the paper's do? The default sweep stops at 3 (paper: 6) and finds 2 of 3
+# pusher pairs still together. Pushers and pullers (beta = 4) in the default 6 bz box, run to
+# tU0/sigma = 6, 3 seeds each.
+#   python -m snakemake --cores 2 --configfile config/run_length.yaml
+# Outputs go to results/run_length/; the runs are new (duration is part of a run's name). About
+# 0.4 core-hours (12 min on 2 cores).
+name: run length (reduced pair scene)
+reduced: >
+  Reduced pair scene: bx = 2, bz = 4 (paper 3, 6), Lx = Lz = 6 bz (paper 15 bz), Ly = 5 (paper 7),
+  run to tU0/sigma = 6 (as the paper), 3 seeds (paper >= 5), pullers and pushers (beta = 4, -4)
+  at theta0 = 3pi/8 only; 28 800 fluid particles per run (paper 567 000).
+scene_template: config/scenes/pair_slit.yaml
+seeds: 3
+engine:
+  threads: 1                      # two one-thread runs at a time on 2 cores
+  cost_ns_per_particle_step: 160  # as config/config.yaml
+  parallel_efficiency: 0.8
+  checkpoint_every: 0
+sampling:
+  samples_per_time_unit: 20       # samples per sigma/U0
+base:
+  aspect: 2
+  bx: 2
+  beta: 4
+  B1: 0.05
+  Ly: 5
+  walls: slit
+  wall_potential: true
+  L_factor: 6
+  theta0_over_pi: 0.375
+  dcm_over_bz: 3
+  duration: 6
+outputs: results/run_length
+studies:
+  run_length:
+    description: pullers and pushers in the default 6 bz box, run to tU0/sigma = 6
+    product:
+      beta: [-4, 4]
+fixed_points:
+  late_fraction: 0.34
+  capture_distance_over_bx: 0.5
+  min_captured_fraction: 0.5
+  stationarity_confidence: 0.99

@@ -1,0 +1,32 @@
+"""Every sweep config in config/ is one the workflow accepts: it validates against the sweep
+schema (as workflow/rules/common.smk does when Snakemake parses the workflow) and every grid
+point builds a scene the engine accepts. A config that fails here would stop `snakemake
+--configfile` before any job; this finds it without Snakemake."""
+
+from pathlib import Path
+
+import pytest
+import yaml
+from snakemake.utils import validate
+
+from analysis import sweep
+
+REPO = Path(__file__).resolve().parents[1]
+SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
+# speed_accuracy.yaml has its own schema (workflow/schemas/speed_accuracy.schema.yaml)
+SWEEP_CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml") if p.name != "speed_accuracy.yaml")
+
+
+def test_the_sweep_configs_are_found():
+    assert {"config.yaml", "paper.yaml", "box_size.yaml", "run_length.yaml"} <= set(SWEEP_CONFIGS)
+
+
+@pytest.mark.parametrize("name", SWEEP_CONFIGS)
+def test_sweep_config_validates_and_every_grid_point_is_an_engine_scene(name):
+    config = yaml.safe_load((REPO / "config" / name).read_text())
+    validate(config, str(SCHEMA))  # also fills the schema's defaults, as the workflow does
+    template = yaml.safe_load((REPO / config["scene_template"]).read_text())
+    table = sweep.expand_sweep(config, template)  # raises SweepError naming a bad point
+    points = table["point"].unique()
+    assert len(table) == len(points) * config["seeds"]
+    assert (table["steps"] > 0).all() and (table["core_hours"] > 0).all()
