@@ -162,9 +162,14 @@ def run_info(name):
     return json.loads((OUT / f"{name}.json").read_text())
 
 
+def saved_trace(name, info):
+    """A saved run's body trace (NAME.npz) after its equilibration (`info["discard"]`)."""
+    return bv.BodyTrace.load(OUT / f"{name}.npz").after(info["discard"])
+
+
 def report(name):
     info = run_info(name)
-    trace = bv.BodyTrace.load(OUT / f"{name}.npz").after(info["discard"])
+    trace = saved_trace(name, info)
     if info.get("report_steps"):  # a prefix: what the slow test of the same scene sees
         trace = bv.BodyTrace.load(OUT / f"{name}.npz")
         n = info["report_steps"] // info["sample_every"]
@@ -255,15 +260,14 @@ def report_combined(names):
         raise SystemExit(f"--combine takes flow runs of one scene, or passive runs of one body; got {scenes}")
     info = infos[0]
     if passive:
-        traces = [bv.BodyTrace.load(OUT / f"{n}.npz").after(i["discard"]) for n, i in zip(names, infos)]
+        traces = [saved_trace(n, i) for n, i in zip(names, infos)]
         durations = [float(t.time[-1] - t.time[0]) for t in traces]
         print(f"== {' + '.join(names)}: equipartition over {sum(durations):.0f} time units "
               f"({', '.join(f'{d:.0f}' for d in durations)})")
         print_equipartition(bv.Equipartition.combined([bv.equipartition(t, n_blocks=20) for t in traces], durations))
         return
     print(f"== {' + '.join(names)}")
-    u, ue = pooled_speed([bv.swim_speed_measured(bv.BodyTrace.load(OUT / f"{n}.npz").after(i["discard"]), n_blocks=20)
-                          for n, i in zip(names, infos)])
+    u, ue = pooled_speed([bv.swim_speed_measured(saved_trace(n, i), n_blocks=20) for n, i in zip(names, infos)])
     u0 = float(swim_speed(info["bz"], info["bx"], info["B1"]))
     print(f"  <e.U> (weighted mean) = {u:.5f} ± {ue:.5f}   theory U0 = {u0:.5f}   ratio {u / u0:.3f} ± {ue / u0:.3f}")
     report_flow_field(bv.BodyFrameFlowField.combined([bv.BodyFrameFlowField.load(OUT / f"{n}_flow.npz")
@@ -283,7 +287,7 @@ def figure4(names, fit_time, max_lag_time, stem="figure_4"):
     curves = []
     for name in names:
         info = run_info(name)
-        trace = bv.BodyTrace.load(OUT / f"{name}.npz").after(info["discard"])
+        trace = saved_trace(name, info)
         dt = float(trace.time[1] - trace.time[0])
         rate, error, _, _ = bv.fit_decay_rate(trace.axis, dt, int(round(fit_time / dt)),
                                               n_blocks=info.get("n_blocks", 8))
@@ -313,7 +317,7 @@ def figure5(names, stem="figure_5"):
         info = run_info(name)
         if info["kind"] not in ("swim", "flow"):
             raise SystemExit(f"figure5 takes swim or flow runs; {name} is a {info['kind']} run")
-        u, ue = bv.swim_speed_measured(bv.BodyTrace.load(OUT / f"{name}.npz").after(info["discard"]), n_blocks=20)
+        u, ue = bv.swim_speed_measured(saved_trace(name, info), n_blocks=20)
         groups.setdefault((info["bz"], info["bx"], info["B1"], info["beta"]), []).append((u, ue))
     points = []
     for (bz, bx, B1, beta), speeds in sorted(groups.items()):
