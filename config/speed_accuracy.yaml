@@ -1,6 +1,8 @@
 # The speed-accuracy study (docs/speed_accuracy.md): one engine job per setting, each measuring an
 # observable against theory and its own cost.
 #   python -m snakemake --cores 2 speed_accuracy          the quick grid -> results/speed_accuracy/
+#   python -m snakemake --cores 2 speed_accuracy_medium   the large grid's fluid, bodies at 3 % -> results/speed_accuracy/medium/
+#   python -m snakemake --cores 2 speed_accuracy_swim_box the swimmer's periodic-box knob -> results/speed_accuracy/swim_box/
 #   python -m snakemake --cores 2 speed_accuracy_large    the large grid -> results/speed_accuracy/large/ (not run)
 # A setting that appears in both grids is one job (results/speed_accuracy/jobs/), run once.
 # Runs are sized from a target statistical error (analysis.speed_accuracy.*_sizing), not by hand.
@@ -58,6 +60,57 @@ grids:
       setting: {collision: srd+a, density: 10, dt: 0.02}
       target_error: 0.06        # a shorter run (1/6 of the grid point's): only the cost is compared
       threads: [1, 2]
+
+  # What fits a few hours of this machine (~1.0e11 particle-steps, ~2 core-hours at ~60 ns):
+  # the large grid's Poiseuille part (dt down to 0.01, 0.5 % / 1 % targets; the same 24 jobs),
+  # the swimmer at bx = 2..6 sized for 3 %, and the paper's fluid with 1 and 2 threads at 3 %.
+  medium:
+    fluid: {angle: 130, kT: 1.0, thermostat: mbs}
+    poiseuille:
+      box: [16, 10, 8]
+      density: [5, 10, 20]
+      dt: [0.01, 0.02, 0.05, 0.1]
+      v_max: 0.12
+      noise_factor: 1.3
+      seed: 1
+      collisions:
+        srd: {target_error: 0.005}
+        srd+a: {target_error: 0.01, viscosity_prior_factor: 0.45}
+    swim:
+      bx: [2, 3, 4, 6]
+      aspect: 2
+      B1: 0.05
+      beta: 0.0
+      box_over_bz: [4.125]      # a list: jobs named by their box side, shared with swim_box
+      density: 10
+      collision: srd+a
+      dt: 0.02
+      eta_prior: 18.5
+      target_error: 0.03
+      discard_time: 20
+      seed: 1
+    threads:
+      setting: {collision: srd+a, density: 10, dt: 0.02}
+      target_error: 0.03
+      threads: [1, 2]
+
+  # The swimmer's periodic box (~3.5e10 particle-steps more): L = 4.125 bz (shared with `medium`)
+  # against 6 bz, at bx = 2 and 3.
+  swim_box:
+    fluid: {angle: 130, kT: 1.0, thermostat: mbs}
+    swim:
+      bx: [2, 3]
+      aspect: 2
+      B1: 0.05
+      beta: 0.0
+      box_over_bz: [4.125, 6]
+      density: 10
+      collision: srd+a
+      dt: 0.02
+      eta_prior: 18.5
+      target_error: 0.03
+      discard_time: 20
+      seed: 1
 
   # Not run (several core-hours): dt down to 0.01, tighter errors, bx = 6 and passive equipartition.
   large:
