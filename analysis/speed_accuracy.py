@@ -12,7 +12,8 @@ run the engine:
 * scenes: `poiseuille_scene`, `body_scene` (engine scene dicts of a setting);
 * cost accounting: `core_seconds_per_time_unit`, `ns_per_particle_step`;
 * errors: `relative_error`, `errors_against_finest` (for an observable without theory);
-* choice: `pareto_front`, `recommend`, `recommendations_markdown`.
+* choice: `pareto_front`, `recommend`, `recommendations_markdown` (with `table_markdown`, every
+  setting as a Markdown table).
 
 Units are MPC units (a = m = kT = 1). Errors are relative: value / reference − 1.
 """
@@ -45,6 +46,7 @@ __all__ = [
     "pareto_front",
     "recommend",
     "recommendations_markdown",
+    "table_markdown",
 ]
 
 
@@ -463,4 +465,33 @@ def recommendations_markdown(table: pd.DataFrame, tolerances: Mapping[str, float
                          f"{100 * entry['error_uncertainty']:.1f} %, {entry[cost]:.3g} {COST_WORDS[cost]} "
                          f"({int(entry['candidates'])} of {int(entry['rows'])} settings meet it).")
         lines.append("")
+    lines += ["## Every setting", "", table_markdown(table, cost=cost), ""]
+    return "\n".join(lines)
+
+
+def _value_text(value, error) -> str:
+    return "–" if not np.isfinite(value) else f"{value:.4g} ± {error:.2g}"
+
+
+def table_markdown(table: pd.DataFrame, *, cost="core_s_per_time_unit") -> str:
+    """Every row of table.csv as one Markdown table row: the value, its reference, the error
+    (value/reference − 1 ± one standard error) and the costs, so that a document quotes the
+    workflow's numbers instead of retyping them."""
+    if cost not in COST_WORDS:
+        raise SpeedAccuracyInputError(f"cost = {cost!r}: one of {sorted(COST_WORDS)}")
+    header = ["job", "observable", "value", "reference", "error", COST_WORDS[cost], "CPU ns / particle-step",
+              "wall slip", "maxrss MB", "engine arrays MB"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for _, row in table.iterrows():
+        reference = row.get("reference_value", np.nan)
+        finest = str(row.get("reference", "")).startswith("finest")
+        slip = row.get("wall_slip", np.nan)
+        ns = 1e9 * row["cpu_s"] / (row["steps"] * row["particles"]) if "cpu_s" in row else np.nan
+        cells = [f"`{row['job']}`", row["observable"], _value_text(row.get("value", np.nan), row.get("value_error", np.nan)),
+                 "–" if not np.isfinite(reference) else f"{reference:.4g}" + (" (finest)" if finest else ""),
+                 "–" if not np.isfinite(row["error"]) else f"{100 * row['error']:+.1f} ± {100 * row['error_uncertainty']:.1f} %",
+                 f"{row[cost]:.3g}", "–" if not np.isfinite(ns) else f"{ns:.0f}",
+                 "–" if not np.isfinite(slip) else f"{100 * slip:.1f} %",
+                 f"{row.get('maxrss_mb', np.nan):.0f}", f"{row.get('engine_array_mb', np.nan):.1f}"]
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)

@@ -159,6 +159,21 @@ def test_recommendations_markdown_is_computed_from_the_table():
     assert "No tolerance" in text and "30.0 %" in text
 
 
+def test_every_setting_is_one_row_of_the_markdown_table():
+    table = synthetic_table()
+    table["value"], table["value_error"] = 18.0, 0.2
+    table["reference_value"], table["reference"] = 18.5, "theory"
+    table["cpu_s"], table["steps"], table["particles"] = 2.0, 1000, 100
+    text = sa.table_markdown(table)
+    rows = [line for line in text.splitlines()[2:] if line.startswith("| `")]
+    assert len(rows) == len(table)
+    good = next(line for line in rows if "`good`" in line)
+    assert "+1.5 ± 1.0 %" in good and "18 ± 0.2" in good and "| 20000 |" in good  # 2 s / 1e5 particle-steps
+    assert "## Every setting" in sa.recommendations_markdown(table, {"viscosity_srd": 0.03})
+    with pytest.raises(sa.SpeedAccuracyInputError, match="cost"):
+        sa.table_markdown(table, cost="wall")
+
+
 # --- sizing ---------------------------------------------------------------------------------------------
 
 
