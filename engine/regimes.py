@@ -31,6 +31,12 @@ SRDA_SCHMIDT_FACTOR = 0.43
 # mpmath, i.e. 1e-10 at 1 − e = 3.4e-7, bz/bx ≈ 1200 (benchmarks/stability_theory.py). Towards the
 # sphere (e → 0) and for the coefficients (U0, friction) it stays at rounding level.
 THEORY_ONE_MINUS_E_MIN = 3.4e-7
+# Side of a periodic box, in bz of its largest swimmer, below which the swimmer's lab-frame
+# speed is more than a few per cent below Eq. 29: measured 5.6 ± 1.0 % low at L = 4.125 bz for
+# every bx from 2 to 6, and 2.7 ± 1.8 % low at 6 bz (bz/bx = 2, SRD+a; docs/speed_accuracy.md,
+# medium and swim_box grids). Part is the backflow of a box that conserves momentum (the
+# body's volume fraction V/L³, 1.5 % at 4.125 bz), the rest the periodic images.
+SWIMMER_BOX_MIN_OVER_BZ = 6.0
 
 
 def regime_warnings(scene) -> list[str]:
@@ -40,6 +46,7 @@ def regime_warnings(scene) -> list[str]:
     out += _surface_mach_number(scene)
     out += _schmidt_number(scene)
     out += _needle_theory_accuracy(scene)
+    out += _periodic_box_slows_swimmers(scene)
     return out
 
 
@@ -160,3 +167,24 @@ def _needle_theory_accuracy(scene) -> list[str]:
                 f"~{3.4e-17 / one_minus_e:.1g} relative for so slender a needle (rounding near the "
                 "surface, docs/stability.md)")
     return out
+
+
+# --- finite periodic box around a swimmer --------------------------------------------------
+
+
+def _periodic_box_slows_swimmers(scene) -> list[str]:
+    # Only the fully periodic box was measured; a slit's walls dominate its own finite-size effects.
+    swimmers = [body for body in scene.bodies if body.is_squirmer]
+    if scene.has_walls or not swimmers:
+        return []
+    # Both parts scale with the body's volume over the box's (the backflow exactly, the images'
+    # leading source-dipole term as well), so a box is judged by its volume's cube root: a cube
+    # of side L (where it was measured) by L itself.
+    bz = max(body.bz for body in swimmers)
+    side = math.prod(scene.box) ** (1.0 / 3.0)
+    if side >= SWIMMER_BOX_MIN_OVER_BZ * bz * (1.0 - 1e-12):
+        return []
+    return [f"periodic box of (volume)^(1/3) = {side:.4g} = {side / bz:.3g} bz < {SWIMMER_BOX_MIN_OVER_BZ:g} bz "
+            f"of the largest swimmer (bz = {bz:g}): its swimming speed is low, measured 5.6 % below U0 "
+            "(Eq. 29) in a cube of 4.125 bz and 2.7 % in one of 6 bz (backflow and periodic images; "
+            "docs/speed_accuracy.md)"]

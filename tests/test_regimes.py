@@ -165,3 +165,40 @@ def test_papers_shapes_do_not_warn_about_theory_accuracy(squirmer_scene):
     for bx in (1.0, 2.0, 3.0, 6.0):  # bz/bx = 6 ... 1
         squirmer_scene["bodies"][0]["bx"] = bx
         assert not any("analysis.theory" in m for m in _messages(squirmer_scene))
+
+
+# ------------------------------------------------------------ periodic box around a swimmer
+
+
+def _swimmer_in_box(squirmer_scene, side, B1=0.05, walls="none"):
+    scene = {**squirmer_scene, "box": [side, side, side], "walls": walls}
+    scene["bodies"] = [{**squirmer_scene["bodies"][0], "B1": B1, "position": [side / 2] * 3}]
+    return scene
+
+
+def test_small_periodic_box_warning_at_its_threshold(squirmer_scene):
+    from engine.regimes import SWIMMER_BOX_MIN_OVER_BZ
+
+    bz = squirmer_scene["bodies"][0]["bz"]
+    at = int(SWIMMER_BOX_MIN_OVER_BZ * bz)  # 36 for bz = 6
+    assert not any("periodic box" in m for m in _messages(_swimmer_in_box(squirmer_scene, at)))
+    (message,) = [m for m in _messages(_swimmer_in_box(squirmer_scene, at - 1)) if "periodic box" in m]
+    assert message.startswith(f"periodic box of (volume)^(1/3) = {at - 1} = {(at - 1) / bz:.3g} bz "
+                              f"< {SWIMMER_BOX_MIN_OVER_BZ:g} bz")
+    assert "5.6 % below U0" in message
+    # a flat box is judged by its volume: 30 x 30 x 48 has the volume of a cube of 35.1
+    flat = _swimmer_in_box(squirmer_scene, 30)
+    flat["box"] = [30, 30, 48]
+    assert any("periodic box" in m for m in _messages(flat))
+    flat["box"] = [30, 30, 52]  # a cube of 36.04
+    assert not any("periodic box" in m for m in _messages(flat))
+
+
+def test_small_box_warning_is_for_swimmers_in_periodic_boxes_only(squirmer_scene):
+    # a passive body was not measured, and a slit's walls set its own finite-size effects
+    assert not any("periodic box" in m for m in _messages(_swimmer_in_box(squirmer_scene, 30, B1=0.0)))
+    slit = _swimmer_in_box(squirmer_scene, 30, walls="slit")
+    slit["box"] = [30, 12, 30]
+    slit["bodies"][0]["position"] = [15, 6, 15]
+    slit["bodies"][0]["orientation"] = [1, 0, 0]
+    assert not any("periodic box" in m for m in _messages(slit))
