@@ -169,13 +169,14 @@ def saved_trace(name, info):
 
 def report(name):
     info = run_info(name)
-    trace = saved_trace(name, info)
     if info.get("report_steps"):  # a prefix: what the slow test of the same scene sees
         trace = bv.BodyTrace.load(OUT / f"{name}.npz")
         n = info["report_steps"] // info["sample_every"]
         trace = dataclasses.replace(trace, **{k: getattr(trace, k)[:n] for k in
                                               ("time", "position", "velocity", "omega_body", "axis")})
         trace = trace.after(info["discard"])
+    else:
+        trace = saved_trace(name, info)
     kind = info["kind"]
     done = f" (done: {info['steps_done']})" if info.get("steps_done", info["steps"]) < info["steps"] else ""
     print(f"== {name}: {kind}, bz={info['bz']} bx={info['bx']} box={info['box']} steps={info['steps']}{done} "
