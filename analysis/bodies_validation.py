@@ -34,6 +34,7 @@ import numba
 import numpy as np
 
 from analysis.theory import flow_field, rotational_friction
+from engine.rigid_body import rotation_matrix
 
 # SRD+a viscosity at the paper's parameters (density 10, 130°, h = 0.02): the paper quotes
 # 17.8; an independent Kolmogorov-flow measurement gave 17.59 ± 0.09 (EQUATIONS.md §9).
@@ -116,9 +117,10 @@ class BodyTrace:
                           for f in dataclasses.fields(cls)})
 
 
-def body_frame_angular_velocity(bodies):
-    """Ω_b = D Ω_lab of every body of an `engine.bodies.Bodies`, shape (nb, 3)."""
-    return np.einsum("bij,bj->bi", bodies.frames(), bodies.angular_velocity())
+def body_frame_angular_velocity(sample):
+    """Ω_b = D Ω_lab of every body from a `Bodies.sample()` dict, shape (nb, 3)."""
+    frames = np.array([rotation_matrix(q) for q in sample["quaternion"]])
+    return np.einsum("bij,bj->bi", frames, sample["angular_velocity"])
 
 
 def record_body_trace(sim, steps, sample_every=1, on_sample=None, sample_fluid_every=None,
@@ -138,8 +140,8 @@ def record_body_trace(sim, steps, sample_every=1, on_sample=None, sample_fluid_e
     n = steps // sample_every
     out = {name: np.empty((n, b.n, 3)) for name in ("position", "velocity", "omega_body", "axis")}
     times = np.empty(n)
-    unwrapped = b.C.copy()
-    last = b.C.copy()
+    unwrapped = b.sample()["position"]
+    last = unwrapped.copy()
     started = last_print = _time.monotonic()
     k = 0
     for step in range(1, steps + 1):
@@ -148,15 +150,16 @@ def record_body_trace(sim, steps, sample_every=1, on_sample=None, sample_fluid_e
             on_sample(sim)
         if step % sample_every:
             continue
-        jump = b.C - last  # the engine wraps C into the box: undo the jumps
+        state = b.sample()  # at the end of the step's collision
+        jump = state["position"] - last  # the engine wraps C into the box: undo the jumps
         jump -= box * np.round(jump / box)
         unwrapped += jump
-        last = b.C.copy()
+        last = state["position"]
         times[k] = sim.time
         out["position"][k] = unwrapped
-        out["velocity"][k] = b.U
-        out["omega_body"][k] = body_frame_angular_velocity(b)
-        out["axis"][k] = b.axes()
+        out["velocity"][k] = state["velocity"]
+        out["omega_body"][k] = body_frame_angular_velocity(state)
+        out["axis"][k] = state["orientation"]
         k += 1
         now = _time.monotonic()
         if progress_seconds and now - last_print > progress_seconds:

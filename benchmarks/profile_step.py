@@ -6,8 +6,7 @@
 Times each operation of `Simulation.phases` (the same calls, in the same order, that a run
 makes), so every component the scene assembled is listed with its cost. CPU time
 (time.process_time) rather than wall time, so that a single-threaded profile stays meaningful
-on a shared machine; with more threads it sums over threads. The end-of-step row carries the
-reorder by cell, paid every SORT_EVERY steps: use a multiple of SORT_EVERY steps.
+on a shared machine; with more threads it sums over threads; --wall reports wall time.
 """
 
 import argparse
@@ -27,32 +26,36 @@ def main():
     p.add_argument("--thermostat", default="mbs")
     p.add_argument("--steps", type=int, default=20)
     p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--wall", action="store_true", help="wall time instead of CPU time")
     args = p.parse_args()
     numba.set_num_threads(args.threads)
     warnings.simplefilter("ignore")
     from engine.bench import _scene
     from engine.scene import load_scene
-    from engine.simulation import SORT_EVERY, Simulation
+    from engine.scene import scene_from_dict
+    from engine.simulation import Simulation
 
     if args.scene:
         scene = load_scene(args.scene)
         what = args.scene
     else:
-        scene = _scene(args.box, args.walls, collision=args.collision, thermostat=args.thermostat)
+        scene = scene_from_dict(_scene(args.box, args.walls, collision=args.collision,
+                                       thermostat=args.thermostat))
         what = f"box {args.box}, walls {args.walls}, {args.collision}, thermostat {args.thermostat}"
     sim = Simulation(scene)
-    for _ in range(SORT_EVERY + 1):  # compile, and pass one reorder by cell
+    for _ in range(3):  # compile (or load the cached kernels)
         sim.do_step()
     phases = sim.phases()
+    clock = time.perf_counter if args.wall else time.process_time
     cpu = np.zeros((args.steps, len(phases)))
     for s in range(args.steps):
         for k, (_, phase) in enumerate(phases):
-            t0 = time.process_time()
+            t0 = clock()
             phase(False)
-            cpu[s, k] = time.process_time() - t0
+            cpu[s, k] = clock() - t0
     per_particle = cpu * 1e9 / sim.n_particles
     print(f"{what}: {sim.n_particles} particles, {args.threads} thread(s); "
-          f"CPU ns per particle-step, mean over {args.steps} steps (median in brackets)")
+          f"{'wall' if args.wall else 'CPU'} ns per particle-step, mean over {args.steps} steps (median in brackets)")
     for k, (name, _) in enumerate(phases):
         print(f"  {name:40s} {per_particle[:, k].mean():8.2f}  ({np.median(per_particle[:, k]):.2f})")
     print(f"  {'total':40s} {per_particle.sum(axis=1).mean():8.2f}")

@@ -14,8 +14,8 @@ density 10, α = 130°, with the thermostat, started with a shear wave v_x = A s
     python benchmarks/stability_timestep.py --plot-only
 
 Writes results/stability/timestep.csv and timestep.png. One thread (the machine is shared).
-The periodic reorder of the particles by cell is switched off here (a larger SORT_EVERY): it
-permutes the arrays, and the mean-square displacement needs to follow each particle.
+The engine sorts the particles by cell every step; the mean-square displacement follows each
+particle through its tag (Simulation(track_particles=True)).
 """
 
 import argparse
@@ -45,15 +45,13 @@ NOISE_FLOOR = 0.05  # the fit stops where A(t) falls below this (7 times the the
 
 
 def simulation(collision, dt, seed):
-    import engine.simulation
     from engine.scene import scene_from_dict
     from engine.simulation import Simulation
 
-    engine.simulation.SORT_EVERY = 1 << 40  # keep particle identities (see the module docstring)
     return Simulation(scene_from_dict({
         "box": [L, L, L], "walls": "none",
         "fluid": {"density": DENSITY, "collision": collision, "angle": ANGLE, "dt": dt, "thermostat": "mbs"},
-        "run": {"steps": 1, "seed": seed, "sample_every": 1}}))
+        "run": {"steps": 1, "seed": seed, "sample_every": 1}}), track_particles=True)
 
 
 def measure(collision, dt, seed, steps):
@@ -75,7 +73,8 @@ def measure(collision, dt, seed, steps):
         msd[step] = float(np.mean(np.sum(displacement**2, axis=1)))
         if step == steps:
             break
-        displacement += dt * sim.v[:, 1:]  # streaming moves each particle by h v (no walls, no bodies)
+        # streaming moves each particle by h v (no walls, no bodies); rows follow the cell sort
+        displacement[sim.tags] += dt * sim.v[:, 1:]
         sim.do_step()
     # skip the first 20 % of the decay: the kinetic stress needs a few free flights to build up
     start = int(np.nonzero(amplitude < 0.8 * AMPLITUDE)[0][0])

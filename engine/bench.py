@@ -1,21 +1,28 @@
-"""``python -m engine bench``: cost per particle-step against the memory-bandwidth floor.
+"""``python -m engine bench``: cost per particle-step, beside the memory-bandwidth floor and,
+with ``--against REV``, beside another revision of the engine measured in the same run.
 
-Prints, for each case, the wall time per step (median over blocks of SORT_EVERY steps) in ns per
-particle-step, the bytes of engine arrays per particle, and the ratio to the floor set by
-memory bandwidth: a step must at least read and write every position and velocity once
-(4 x 3 x 8 = 96 bytes per particle in float64), measured against a STREAM-like triad.
+Each case is a scene. Every engine runs in its own process (`_DRIVER`, which needs only
+`engine.scene.scene_from_dict` and `engine.simulation.Simulation`, so that older revisions
+run unchanged); the processes alternate, repeat by repeat, so that both engines see the same
+state of a shared machine. A process builds every case, runs a few warm-up steps (the
+compilation is not timed) and times `steps` steps per case, as wall time per particle-step.
+The figure reported is the median over the repeats. The floor is what a step must at least
+move: every position and velocity read and written once, 96 bytes per particle in float64,
+at the STREAM-like triad bandwidth measured in the same run.
 """
 
+import json
+import os
+import subprocess
+import sys
+import tempfile
 import time
 
-import numba
 import numpy as np
 from numba import njit, prange
 
-from .scene import scene_from_dict
-from .simulation import SORT_EVERY, Simulation
-
 FLOOR_BYTES_PER_PARTICLE = 96.0
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 @njit(parallel=True, cache=True)
@@ -38,7 +45,7 @@ def memory_bandwidth(n=20_000_000, repeats=7):
     return 24.0 * n / min(times) / 1e9
 
 
-def _scene(box, walls, collision="srd+a", thermostat="mbs", density=10, bodies=None):
+def _scene(box, walls, collision="srd+a", thermostat="mbs", density=10, bodies=None, steric=None):
     d = {
         "box": list(box), "walls": "slit" if walls else "none",
         "fluid": {"density": density, "collision": collision, "angle": 130, "dt": 0.02,
@@ -47,7 +54,9 @@ def _scene(box, walls, collision="srd+a", thermostat="mbs", density=10, bodies=N
     }
     if bodies:
         d["bodies"] = bodies
-    return scene_from_dict(d)
+    if steric:
+        d["steric"] = steric
+    return d
 
 
 def pair_bodies(lx, ly, lz, bz=6.0, bx=3.0, theta0=3 * np.pi / 8, dcm=18.0, beta=4.0):
@@ -55,66 +64,127 @@ def pair_bodies(lx, ly, lz, bz=6.0, bx=3.0, theta0=3 * np.pi / 8, dcm=18.0, beta
     alpha0 = 0.5 * (np.pi - theta0)
     return [{"bz": bz, "bx": bx, "B1": 0.05, "beta": beta,
              "position": [lx / 2 + sign * dcm / 2, ly / 2, lz / 2],
-             "orientation": [-sign * np.cos(alpha0), 0.0, np.sin(alpha0)]} for sign in (-1, 1)]
-
-
-def array_bytes(sim):
-    """Bytes held by the simulation's arrays (and its bodies')."""
-    arrays = list(vars(sim).values())
-    if sim.bodies is not None:
-        arrays += list(vars(sim.bodies).values())
-    return sum(v.nbytes for v in arrays if isinstance(v, np.ndarray))
-
-
-def time_case(scene, steps, warmup=3):
-    """Wall time per step in ns per particle-step: the median over blocks of SORT_EVERY steps
-    of each block's mean, so that the periodic reorder by cell is paid in every block."""
-    sim = Simulation(scene)
-    for _ in range(warmup):
-        sim.do_step()
-    nblocks = max(1, round(steps / SORT_EVERY))
-    per_step = []
-    for _ in range(nblocks):
-        t0 = time.perf_counter()
-        for _ in range(SORT_EVERY):
-            sim.do_step()
-        per_step.append((time.perf_counter() - t0) / SORT_EVERY)
-    ns = 1e9 * float(np.median(per_step)) / sim.n_particles
-    return ns, sim.n_particles, array_bytes(sim) / sim.n_particles
+             "orientation": [float(-sign * np.cos(alpha0)), 0.0, float(np.sin(alpha0))]} for sign in (-1, 1)]
 
 
 def bench_cases(quick=False):
+    """(name, scene dict) of every case; `quick`: small boxes, for a smoke test."""
     cube = (16, 16, 16) if quick else (64, 64, 64)
     slit = (36, 7, 36) if quick else (90, 7, 90)
+    sweep = (24, 5, 24)  # the default sweep's slit (config/config.yaml): Lx = Lz = 6 bz, Ly = 5
     cases = [
         ("periodic 64^3, SRD+a, MBS", _scene(cube, False)),
-        ("paper slit 90x7x90, SRD+a, MBS, walls", _scene(slit, True)),
-        ("paper slit + two squirmers (Sec. VI)", _scene(slit, True, bodies=pair_bodies(*slit))),
+        ("paper slit 90x7x90, walls", _scene(slit, True)),
+        ("paper pair slit (two bz=6 bx=3)", _scene(slit, True, bodies=pair_bodies(*slit),
+                                                   steric={"walls": True})),
+        ("sweep slit 24x5x24 (two bz=4 bx=2)", _scene(sweep, True, bodies=pair_bodies(*sweep, bz=4.0, bx=2.0,
+                                                                                    dcm=12.0),
+                                                      steric={"walls": True})),
         # the component ladder: what each piece of the step costs
-        ("  components: SRD", _scene(cube, False, collision="srd", thermostat="none")),
-        ("  components: SRD + MBS", _scene(cube, False, collision="srd", thermostat="mbs")),
-        ("  components: SRD+a", _scene(cube, False, collision="srd+a", thermostat="none")),
+        ("components: SRD", _scene(cube, False, collision="srd", thermostat="none")),
+        ("components: SRD + MBS", _scene(cube, False, collision="srd", thermostat="mbs")),
+        ("components: SRD+a", _scene(cube, False, collision="srd+a", thermostat="none")),
     ]
     sizes = [(16, 16, 16), (24, 24, 24)] if quick else [(22, 22, 22), (47, 47, 47), (100, 100, 100)]
-    cases += [(f"scaling {s[0]}^3, SRD+a, MBS", _scene(s, False)) for s in sizes]
+    cases += [(f"scaling {s[0]}^3 ({10 * s[0] ** 3:.1e} particles)", _scene(s, False)) for s in sizes]
     return cases
 
 
-def run_benchmarks(quick=False, steps=None):
-    threads = numba.get_num_threads()
-    print(f"threads: {threads}")
+# Runs in a child process with cwd = the engine's repository; reads {"cases", "steps",
+# "threads"} as JSON on stdin, prints one JSON line per case.
+_DRIVER = r"""
+import json, sys, time, warnings
+import numpy as np
+req = json.loads(sys.stdin.read())
+import numba
+numba.set_num_threads(min(req["threads"], numba.config.NUMBA_NUM_THREADS))
+from engine.scene import scene_from_dict
+from engine.simulation import Simulation
+def array_bytes(sim):
+    if hasattr(sim, "memory_bytes"):
+        return sim.memory_bytes()
+    arrays = list(vars(sim).values()) + (list(vars(sim.bodies).values()) if sim.bodies is not None else [])
+    return sum(v.nbytes for v in arrays if isinstance(v, np.ndarray))
+for name, d in req["cases"]:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sim = Simulation(scene_from_dict(d))
+    for _ in range(3):
+        sim.do_step()
+    t0 = time.perf_counter()
+    for _ in range(req["steps"]):
+        sim.do_step()
+    wall = time.perf_counter() - t0
+    print(json.dumps({"name": name, "particles": sim.n_particles,
+                      "ns": 1e9 * wall / (req["steps"] * sim.n_particles),
+                      "bytes_per_particle": array_bytes(sim) / sim.n_particles}), flush=True)
+"""
+
+
+def _run_driver(repo, cases, steps, threads):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = repo
+    req = json.dumps({"cases": cases, "steps": steps, "threads": threads})
+    r = subprocess.run([sys.executable, "-c", _DRIVER], input=req, capture_output=True, text=True,
+                       cwd=repo, env=env)
+    if r.returncode != 0:
+        raise RuntimeError(f"bench driver in {repo} failed:\n{r.stderr[-3000:]}")
+    return [json.loads(line) for line in r.stdout.splitlines() if line.startswith("{")]
+
+
+def _worktree(rev):
+    """A checkout of revision `rev` of this repository in a temporary folder."""
+    path = tempfile.mkdtemp(prefix="engine-bench-")
+    subprocess.run(["git", "-C", REPO, "worktree", "add", "--detach", "-f", path, rev], check=True,
+                   capture_output=True, text=True)
+    return path
+
+
+def run_benchmarks(quick=False, steps=None, threads=2, repeats=3, against=None, only=None):
+    """Print the table; returns {"bandwidth_GBps", "floor_ns", "engines": {label: {case: [ns]}}}."""
+    cases = [c for c in bench_cases(quick) if only is None or any(o in c[0] for o in only)]
+    steps = steps or (10 if quick else 20)
     bw = memory_bandwidth(n=2_000_000 if quick else 20_000_000)
     floor_ns = FLOOR_BYTES_PER_PARTICLE / bw
+    engines = {"this engine": REPO}
+    worktree = None
+    if against:
+        worktree = _worktree(against)
+        engines[against] = worktree
+    print(f"threads: {threads}; {repeats} repeats, alternating engines; {steps} timed steps per case")
     print(f"memory bandwidth (triad): {bw:.1f} GB/s -> floor {floor_ns:.2f} ns per particle-step "
-          f"({FLOOR_BYTES_PER_PARTICLE:.0f} bytes)")
-    steps = steps or (SORT_EVERY if quick else 3 * SORT_EVERY)
-    print(f"{'case':42s} {'particles':>10s} {'ns/particle-step':>17s} {'x floor':>8s} {'bytes/particle':>15s}")
-    results = []
-    for name, scene in bench_cases(quick):
-        ns, n, bpp = time_case(scene, steps)
-        results.append((name, n, ns, bpp))
-        print(f"{name:42s} {n:10d} {ns:17.2f} {ns / floor_ns:8.2f} {bpp:15.1f}", flush=True)
-    by_name = {r[0]: r[2] for r in results}
-    ratio = by_name["paper slit + two squirmers (Sec. VI)"] / by_name["paper slit 90x7x90, SRD+a, MBS, walls"]
-    print(f"two squirmers cost {ratio:.2f} x the pure-fluid slit per particle-step")
-    return {"bandwidth_GBps": bw, "floor_ns": floor_ns, "cases": results, "pair_over_slit": ratio}
+          f"({FLOOR_BYTES_PER_PARTICLE:.0f} bytes)", flush=True)
+    times = {label: {} for label in engines}
+    info = {}
+    try:
+        for r in range(repeats):
+            for label, repo in engines.items():
+                for row in _run_driver(repo, cases, steps, threads):
+                    times[label].setdefault(row["name"], []).append(row["ns"])
+                    info[(label, row["name"])] = row
+            print(f"  repeat {r + 1}/{repeats} done", flush=True)
+    finally:
+        if worktree:
+            subprocess.run(["git", "-C", REPO, "worktree", "remove", "--force", worktree], capture_output=True)
+    labels = list(engines)
+    head = f"{'case':38s} {'particles':>10s}" + "".join(f" {lab[:16]:>16s}" for lab in labels)
+    head += f" {'x floor':>8s} {'B/particle':>10s}" + (f" {'ratio':>6s}" if against else "")
+    print(head)
+    medians = {lab: {k: float(np.median(v)) for k, v in times[lab].items()} for lab in labels}
+    for name, _ in cases:
+        first = medians[labels[0]][name]
+        row = info[(labels[0], name)]
+        line = f"{name:38s} {row['particles']:10d}" + "".join(f" {medians[lab][name]:16.2f}" for lab in labels)
+        line += f" {first / floor_ns:8.2f} {row['bytes_per_particle']:10.1f}"
+        if against:
+            line += f" {medians[labels[1]][name] / first:6.2f}"
+        print(line)
+    m = medians[labels[0]]
+    periodic = m.get("periodic 64^3, SRD+a, MBS")
+    if periodic:
+        for name in ("paper slit 90x7x90, walls", "sweep slit 24x5x24 (two bz=4 bx=2)"):
+            if name in m:
+                print(f"{name} / periodic: {m[name] / periodic:.2f}")
+    if "paper pair slit (two bz=6 bx=3)" in m and "paper slit 90x7x90, walls" in m:
+        print(f"pair slit / slit: {m['paper pair slit (two bz=6 bx=3)'] / m['paper slit 90x7x90, walls']:.2f}")
+    return {"bandwidth_GBps": bw, "floor_ns": floor_ns, "engines": times}

@@ -9,7 +9,7 @@ integrated as two half steps (paper Sec. IV A).
 
 import numpy as np
 
-from . import rigid_body, steric
+from . import coupling, rigid_body, steric
 
 
 class Bodies:
@@ -42,6 +42,7 @@ class Bodies:
         self.W_half = np.zeros((nb, 3))
         self.D_half = self.frames()
         self.D_new = self.frames()
+        self.end_step()
 
     # --- frames ----------------------------------------------------------------------------
 
@@ -85,6 +86,25 @@ class Bodies:
         self._half_step(0.5 * h)
         self.D_new = self.frames()
 
+    def fill_pack(self, pack):
+        """Write the state the fluid's kernels read into pack (nb, coupling.NPACK)."""
+        pack[:, coupling.P_C:coupling.P_C + 3] = self.C
+        pack[:, coupling.P_D:coupling.P_D + 9] = self.D_new.reshape(self.n, 9)
+        pack[:, coupling.P_C_HALF:coupling.P_C_HALF + 3] = self.C_half
+        pack[:, coupling.P_D_HALF:coupling.P_D_HALF + 9] = self.D_half.reshape(self.n, 9)
+        pack[:, coupling.P_U_HALF:coupling.P_U_HALF + 3] = self.U_half
+        pack[:, coupling.P_W_HALF:coupling.P_W_HALF + 3] = self.W_half
+        pack[:, coupling.P_U:coupling.P_U + 3] = self.U
+        pack[:, coupling.P_W:coupling.P_W + 3] = self.angular_velocity()
+        pack[:, coupling.P_BZ] = self.geom[:, 0]
+        pack[:, coupling.P_BX] = self.geom[:, 1]
+        pack[:, coupling.P_B1] = self.geom[:, 2]
+        pack[:, coupling.P_B2] = self.geom[:, 3]
+
+    def end_step(self):
+        """Keep the state at the end of the step's collision: what samples report."""
+        self._at_step_end = (self.C.copy(), self.U.copy(), self.q.copy(), self.L.copy())
+
     def receive(self, transfer):
         """Add momentum and angular momentum (nb, 6) received from the fluid."""
         self.U += transfer[:, :3] / self.mass[:, None]
@@ -117,9 +137,16 @@ class Bodies:
     def momentum(self):
         return (self.mass[:, None] * self.U).sum(axis=0)
 
+    def sampled_momentum(self):
+        return (self.mass[:, None] * self._at_step_end[1]).sum(axis=0)
+
     def sample(self):
-        return {"position": self.C.copy(), "orientation": self.axes(), "velocity": self.U.copy(),
-                "angular_velocity": self.angular_velocity(), "quaternion": self.q.copy()}
+        """Position, axis, velocity, angular velocity and quaternion at the end of the last
+        step's collision (the current state is already on its way through the next step)."""
+        C, U, q, L = self._at_step_end
+        return {"position": C.copy(), "orientation": rigid_body.body_axes(q), "velocity": U.copy(),
+                "angular_velocity": rigid_body.angular_velocities_lab(q, L, self.inertia),
+                "quaternion": q.copy()}
 
     def state_arrays(self):
         return {"body_C": self.C, "body_U": self.U, "body_q": self.q, "body_L": self.L,
@@ -128,3 +155,4 @@ class Bodies:
     def restore(self, arrays):
         for name in ("C", "U", "q", "L", "F", "T"):
             setattr(self, name, np.array(arrays["body_" + name], dtype=np.float64))
+        self.D_new = self.frames()

@@ -1,50 +1,18 @@
-"""The collision-cell grid: random grid shift, cell indices, and the counting sort by cell.
+"""The random grid shift of a step, and the counting sort that keeps particles in cell order.
 
-Cells are cubes of side a = 1. Every step the whole grid is shifted by a vector s drawn
-uniformly in [0, 1)^3 (Ihle & Kroll's remedy for the broken Galilean invariance when the
-mean free path is short). A particle at r lies in the cell floor(r - s).
-
-Along y a slit (walls at y = 0 and y = Ly) has Ly + 1 cell layers: layer j covers
-[j - 1 + s_y, j + s_y), so the first and last layers are cut by the walls. A periodic
-direction of length L has L layers and wraps.
-
-Cell numbers run x fastest: c = (iz * ncy + iy) * ncx + ix.
-
-The sort is a stable counting sort. Particles are split into `nranges` contiguous index
-ranges (one per thread); each range counts its own histogram, so no two threads write
-the same counter, and because the sort is stable the result is the same permutation
-for any number of ranges: the run does not depend on the thread count.
+The particles are stored in the cell order of the current step's shifted grid (the grid
+itself: `geometry`). The fluid pass counts, per thread range of particles, how many of them
+land in each cell of the next grid (`counts[t, c]`); `sort_by_cell` turns the counts into
+the next grid's cell starts and moves every particle there. The sort is stable: the
+particles of a cell keep their relative order, so the result is one permutation whatever
+the number of ranges, and a run does not depend on the thread count.
 """
 
-import math
-
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, uint64
 
 from . import rng
-
-
-CHUNK = 16384  # particles per fixed work chunk; thread ranges are whole chunks
-
-
-@njit(cache=True, inline="always")
-def index_range(t, nranges, n):
-    """Particles [lo, hi) of range t: whole chunks, so that a chunk never has two owners."""
-    nchunks = (n + CHUNK - 1) // CHUNK
-    lo = min(n, (t * nchunks // nranges) * CHUNK)
-    hi = min(n, ((t + 1) * nchunks // nranges) * CHUNK)
-    return lo, hi
-
-
-class CellGrid:
-    """Shape of the cell grid of a box (integers in cells) with or without slit walls."""
-
-    def __init__(self, box, walls):
-        self.box = np.asarray(box, dtype=np.float64)
-        self.walls = bool(walls)
-        lx, ly, lz = (int(b) for b in box)
-        self.shape = (lx, ly + 1 if self.walls else ly, lz)  # (ncx, ncy, ncz)
-        self.ncells = self.shape[0] * self.shape[1] * self.shape[2]
+from .geometry import cell_of, wrap_into
 
 
 @njit(cache=True)
@@ -56,42 +24,29 @@ def grid_shift(seed, step):
     return s
 
 
-@njit(cache=True, inline="always")
-def cell_of(x0, x1, x2, s, ncx, ncy, ncz, walls):
-    """Cell number of a position under the grid shift s."""
-    # x in [0, L) and s in [0, 1): x - s + 1 > 0, so truncation is the floor, and the only
-    # periodic image needed is layer -1 -> L - 1
-    ix = int(x0 - s[0] + 1.0) - 1
-    if ix < 0:
-        ix += ncx
-    elif ix >= ncx:  # x just below L rounds up when 1 is added
-        ix -= ncx
-    iz = int(x2 - s[2] + 1.0) - 1
-    if iz < 0:
-        iz += ncz
-    elif iz >= ncz:
-        iz -= ncz
-    iy = int(x1 - s[1] + 1.0)  # layer j covers [j - 1 + s, j + s)
-    if walls:
-        if iy >= ncy:  # y == Ly exactly with s == 0
-            iy = ncy - 1
-    else:
-        iy -= 1
-        if iy < 0:
-            iy += ncy
-        elif iy >= ncy:
-            iy -= ncy
-    return (iz * ncy + iy) * ncx + ix
+@njit(cache=True, parallel=True)
+def into_grid_frame(p, geom, shift, bounds, counts):
+    """Wrap positions p[:, 0:3] (anywhere) into the frame of the grid shifted by `shift`, and
+    count them: counts[t, c] = how many particles bounds[t] .. bounds[t + 1] - 1 lie in cell c."""
+    s0, s1, s2 = shift[0], shift[1], shift[2]
+    for t in prange(counts.shape[0]):
+        for i in range(bounds[t], bounds[t + 1]):
+            p[i, 0] = wrap_into(p[i, 0], s0, geom.lx)
+            if not geom.walls:
+                p[i, 1] = wrap_into(p[i, 1], s1, geom.ly)
+            p[i, 2] = wrap_into(p[i, 2], s2, geom.lz)
+            counts[t, cell_of(p[i, 0], p[i, 1], p[i, 2], s0, s1, s2, geom)] += 1
 
 
 @njit(cache=True, parallel=True)
-def build_cell_lists(cell, counts, cell_start, perm):
-    """Stable counting sort: perm lists the particles of cell c in cell_start[c]:cell_start[c+1].
+def sort_by_cell(src, dst, bounds, counts, cell_start, geom, shift):
+    """Move the particles of src (n, 6: position, velocity; a 7th column, a tag, goes along) into dst in the cell order of the
+    grid shifted by `shift` (positions already in its frame).
 
-    `counts` (nranges, ncells) holds each index range's histogram on entry (filled by the
-    binning pass) and is zeroed on exit, ready for the next step.
+    bounds[t] .. bounds[t + 1] are the particles that range t counted into counts[t]; on
+    exit cell_start[c] .. cell_start[c + 1] are the particles of cell c in dst, and counts
+    is zero again.
     """
-    n = cell.shape[0]
     nranges, ncells = counts.shape
     # exclusive prefix over (cell, range): range t of cell c starts after all earlier cells
     # and after ranges < t of the same cell
@@ -103,22 +58,16 @@ def build_cell_lists(cell, counts, cell_start, perm):
             counts[t, c] = total
             total += k
     cell_start[ncells] = total
+    s0, s1, s2 = shift[0], shift[1], shift[2]
+    columns = src.shape[1]  # 6, or 7 with a particle tag (Simulation(track_particles=True))
     for t in prange(nranges):
-        lo, hi = index_range(t, nranges, n)
-        for i in range(lo, hi):
-            c = cell[i]
+        for i in range(uint64(bounds[t]), uint64(bounds[t + 1])):
+            c = cell_of(src[i, 0], src[i, 1], src[i, 2], s0, s1, s2, geom)
             k = counts[t, c]
-            perm[k] = i
             counts[t, c] = k + 1
+            for a in range(6):
+                dst[k, a] = src[i, a]
+            if columns > 6:
+                dst[k, 6] = src[i, 6]
     for t in prange(nranges):
         counts[t, :] = 0
-
-
-@njit(cache=True, parallel=True)
-def gather(perm, src, dst):
-    """dst[k] = src[perm[k]]: rows into cell order, so that cells are contiguous in memory."""
-    for k in prange(perm.shape[0]):
-        i = perm[k]
-        dst[k, 0] = src[i, 0]
-        dst[k, 1] = src[i, 1]
-        dst[k, 2] = src[i, 2]

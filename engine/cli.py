@@ -25,9 +25,14 @@ def _parser():
     run.add_argument("--resume", action="store_true", help="continue from the checkpoint")
     run.add_argument("--quiet", action="store_true", help="no progress output")
     bench = sub.add_parser("bench", help="measure ns per particle-step and memory bandwidth")
-    bench.add_argument("--threads", type=int, default=None)
+    bench.add_argument("--threads", type=int, default=2, help="numba threads per engine (default 2)")
     bench.add_argument("--quick", action="store_true", help="small boxes, for a smoke test")
-    bench.add_argument("--steps", type=int, default=None, help="timed steps per case")
+    bench.add_argument("--steps", type=int, default=None, help="timed steps per case and repeat")
+    bench.add_argument("--repeats", type=int, default=3, help="repeats, alternating the engines (median)")
+    bench.add_argument("--against", metavar="REV", default=None,
+                       help="also bench git revision REV (a temporary worktree), alternating with this one")
+    bench.add_argument("--only", nargs="+", metavar="TEXT", default=None,
+                       help="only the cases whose name contains one of these")
     return p
 
 
@@ -54,8 +59,13 @@ def main(argv=None):
         return _run(args)
     from .bench import run_benchmarks
 
-    _set_threads(args.threads)
-    run_benchmarks(quick=args.quick, steps=args.steps)
+    if args.threads < 1 or args.repeats < 1:
+        return _fail(f"--threads = {args.threads}, --repeats = {args.repeats}: both must be at least 1")
+    try:
+        run_benchmarks(quick=args.quick, steps=args.steps, threads=args.threads, repeats=args.repeats,
+                       against=args.against, only=args.only)
+    except RuntimeError as err:
+        return _fail(err)
     return 0
 
 

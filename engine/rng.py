@@ -15,6 +15,8 @@ import math
 import numpy as np
 from numba import njit, uint32, uint64
 
+from .intrinsics import log_approx, sqrt
+
 # Purposes: one key per use, so that no two uses ever share a counter.
 GRID_SHIFT = 1
 ROTATION_AXIS = 2
@@ -149,6 +151,18 @@ def _normal_beyond_rectangle(word, seed, purpose, step, index, draw, slot):
 
 
 @njit(cache=True, inline="always")
+def normal_rectangle(word):
+    """The ziggurat's common case (98.8 %): (x, True) if `word` falls inside its layer's
+    rectangle, else (anything, False) and `normal_from_word` finishes the draw."""
+    i = word & uint32(255)
+    x = float(word >> uint32(9)) * _TWO_M23 * ZIG_X[i]
+    ok = x < ZIG_X[i + 1]
+    if (word >> uint32(8)) & uint32(1):
+        x = -x
+    return x, ok
+
+
+@njit(cache=True, inline="always")
 def normal_from_word(word, seed, purpose, step, index, draw, slot):
     """A standard normal number from `word`, word `slot` (0-3) of the block at
     (seed, purpose, step, index, draw): the block's key, for the rare extra draws."""
@@ -184,13 +198,57 @@ def normal2(seed, purpose, step, index, draw):
 
 
 @njit(cache=True, inline="always")
+def sphere_point_try(a, b):
+    """Marsaglia's (1972) direction from two words, without trigonometric functions.
+
+    (u1, u2) uniform in the square [-1, 1]^2 is kept if it falls inside the unit disc
+    (s = u1^2 + u2^2 < 1, probability pi/4); then (2 u1 sqrt(1 - s), 2 u2 sqrt(1 - s), 1 - 2 s)
+    is uniform on the sphere. Returns (n0, n1, n2, accepted).
+    """
+    u1 = 2.0 * unit_from_word(a) - 1.0
+    u2 = 2.0 * unit_from_word(b) - 1.0
+    s = u1 * u1 + u2 * u2
+    root = 2.0 * sqrt(max(1.0 - s, 0.0))
+    return u1 * root, u2 * root, 1.0 - 2.0 * s, s < 1.0
+
+
+@njit(cache=True)
 def unit_vector(seed, purpose, step, index, draw):
-    """A direction drawn uniformly on the unit sphere."""
-    u1, u2 = uniform2(seed, purpose, step, index, draw)
-    cos_t = 2.0 * u1 - 1.0
-    sin_t = math.sqrt(max(0.0, 1.0 - cos_t * cos_t))
-    phi = 2.0 * math.pi * u2
-    return sin_t * math.cos(phi), sin_t * math.sin(phi), cos_t
+    """A direction drawn uniformly on the unit sphere (Marsaglia 1972).
+
+    Each Philox block gives two tries (words 0-1, then 2-3) at counters draw, draw + 1, ...;
+    `unit_vector_two_blocks` is the vectorisable part: the same value whenever it accepts.
+    """
+    while True:
+        r0, r1, r2, r3 = philox4x32(index, step, draw, 0, seed, purpose)
+        n0, n1, n2, ok = sphere_point_try(r0, r1)
+        if ok:
+            return n0, n1, n2
+        n0, n1, n2, ok = sphere_point_try(r2, r3)
+        if ok:
+            return n0, n1, n2
+        draw += 1
+
+
+@njit(cache=True, inline="always")
+def _pick(ok, a, b):
+    return (a[0] if ok else b[0]), (a[1] if ok else b[1]), (a[2] if ok else b[2])
+
+
+@njit(cache=True, inline="always")
+def unit_vector_two_blocks(seed, purpose, step, index):
+    """`unit_vector(..., draw=0)` from its first two blocks (four tries), branch-free;
+    accepted is False (probability (1 - pi/4)^4 = 0.2 %) when it needs more blocks."""
+    r0, r1, r2, r3 = philox4x32(index, step, 0, 0, seed, purpose)
+    q0, q1, q2, q3 = philox4x32(index, step, 1, 0, seed, purpose)
+    a0, a1, a2, ok_a = sphere_point_try(r0, r1)
+    b0, b1, b2, ok_b = sphere_point_try(r2, r3)
+    c0, c1, c2, ok_c = sphere_point_try(q0, q1)
+    e0, e1, e2, ok_e = sphere_point_try(q2, q3)
+    c = _pick(ok_c, (c0, c1, c2), (e0, e1, e2))
+    b = _pick(ok_b, (b0, b1, b2), c)
+    a = _pick(ok_a, (a0, a1, a2), b)
+    return a[0], a[1], a[2], ok_a | ok_b | ok_c | ok_e
 
 
 @njit(cache=True)
@@ -220,10 +278,53 @@ def gamma(shape, seed, purpose, step, index, first_draw):
         if t <= 0.0:
             continue
         v = t * t * t
-        if math.log(u3) < 0.5 * x * x + d - d * v + d * math.log(v):
+        # the squeeze accepts ~90 % without a logarithm; it lies inside the exact region
+        if u3 < 1.0 - GAMMA_SQUEEZE * (x * x) * (x * x) or \
+                math.log(u3) < 0.5 * x * x + d - d * v + d * math.log(v):
             if boost_u > 0.0:
                 return d * v * boost_u ** (1.0 / (shape - 1.0))
             return d * v
+
+
+GAMMA_SQUEEZE = 0.0331  # Marsaglia & Tsang's squeeze: accept if u < 1 - 0.0331 x^4
+
+
+@njit(cache=True, inline="always")
+def gamma_first_try(shape, w0, w2):
+    """`gamma(shape >= 1, ...)` from its first block's words 0 and 2, vectorisable:
+    (value, True) if the first attempt is accepted (the value `gamma` returns then, up to
+    rounding), (anything, False) if the ziggurat's rectangle missed, the attempt is rejected,
+    or the logarithmic test is too close to call with `log_approx`'s error bound."""
+    d = shape - 1.0 / 3.0
+    c = 1.0 / sqrt(9.0 * d)
+    x, ok = normal_rectangle(w0)
+    u = unit_from_word(w2)
+    t = 1.0 + c * x
+    ok = ok & (t > 1e-100)  # (a v below the normal range would defeat log_approx)
+    t = t if ok else 1.0
+    v = t * t * t
+    x2 = x * x
+    squeeze = u < 1.0 - GAMMA_SQUEEZE * x2 * x2
+    lhs = log_approx(u)
+    log_v = log_approx(v)
+    rhs = 0.5 * x2 + d - d * v + d * log_v
+    tolerance = 1e-12 * (1.0 + abs(lhs) + 0.5 * x2 + d * (1.0 + v + abs(log_v)))
+    return d * v, ok & (squeeze | (lhs < rhs - tolerance))
+
+
+@njit(cache=True, inline="always")
+def poisson_from_uniform(u, mean, exp_minus_mean):
+    """Inversion of the Poisson(mean) distribution at the uniform u, given exp(-mean)."""
+    k = 0
+    prob = exp_minus_mean
+    cum = exp_minus_mean
+    while u > cum and k < 1000:
+        k += 1
+        prob *= mean / k
+        cum += prob
+        if prob < 1e-300:  # past any double's resolution of the tail
+            break
+    return k
 
 
 @njit(cache=True)
@@ -232,20 +333,8 @@ def poisson(mean, seed, purpose, step, index, first_draw):
 
     Returns (count, next_draw): the caller continues its own draws from next_draw.
     """
-    draw = first_draw
-    target = math.exp(-mean)
-    k = 0
-    prob = target
-    cum = target
-    u, _ = uniform2(seed, purpose, step, index, draw)
-    draw += 1
-    while u > cum and k < 1000:
-        k += 1
-        prob *= mean / k
-        cum += prob
-        if prob < 1e-300:  # past any double's resolution of the tail
-            break
-    return k, draw
+    u, _ = uniform2(seed, purpose, step, index, first_draw)
+    return poisson_from_uniform(u, mean, math.exp(-mean)), first_draw + 1
 
 
 @njit(cache=True)

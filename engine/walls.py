@@ -11,7 +11,7 @@ Two ingredients make the walls no-slip:
   wall slips. Their positions matter for SRD+a (inertia tensor), so they are explicit
   points, drawn anew every step as a Poisson process of the fluid density in the wall
   region (expected count density x wall volume of the cell). Their velocity change is
-  discarded: the wall is infinitely heavy.
+  discarded: the wall is infinitely heavy. They exist only as terms of their cell's sums.
 """
 
 import math
@@ -20,77 +20,73 @@ from numba import njit
 
 from . import rng
 from .cell_sums import add_particle
+from .geometry import wall_part
 
 
 @njit(cache=True, inline="always")
-def bounce_back(x, v, i, h, f0, f1, f2, ly):
+def bounce_back(x0, x1, x2, v0, v1, v2, h, f0, f2, ly):
     """Resolve a crossing of y = 0 or y = Ly during the step just streamed.
 
-    On entry x[i] is the free-flight end point from x0 = x[i] - v0 h - f h^2/2 with the
-    start velocity v0 = v[i] - f h (the force f lies in the x-z plane; the scene rejects a
-    force along y with walls, so the flight along y is straight). The crossing time t*
-    follows from the straight flight along y; at t* the velocity is reversed.
+    (x, v) is the free-flight end point and velocity, from the start velocity v - f h (the
+    force f lies in the x-z plane: a force along y is refused with walls, so the flight along
+    y is straight). At the crossing time t*, from the straight flight along y, the velocity
+    is reversed; the particle flies on for h - t*. Returns the new (x, v).
     """
-    y = x[i, 1]
-    if y >= 0.0 and y <= ly:
-        return
-    vy = v[i, 1]  # unchanged by the force (f1 == 0)
-    wall = 0.0 if y < 0.0 else ly
-    y_start = y - vy * h
-    t_hit = (wall - y_start) / vy  # in [0, h]
+    wall = 0.0 if x1 < 0.0 else ly
+    y_start = x1 - v1 * h
+    t_hit = (wall - y_start) / v1  # in [0, h]
     rest = h - t_hit
-    for a in range(3):
-        f = f0 if a == 0 else (f1 if a == 1 else f2)
-        v0 = v[i, a] - f * h
-        x_hit = x[i, a] - v0 * h - 0.5 * f * h * h + v0 * t_hit + 0.5 * f * t_hit * t_hit
-        v_hit = -(v0 + f * t_hit)
-        x[i, a] = x_hit + v_hit * rest + 0.5 * f * rest * rest
-        v[i, a] = v_hit + f * rest
+    # x and z: uniformly accelerated by f, reversed at t*
+    a0 = v0 - f0 * h
+    xh0 = x0 - a0 * h - 0.5 * f0 * h * h + a0 * t_hit + 0.5 * f0 * t_hit * t_hit
+    vh0 = -(a0 + f0 * t_hit)
+    a2 = v2 - f2 * h
+    xh2 = x2 - a2 * h - 0.5 * f2 * h * h + a2 * t_hit + 0.5 * f2 * t_hit * t_hit
+    vh2 = -(a2 + f2 * t_hit)
+    y = wall - v1 * rest  # reversed along y
     # guard against round-off leaving the particle a hair outside
-    if x[i, 1] < 0.0:
-        x[i, 1] = 0.0
-    elif x[i, 1] > ly:
-        x[i, 1] = ly
+    if y < 0.0:
+        y = 0.0
+    elif y > ly:
+        y = ly
+    return (xh0 + vh0 * rest + 0.5 * f0 * rest * rest, y, xh2 + vh2 * rest + 0.5 * f2 * rest * rest,
+            vh0 + f0 * rest, -v1, vh2 + f2 * rest)
 
 
-@njit(cache=True, inline="always")
-def wall_fraction(iy, shift_y, ly):
-    """Fraction of cell layer iy (covering [iy - 1 + s_y, iy + s_y)) that lies inside a wall."""
-    lo = iy - 1 + shift_y
-    hi = lo + 1.0
-    inside = min(hi, ly) - max(lo, 0.0)
-    if inside < 0.0:
-        inside = 0.0
-    return 1.0 - inside
-
-
-@njit(cache=True, inline="always")
-def accumulate_wall_ghosts(acc, cell, iy, shift_y, ly, density, kT, seed, step):
-    """Add the ghost particles of a cut cell to the cell's collision sums `acc`.
+@njit(cache=True, fastmath={"contract"})
+def add_wall_ghosts(s, j, stride, c, iy, shift_y, geom, density, kT, seed, step, exp_minus_mean):
+    """Add the ghost particles of cut cell c (layer iy) to the sums of column j.
 
     A Poisson(density x wall volume) number of points, uniform in the wall part of the cell,
     with Maxwell-Boltzmann velocities of zero mean: a Poisson process of the fluid density in
-    the wall region. Positions are in the cell's local coordinates u in [0, 1)^3; the wall
-    part is u_y in [0, -lo) below y = 0 and [Ly - lo, 1) above y = Ly (lo = layer bottom).
+    the wall region. Positions are in the cell's local coordinates u in [0, 1)^3 (the wall
+    part of the layer: `geometry.wall_part`). Every cell of a layer has the same wall volume,
+    so exp(-mean) comes in per layer.
     """
-    lo = iy - 1 + shift_y
-    if lo < 0.0:
-        u_lo, u_hi = 0.0, min(1.0, -lo)
-    else:
-        u_lo, u_hi = max(0.0, ly - lo), 1.0
+    u_lo, u_hi = wall_part(iy, shift_y, geom)
     width = u_hi - u_lo
     if width <= 0.0:
         return
-    count, draw = rng.poisson(density * width, seed, rng.WALL_GHOSTS, step, cell, 0)
+    u, _ = rng.uniform2(seed, rng.WALL_GHOSTS, step, c, 0)
+    count = rng.poisson_from_uniform(u, density * width, exp_minus_mean)
     sd = math.sqrt(kT)
+    draw = 1
     for _ in range(count):
         # position from three words of one block, the velocity's three normals (ziggurat)
         # from its fourth word and two of the next block's
-        r0, r1, r2, r3 = rng.words4(seed, rng.WALL_GHOSTS, step, cell, draw)
-        s0, s1, _, _ = rng.words4(seed, rng.WALL_GHOSTS, step, cell, draw + 1)
-        w0 = rng.normal_from_word(r3, seed, rng.WALL_GHOSTS, step, cell, draw, 3)
-        w1 = rng.normal_from_word(s0, seed, rng.WALL_GHOSTS, step, cell, draw + 1, 0)
-        w2 = rng.normal_from_word(s1, seed, rng.WALL_GHOSTS, step, cell, draw + 1, 1)
-        add_particle(acc, rng.unit_from_word(r0), u_lo + width * rng.unit_from_word(r1),
+        r0, r1, r2, r3 = rng.words4(seed, rng.WALL_GHOSTS, step, c, draw)
+        q0, q1, _, _ = rng.words4(seed, rng.WALL_GHOSTS, step, c, draw + 1)
+        w0 = rng.normal_from_word(r3, seed, rng.WALL_GHOSTS, step, c, draw, 3)
+        w1 = rng.normal_from_word(q0, seed, rng.WALL_GHOSTS, step, c, draw + 1, 0)
+        w2 = rng.normal_from_word(q1, seed, rng.WALL_GHOSTS, step, c, draw + 1, 1)
+        add_particle(s, j, stride, rng.unit_from_word(r0), u_lo + width * rng.unit_from_word(r1),
                      rng.unit_from_word(r2), sd * w0, sd * w1, sd * w2)
         draw += 2
+
+
+@njit(cache=True)
+def layer_exp_minus_mean(shift_y, geom, density):
+    """exp(-density x wall volume) of the bottom and top layers' cells (Poisson's p(0))."""
+    lo0, hi0 = wall_part(0, shift_y, geom)
+    lo1, hi1 = wall_part(geom.ncy - 1, shift_y, geom)
+    return math.exp(-density * max(hi0 - lo0, 0.0)), math.exp(-density * max(hi1 - lo1, 0.0))

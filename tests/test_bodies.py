@@ -11,7 +11,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from engine import cells, coupling
+from engine import coupling, geometry
 from engine.simulation import Simulation
 
 from conftest import make_scene
@@ -47,16 +47,18 @@ def test_listed_cells_cover_every_point_of_every_body():
     sim = Simulation(_pair_scene())
     b = sim.bodies
     shift = np.array([0.37, 0.81, 0.05])
-    ncx, ncy, ncz = sim.grid.shape
-    skip = np.zeros(sim.grid.ncells, dtype=np.uint8)
-    listed = np.empty(sim.grid.ncells, dtype=np.int64)
-    n = coupling.mark_body_cells(b.C, b.frames(), b.geom, shift, ncx, ncy, ncz, False, skip, listed)
+    g = sim.geometry
+    flags = np.zeros(g.ncells, dtype=np.uint8)
+    listed = np.empty(g.ncells, dtype=np.int64)
+    pack = np.zeros((b.n, coupling.NPACK))
+    b.fill_pack(pack)
+    n = coupling.mark_body_cells(pack, *shift, g, flags, listed)
     rng = np.random.default_rng(4)
     pts = rng.uniform(0, 1, (200_000, 3)) * sim.box
     inside = pts[b.inside(pts)]
     assert len(inside) > 1000
-    cell_of = np.array([cells.cell_of(p[0], p[1], p[2], shift, ncx, ncy, ncz, False) for p in inside])
-    assert np.all(skip[cell_of] == 1)
+    cell_of = np.array([geometry.cell_of_box_position(p[0], p[1], p[2], *shift, g) for p in inside])
+    assert np.all(flags[cell_of] == 1)
     assert np.all(np.diff(listed[:n]) > 0)  # ascending: a fixed reduction order
 
 
@@ -117,8 +119,14 @@ def test_temperature_sample_counts_only_cells_with_fluid():
     sim = Simulation(_pair_scene(thermostat="mbs"))
     for _ in range(3):
         sim.do_step()
-    sim.do_step(sample=True)
-    empty = np.diff(sim.cell_start) == 0
+    for name, operation in sim.phases():
+        operation(True)
+        if name.startswith("collide body cells"):
+            break
+    now = sim._body_cells_now
+    listed = now.cells[:now.n]
+    empty = sim.cell_start[listed + 1] == sim.cell_start[listed]
     assert empty.sum() > 10  # the bodies' interiors hold no fluid
-    assert np.all(sim.cell_dof[empty] == 0.0)
-    assert np.all(sim.cell_e2[empty] == 0.0)
+    assert np.all(now.heat[:now.n][empty] == 0.0)
+    fluid_cells = now.heat[:now.n][~empty]
+    assert np.all(fluid_cells[:, 1] >= 0.0) and np.mean(fluid_cells[:, 1] > 0.0) > 0.9

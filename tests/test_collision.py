@@ -4,41 +4,23 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from engine import cells, collision, streaming
 from engine.simulation import Simulation
 
 from conftest import make_scene
 
 
-def _stream_and_sort(sim):
-    """Do the parts of a step before the collision; return the grid shift."""
-    shift = cells.grid_shift(sim.seed, sim.step)
-    ncx, ncy, ncz = sim.grid.shape
-    v3, m33, g4 = sim._no_bodies
-    streaming.stream_and_bin(sim.x, sim.v, sim.dt, sim.force, sim.box, sim.walls, shift,
-                             ncx, ncy, ncz, sim.cell, sim.counts, sim.profile_partial,
-                             0, v3, m33, v3, m33, v3, v3, g4, sim.transfer_stream)
-    cells.build_cell_lists(sim.cell, sim.counts, sim.cell_start, sim.perm)
-    return shift
-
-
-def _collide(sim, shift):
-    ncx, ncy, _ = sim.grid.shape
-    collision.collide(sim.x, sim.v, sim.perm, sim.cell_start, shift, ncx, ncy, sim.box,
-                      sim.walls, sim.angular, sim.thermostat, sim.cos_a, sim.sin_a,
-                      sim.density, sim.kT, sim.seed, sim.step, False, sim.cell_e2, sim.cell_dof, sim.skip)
-
-
-def _cell_moments(sim, shift, v):
-    """Per cell: momentum, angular momentum about the cell's centre of mass, kinetic energy.
+def _cell_moments(sim, v):
+    """Per cell of the current grid: momentum, angular momentum about the cell's centre of
+    mass, kinetic energy.
 
     Positions are unwrapped across periodic faces independently of the engine: a particle
     belongs to the cell floor(x - s) (mod L), and its image nearest to that cell is used.
     """
-    ncx, ncy, ncz = sim.grid.shape
+    ncx, ncy, _ = sim.geometry.ncx, sim.geometry.ncy, sim.geometry.ncz
+    shift = sim.grid_shift
     out = []
-    for c in range(sim.grid.ncells):
-        idx = sim.perm[sim.cell_start[c]:sim.cell_start[c + 1]]
+    for c in range(sim.geometry.ncells):
+        idx = np.arange(sim.cell_start[c], sim.cell_start[c + 1])
         if len(idx) == 0:
             out.append((np.zeros(3), np.zeros(3), 0.0))
             continue
@@ -54,12 +36,24 @@ def _cell_moments(sim, shift, v):
     return out
 
 
+def test_cells_hold_the_particles_of_their_shifted_grid():
+    """The storage is in cell order: the rows of cell c are its particles, c = floor(x - s)."""
+    sim = Simulation(make_scene(box=(5, 4, 6), collision="srd+a"))
+    for _ in range(3):
+        sim.do_step()
+    g, s = sim.geometry, sim.grid_shift
+    i = np.floor(np.mod(sim.x - s, sim.box)).astype(int)
+    expected = (i[:, 2] * g.ncy + i[:, 1]) * g.ncx + i[:, 0]
+    owner = np.repeat(np.arange(g.ncells), np.diff(sim.cell_start))
+    assert np.array_equal(owner, expected)
+
+
 @pytest.mark.parametrize("rule", ["srd", "srd+a"])
 def test_total_momentum_conserved_every_step(rule):
     sim = Simulation(make_scene(box=(6, 5, 7), collision=rule))
     sim.v += np.array([0.3, -0.2, 0.1])  # a nonzero total momentum to compare against
     p0 = sim.momentum()
-    for _ in range(25):  # crosses a reorder by cell (every 20 steps)
+    for _ in range(25):
         sim.do_step()
         p = sim.momentum()
         assert np.linalg.norm(p - p0) <= 1e-12 * np.linalg.norm(p0)
@@ -70,10 +64,9 @@ def test_srd_plus_a_conserves_angular_momentum_of_every_cell():
     sim = Simulation(make_scene(box=(3, 4, 5), collision="srd+a", density=6))
     for _ in range(3):
         sim.do_step()
-    shift = _stream_and_sort(sim)
-    before = _cell_moments(sim, shift, sim.v.copy())
-    _collide(sim, shift)
-    after = _cell_moments(sim, shift, sim.v)
+    before = _cell_moments(sim, sim.v.copy())
+    sim.collide_in_place()
+    after = _cell_moments(sim, sim.v)
     changed = 0
     for (p0, L0, e0), (p1, L1, e1) in zip(before, after):
         assert np.allclose(p1, p0, rtol=0, atol=1e-12)
@@ -84,10 +77,9 @@ def test_srd_plus_a_conserves_angular_momentum_of_every_cell():
 
 def test_plain_srd_conserves_energy_of_every_cell_but_not_angular_momentum():
     sim = Simulation(make_scene(box=(4, 4, 4), collision="srd"))
-    shift = _stream_and_sort(sim)
-    before = _cell_moments(sim, shift, sim.v.copy())
-    _collide(sim, shift)
-    after = _cell_moments(sim, shift, sim.v)
+    before = _cell_moments(sim, sim.v.copy())
+    sim.collide_in_place()
+    after = _cell_moments(sim, sim.v)
     dL = [np.linalg.norm(a[1] - b[1]) for a, b in zip(after, before)]
     for (p0, _, e0), (p1, _, e1) in zip(before, after):
         assert np.allclose(p1, p0, atol=1e-12)
@@ -102,13 +94,11 @@ def test_sparse_cells_stay_finite_and_conserve_momenta(keep_every):
     # tensors are zero or singular; SRD+a must neither divide by zero nor lose momenta
     sim = Simulation(make_scene(box=(10, 10, 10), collision="srd+a", density=1))
     keep = np.arange(sim.n_particles) % keep_every == 0
-    sim.x, sim.v = np.ascontiguousarray(sim.x[keep]), np.ascontiguousarray(sim.v[keep])
-    sim._allocate()
-    shift = _stream_and_sort(sim)
-    before = _cell_moments(sim, shift, sim.v.copy())
-    _collide(sim, shift)
+    sim.replace_particles(sim.x[keep], sim.v[keep])
+    before = _cell_moments(sim, sim.v.copy())
+    sim.collide_in_place()
     assert np.all(np.isfinite(sim.v))
-    after = _cell_moments(sim, shift, sim.v)
+    after = _cell_moments(sim, sim.v)
     for (p0, L0, _), (p1, L1, _) in zip(before, after):
         assert np.allclose(p1, p0, atol=1e-12) and np.allclose(L1, L0, atol=1e-12)
 

@@ -28,7 +28,6 @@ from analysis.viscosity import (
     kolmogorov_viscosity,
     shear_mode_relaxation_time,
 )
-from engine import cells, streaming
 from engine.runner import Runner
 from engine.scene import SceneError, scene_from_dict
 from engine.simulation import Simulation
@@ -100,13 +99,11 @@ class TestScene:
 # --- the force in the streaming step ---------------------------------------------------------------
 
 
-def stream_once(sim, *kolmogorov):
-    shift = cells.grid_shift(sim.seed, sim.step)
-    ncx, ncy, ncz = sim.grid.shape
-    v3, m33, g4 = sim._no_bodies
-    streaming.stream_and_bin(sim.x, sim.v, sim.dt, sim.force, sim.box, sim.walls, shift, ncx, ncy, ncz,
-                             sim.cell, sim.counts, sim.profile_partial, 0, v3, m33, v3, m33, v3, v3, g4,
-                             sim.transfer_stream, *kolmogorov)
+def stream_once(sim):
+    """The flight of one step without the collision or the sort that follow it: row i of the
+    state stays particle i (a white-box call of the fluid pass)."""
+    sim._run_pass(sim.grid_shift, collide=False, stream=True, sample=False)
+    sim.counts[:] = 0
 
 
 @pytest.mark.filterwarnings("ignore:fluid.force = .* accelerates without bound")  # one step only
@@ -117,21 +114,13 @@ class TestStreaming:
                                                  "kolmogorov": {"amplitude": 0.5, "mode": 2}}))
         x0, v0 = sim.x.copy(), sim.v.copy()
         h, ly = sim.dt, sim.box[1]
-        stream_once(sim, *sim.kolmogorov)
+        stream_once(sim)
         fx = 0.003 + 0.5 * np.sin(2.0 * math.pi * 2 * x0[:, 1] / ly)
         f = np.column_stack([fx, np.zeros_like(fx), np.full_like(fx, -0.002)])
         np.testing.assert_allclose(sim.v, v0 + f * h, rtol=0, atol=1e-15)
-        expected = np.mod(x0 + v0 * h + 0.5 * f * h * h, sim.box)
-        np.testing.assert_allclose(sim.x, expected, rtol=0, atol=1e-12)
-
-    def test_zero_amplitude_is_the_constant_force_kernel(self):
-        """Omitting the two arguments (what a scene without the key does) and passing A = 0 give
-        the same bits as each other."""
-        a = Simulation(kolmogorov_scene(fluid={"force": [0.003, 0.0, 0.0]}))
-        b = Simulation(kolmogorov_scene(fluid={"force": [0.003, 0.0, 0.0]}))
-        stream_once(a)
-        stream_once(b, 0.0, 1.0)
-        assert np.array_equal(a.x, b.x) and np.array_equal(a.v, b.v)
+        moved = sim.x - (x0 + v0 * h + 0.5 * f * h * h)
+        moved -= sim.box * np.round(moved / sim.box)  # positions are kept periodic
+        np.testing.assert_allclose(moved, 0.0, rtol=0, atol=1e-12)
 
 
 # --- the fit on synthetic profiles --------------------------------------------------------------

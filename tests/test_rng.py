@@ -6,8 +6,9 @@ from numba import njit
 from scipy import stats
 
 from engine import rng
+from engine.intrinsics import log_approx
 
-# Known-answer vectors of Random123 (listed in shared/NOTES.md)
+# Known-answer vectors of Random123 (Salmon et al., SC'11, kat_vectors)
 KAT = [
     ((0, 0, 0, 0), (0, 0), (0x6627E8D5, 0xE169C58D, 0xBC57AC4C, 0x9B00DBD8)),
     ((0xFFFFFFFF,) * 4, (0xFFFFFFFF,) * 2, (0x408F276D, 0x41C83B0E, 0xA20BC7C6, 0x6D5451FD)),
@@ -84,3 +85,59 @@ def test_streams_of_different_purposes_differ():
     a = rng.philox_block(1, 2, 0, 0, 5, rng.THERMOSTAT)
     b = rng.philox_block(1, 2, 0, 0, 5, rng.ROTATION_AXIS)
     assert not np.array_equal(a, b)
+
+
+@njit(cache=True)
+def _axes_both_ways(n):
+    exact = np.empty((n, 3))
+    fast = np.empty((n, 3))
+    accepted = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        exact[i, 0], exact[i, 1], exact[i, 2] = rng.unit_vector(1, rng.ROTATION_AXIS, 7, i, 0)
+        fast[i, 0], fast[i, 1], fast[i, 2], accepted[i] = rng.unit_vector_two_blocks(1, rng.ROTATION_AXIS, 7, i)
+    return exact, fast, accepted
+
+
+def test_vectorised_axis_is_the_exact_axis_whenever_it_accepts():
+    exact, fast, accepted = _axes_both_ways(N)
+    assert np.array_equal(exact[accepted], fast[accepted])
+    # four Marsaglia tries fail together with probability (1 - pi/4)^4 = 0.21 %
+    p = (1.0 - np.pi / 4.0) ** 4
+    assert abs((~accepted).mean() - p) < 5 * np.sqrt(p / N)
+
+
+@njit(cache=True)
+def _gammas_both_ways(shape, n):
+    exact = np.empty(n)
+    fast = np.empty(n)
+    accepted = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        exact[i] = rng.gamma(shape, 3, rng.THERMOSTAT, 11, i, 0)
+        w0, _, w2, _ = rng.words4(3, rng.THERMOSTAT, 11, i, 0)
+        fast[i], accepted[i] = rng.gamma_first_try(shape, w0, w2)
+    return exact, fast, accepted
+
+
+@pytest.mark.parametrize("shape", [1.5, 4.5, 13.5, 40.0])
+def test_vectorised_gamma_is_the_exact_gamma_whenever_it_accepts(shape):
+    exact, fast, accepted = _gammas_both_ways(shape, N)
+    np.testing.assert_allclose(fast[accepted], exact[accepted], rtol=1e-14, atol=0)
+    # the first try fails when the ziggurat leaves its rectangle (1.2 %) or Marsaglia-Tsang
+    # rejects (a few % at small shapes): the scalar sampler takes over that rarely
+    assert 0.005 < (~accepted).mean() < 0.06
+
+
+@njit(cache=True)
+def _logs(x):
+    out = np.empty_like(x)
+    for i in range(x.shape[0]):
+        out[i] = log_approx(x[i])
+    return out
+
+
+def test_log_approx_meets_its_error_bound():
+    r = np.random.default_rng(5)
+    x = np.concatenate([r.random(200_000), 10.0 * r.random(200_000), 2.0 ** -np.arange(1.0, 1000.0, 0.37),
+                        [1.0, 2.0, 0.5, np.sqrt(2.0), 1.0 - 2.0 ** -53, 1.0 + 2.0 ** -52]])
+    exact = np.log(x)
+    assert np.all(np.abs(_logs(x) - exact) <= 1e-14 * np.abs(exact) + 1e-16)

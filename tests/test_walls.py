@@ -1,46 +1,52 @@
 """Slit walls: bounce-back, ghost particles, confinement."""
 
+import math
+
 import numpy as np
 import pytest
 from numba import njit
 
 from engine import walls
 from engine.cell_sums import NSUMS
+from engine.geometry import make_geometry, wall_fraction
 from engine.simulation import Simulation
 
 from conftest import make_scene
 
 
 @njit(cache=True)
-def _ghost_statistics(ncx, ncy, ncz, ly, density, kT, seed, steps):
+def _ghost_statistics(geom, density, kT, seed, steps):
     """Ghosts drawn in all cut cells of a grid over many steps, against the expected count.
 
     The grid shift along y varies over steps as in a run, so every cut fraction occurs.
     """
-    acc = np.empty(NSUMS)
+    sums = np.empty(NSUMS)
     count = 0.0
     expected = 0.0
     sum_v = np.zeros(3)
     sum_v2 = 0.0
+    ncx, ncy, ncz = geom.ncx, geom.ncy, geom.ncz
     for step in range(steps):
         shift_y = (step * 0.6180339887498949) % 1.0
         for iz in range(ncz):
             for iy in (0, ncy - 1):
+                fraction = wall_fraction(iy, shift_y, geom)
                 for ix in range(ncx):
                     c = (iz * ncy + iy) * ncx + ix
-                    acc[:] = 0.0
-                    walls.accumulate_wall_ghosts(acc, c, iy, shift_y, ly, density, kT, seed, step)
-                    count += acc[0]
-                    expected += density * walls.wall_fraction(iy, shift_y, ly)
-                    sum_v += acc[1:4]
-                    sum_v2 += acc[22]
+                    sums[:] = 0.0
+                    walls.add_wall_ghosts(sums, 0, 1, c, iy, shift_y, geom, density, kT, seed, step,
+                                          math.exp(-density * fraction))
+                    count += sums[0]
+                    expected += density * fraction
+                    sum_v += sums[1:4]
+                    sum_v2 += sums[22]
     return count, expected, sum_v, sum_v2
 
 
 def test_ghosts_fill_the_wall_part_of_cut_cells_at_the_fluid_density():
     # all sides differ, so a mix-up of the wall's area (Lx*Ly instead of Lx*Lz) would show
     lx, ly, lz = 7, 5, 11
-    count, expected, sum_v, sum_v2 = _ghost_statistics(lx, ly + 1, lz, float(ly), 10.0, 1.3, 3, 400)
+    count, expected, sum_v, sum_v2 = _ghost_statistics(make_geometry((lx, ly, lz), True), 10.0, 1.3, 3, 400)
     # expected = density x wall volume of the cut layers = 10 * Lx * Lz * 1 per step
     assert expected == pytest.approx(10.0 * lx * lz * 400, rel=1e-9)
     # Poisson: relative standard error 1/sqrt(count) ~ 0.2 %
@@ -52,15 +58,17 @@ def test_ghosts_fill_the_wall_part_of_cut_cells_at_the_fluid_density():
 @pytest.mark.parametrize("shift_y, iy, expected", [(0.25, 0, 0.75), (0.25, 5, 0.25), (0.0, 0, 1.0),
                                                     (0.0, 5, 0.0), (0.25, 2, 0.0)])
 def test_wall_fraction_of_cell_layers(shift_y, iy, expected):
-    assert walls.wall_fraction(iy, shift_y, 5.0) == pytest.approx(expected)
+    assert wall_fraction(iy, shift_y, make_geometry((4, 5, 4), True)) == pytest.approx(expected)
 
 
 @njit(cache=True)
 def _bounce(x, v, h, f, ly):
+    """Free flight of one step, then the wall's bounce-back (the streaming's order)."""
     for a in range(3):
         x[0, a] += v[0, a] * h + 0.5 * f[a] * h * h
         v[0, a] += f[a] * h
-    walls.bounce_back(x, v, 0, h, f[0], f[1], f[2], ly)
+    x[0, 0], x[0, 1], x[0, 2], v[0, 0], v[0, 1], v[0, 2] = walls.bounce_back(
+        x[0, 0], x[0, 1], x[0, 2], v[0, 0], v[0, 1], v[0, 2], h, f[0], f[2], ly)
 
 
 def test_bounce_back_reverses_the_velocity_at_the_crossing_point():

@@ -5,7 +5,7 @@ A Poiseuille setting measures η (analysis.viscosity.poiseuille_viscosity); a sw
 (analysis.bodies_validation). Cost: the wall time of the time-stepping loop only (imports,
 numba's cache load and the fluid's set-up are timed apart as `setup_s`), its CPU time, the
 process's peak resident memory (getrusage ru_maxrss: Python, numba and the arrays) and the
-engine's array bytes (engine.bench.array_bytes).
+engine's array bytes (Simulation.memory_bytes).
 """
 
 import math
@@ -24,7 +24,6 @@ from analysis import speed_accuracy as sa  # noqa: E402
 from analysis.theory import srd_viscosity, swim_speed  # noqa: E402
 from analysis.viscosity import poiseuille_viscosity  # noqa: E402
 from engine import SOURCE_HASH, provenance  # noqa: E402
-from engine.bench import array_bytes  # noqa: E402
 from engine.runner import Runner  # noqa: E402
 from engine.scene import scene_from_dict  # noqa: E402
 from engine.simulation import Simulation  # noqa: E402
@@ -106,7 +105,7 @@ cost = {
     "cpu_s_per_time_unit": cpu / (timed_steps * setting["dt"]),
     "ns_per_particle_step": sa.ns_per_particle_step(threads, wall, timed_steps, sim.n_particles),
     "maxrss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,  # KiB on Linux
-    "engine_array_mb": array_bytes(sim) / 2**20,
+    "engine_array_mb": sim.memory_bytes() / 2**20,
     "engine": snakemake.params.engine,  # noqa: F821 - the fingerprint when the workflow was parsed
     # the engine this process imported: others may edit engine/ while a long study runs
     "engine_at_run": f"{provenance.engine_version()}+{SOURCE_HASH}",

@@ -1,0 +1,312 @@
+"""The fluid's pass of a step: collide every cell, then stream its particles and bin them.
+
+Particles are stored in the cell order of the current (shifted) grid as rows
+(x, y, z, vx, vy, vz) of one array, so a cell's particles are the contiguous rows
+cell_start[c] .. cell_start[c + 1] and moving a particle moves one 48-byte row. One pass over fixed blocks of CELLS_PER_BLOCK cells does,
+for each block,
+
+1. the cell sums (`cell_sums`), in registers, plus the wall ghosts of cut cells, and the
+   running velocity profile (the particles' velocities after streaming, before colliding);
+2. the collision rules of the block's cells (`collision.block_rules`, a vectorised loop);
+3. for each particle: its collision (Eq. 35), its flight for the next step (Eq. 34:
+   r += v h + f h^2/2, v += f h, exact for a constant force), bounce-back from the slit
+   walls and from bodies, the periodic wrap, and its cell in the next step's grid, counted
+   in the histogram of the counting sort (`cells.sort_by_cell` then moves it there).
+
+The flight belongs to the next step: the state between passes is "streamed and binned, not
+yet collided", and a run starts with a flight (`collide=False`). Cells that touch a body are
+collided beforehand with their body ghosts (`coupling.collide_body_cells`; `done` flags
+them); here their particles only fly. Kolmogorov forcing adds f_x = A sin(k y) (periodic y
+only), taken at the start-of-flight y: exact up to a relative O((k v_y h)^2) in the impulse
+(below 1e-4 for k = 2 pi/16, h = 0.02, kT = 1); the O(k v_y h) term averages out over +-v_y.
+
+Work is split into fixed chunks of BLOCKS_PER_CHUNK blocks; a thread takes whole chunks, and
+every partial sum (profile, momentum, temperature, momentum given to bodies) belongs to a
+chunk, added in a fixed order: the result is the same for any thread count.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange, uint64
+
+from .cell_sums import N, NSUMS, U, UU, UV, V, V2
+from .collision import NO_COLLISION, NRULE, R_E2, R_KAPPA, block_rules, cell_rule, collided
+from .coupling import bounce_off_bodies
+from .geometry import cell_of, is_cut_layer, wrap_into
+from .walls import add_wall_ghosts, bounce_back
+
+CELLS_PER_BLOCK = 128  # cells whose rules are computed in one vector loop
+BLOCKS_PER_CHUNK = 8  # blocks per fixed work unit: the unit of partial sums and threads
+
+
+def n_chunks(ncells):
+    nblocks = (ncells + CELLS_PER_BLOCK - 1) // CELLS_PER_BLOCK
+    return (nblocks + BLOCKS_PER_CHUNK - 1) // BLOCKS_PER_CHUNK
+
+
+@njit(cache=True, inline="always")
+def chunk_cells(ch, ncells):
+    """Cells [lo, hi) of chunk ch."""
+    per = CELLS_PER_BLOCK * BLOCKS_PER_CHUNK
+    return ch * per, min(ncells, (ch + 1) * per)
+
+
+@njit(cache=True, inline="always")
+def range_chunks(t, nranges, nchunks):
+    """Chunks [lo, hi) of thread range t: contiguous, so each range is a contiguous
+    interval of cells and of particles (the counting sort's stability needs that)."""
+    return t * nchunks // nranges, (t + 1) * nchunks // nranges
+
+
+@njit(cache=True, inline="always")
+def fly(x0, x1, x2, v0, v1, v2, geom, fluid, t0, t1, t2):
+    """One step's flight under the body force, bounce-back from slit walls, and the periodic
+    wrap into the frame of the next grid (shifted by t)."""
+    h = fluid.dt
+    fx = fluid.f0
+    if fluid.kolmogorov_amplitude != 0.0:
+        fx += fluid.kolmogorov_amplitude * math.sin(fluid.kolmogorov_wavenumber * x1)
+    hh = 0.5 * h * h
+    x0 = x0 + v0 * h + fx * hh
+    x1 = x1 + v1 * h + fluid.f1 * hh
+    x2 = x2 + v2 * h + fluid.f2 * hh
+    v0 = v0 + fx * h
+    v1 = v1 + fluid.f1 * h
+    v2 = v2 + fluid.f2 * h
+    if geom.walls:
+        if x1 < 0.0 or x1 > geom.ly:  # rare
+            x0, x1, x2, v0, v1, v2 = bounce_back(x0, x1, x2, v0, v1, v2, h, fx, fluid.f2, geom.ly)
+    else:
+        x1 = wrap_into(x1, t1, geom.ly)
+    return wrap_into(x0, t0, geom.lx), x1, wrap_into(x2, t2, geom.lz), v0, v1, v2
+
+
+@njit(cache=True, inline="always")
+def cell_indices(c, geom):
+    ix = c % geom.ncx
+    iy = (c // geom.ncx) % geom.ncy
+    return ix, iy, c // (geom.ncx * geom.ncy)
+
+
+@njit(cache=True, inline="always")
+def next_cell(ix, iy, iz, geom):
+    """(ix, iy, iz) of the cell after (ix, iy, iz): x fastest (no division per cell)."""
+    ix += 1
+    if ix == geom.ncx:
+        ix = 0
+        iy += 1
+        if iy == geom.ncy:
+            iy = 0
+            iz += 1
+    return ix, iy, iz
+
+
+@njit(cache=True, parallel=True)
+def collide_stream_bin(p, cell_start, done, near_body, counts, geom, fluid, step, shift, next_shift,
+                       wall_exp, pack, profile, momentum, heat, transfer, collide, stream, sample):
+    """The pass described in the module docstring, over every cell.
+
+    p (n, 6): positions and velocities, in the cell order and the frame of the grid shifted
+    by `shift`; they leave in the frame of the next grid (`next_shift`), binned into its
+    cells. done[c]: cell c was collided already (body cells). near_body[c']: a particle
+    ending in next-grid cell c' may be inside a body. counts[t, c'] receives range t's
+    histogram. Per chunk: profile[ch, y bin] += (sum v, count), and with `sample`
+    momentum[ch] += sum of collided v, heat[ch] += (sum |v_rel'|^2, degrees of freedom).
+    transfer[ch, body] receives what bounced particles gave.
+    """
+    for t in prange(counts.shape[0]):
+        _pass_range(t, p, cell_start, done, near_body, counts, geom, fluid, step, shift, next_shift,
+                    wall_exp, pack, profile, momentum, heat, transfer, collide, stream, sample)
+
+
+@njit(cache=True, fastmath={"contract"}, error_model="numpy")
+def _pass_range(t, p, cell_start, done, near_body, counts, geom, fluid, step, shift, next_shift,
+                wall_exp, pack, profile, momentum, heat, transfer, collide, stream, sample):
+    """The pass over the chunks of thread range t (`range_chunks`)."""
+    ncells = geom.ncells
+    nchunks = profile.shape[0]
+    nranges = counts.shape[0]
+    nbins = profile.shape[1]
+    s0, s1, s2 = shift[0], shift[1], shift[2]
+    t0, t1, t2 = next_shift[0], next_shift[1], next_shift[2]
+    has_bodies = pack.shape[0] > 0
+    angular = fluid.angular
+    walls_y = 1.0 if geom.walls else 0.0  # a slit's layer j starts at j - 1 + s_y
+    B = CELLS_PER_BLOCK
+    sums = np.empty(NSUMS * B)
+    rules = np.empty(NRULE * B)
+    redo = np.empty(B, dtype=np.uint32)
+    ch_lo, ch_hi = range_chunks(t, nranges, nchunks)
+    for ch in range(ch_lo, ch_hi):
+        c_chunk_lo, c_chunk_hi = chunk_cells(ch, ncells)
+        for c_lo in range(c_chunk_lo, c_chunk_hi, B):
+            nc = min(B, c_chunk_hi - c_lo)
+            if collide:
+                block_sums(p, cell_start, done, c_lo, nc, geom, s0, s1, s2, angular, sums, profile[ch])
+                if geom.walls:
+                    block_wall_ghosts(cell_start, done, c_lo, nc, geom, s1, fluid, step, wall_exp, sums)
+                block_rules(sums, rules, redo, nc, B, c_lo, step, fluid)
+            # collide, fly, bin
+            ix, iy, iz = cell_indices(c_lo, geom)
+            for j in range(nc):
+                c = c_lo + j
+                start = uint64(cell_start[c])
+                end = uint64(cell_start[c + 1])
+                k0, k1, k2 = ix + s0, iy - walls_y + s1, iz + s2
+                ix, iy, iz = next_cell(ix, iy, iz, geom)
+                kappa = rules[R_KAPPA * B + j] if collide else -1.0
+                if sample and kappa >= 0.0:
+                    heat[ch, 0] += rules[R_E2 * B + j]
+                    heat[ch, 1] += 3.0 * (sums[N * B + j] - 1.0)
+                if kappa >= 0.0:
+                    rule = cell_rule(rules, j, B, kappa, k0, k1, k2)
+                else:
+                    rule = NO_COLLISION
+                m0 = m1 = m2 = 0.0
+                for i in range(start, end):
+                    w0, w1, w2 = collided(rule, p[i, 0], p[i, 1], p[i, 2], p[i, 3], p[i, 4], p[i, 5])
+                    m0 += w0
+                    m1 += w1
+                    m2 += w2
+                    if stream:
+                        x0, x1, x2, w0, w1, w2 = fly(p[i, 0], p[i, 1], p[i, 2], w0, w1, w2, geom, fluid, t0, t1, t2)
+                        cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
+                        if has_bodies and near_body[cn]:
+                            hit, x0, x1, x2, w0, w1, w2 = bounce_off_bodies(
+                                x0, x1, x2, w0, w1, w2, fluid.dt, geom, pack, transfer, ch)
+                            if hit:
+                                x0 = wrap_into(x0, t0, geom.lx)
+                                x2 = wrap_into(x2, t2, geom.lz)
+                                if geom.walls:
+                                    x1 = min(max(x1, 0.0), geom.ly)
+                                else:
+                                    x1 = wrap_into(x1, t1, geom.ly)
+                                cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
+                        counts[t, cn] += 1
+                        p[i, 0], p[i, 1], p[i, 2] = x0, x1, x2
+                    p[i, 3], p[i, 4], p[i, 5] = w0, w1, w2
+                if sample:
+                    momentum[ch, 0] += m0
+                    momentum[ch, 1] += m1
+                    momentum[ch, 2] += m2
+
+
+@njit(cache=True, fastmath={"contract"}, error_model="numpy")
+def block_sums(p, cell_start, done, c_lo, nc, geom, s0, s1, s2, angular, sums, profile):
+    """The sums of cells c_lo .. c_lo + nc - 1 into columns 0 .. nc - 1 of `sums` (a count of 0
+    for cells done already), and their particles' velocities into the y profile (nbins, 4).
+
+    Three loops of at most 11 running sums each: more do not stay in the 16 vector registers
+    of an AVX2 machine, and sums spilled to memory become chains of store-load latencies.
+    The profile is summed per row of cells (one y layer) and added once per row.
+    """
+    B = CELLS_PER_BLOCK
+    nbins = profile.shape[0]
+    walls_y = 1.0 if geom.walls else 0.0
+    ix, iy, iz = cell_indices(c_lo, geom)
+    row_lo = np.zeros(4)  # the row's (sum v, count) below and above its bin edge
+    row_hi = np.zeros(4)
+    for j in range(nc):
+        c = c_lo + j
+        start = uint64(cell_start[c])
+        end = uint64(cell_start[c + 1])
+        k0, k1, k2 = ix + s0, iy - walls_y + s1, iz + s2
+        edge = math.floor(k1) + 1.0  # particles above it go to the upper y bin
+        a0 = a1 = a2 = q2 = 0.0
+        h0 = h1 = h2 = hn = 0.0
+        for i in range(start, end):
+            w0, w1, w2 = p[i, 3], p[i, 4], p[i, 5]
+            a0 += w0
+            a1 += w1
+            a2 += w2
+            q2 += w0 * w0 + w1 * w1 + w2 * w2
+            up = 1.0 if p[i, 1] >= edge else 0.0
+            hn += up
+            h0 += up * w0
+            h1 += up * w1
+            h2 += up * w2
+        n = float(end - start)
+        b0 = b1 = b2 = 0.0
+        e00 = e11 = e22 = e01 = e02 = e12 = 0.0
+        m00 = m01 = m02 = m10 = m11 = m12 = m20 = m21 = m22 = 0.0
+        if angular:
+            for i in range(start, end):
+                u0, u1, u2 = p[i, 0] - k0, p[i, 1] - k1, p[i, 2] - k2
+                b0 += u0
+                b1 += u1
+                b2 += u2
+                e00 += u0 * u0
+                e11 += u1 * u1
+                e22 += u2 * u2
+                e01 += u0 * u1
+                e02 += u0 * u2
+                e12 += u1 * u2
+            for i in range(start, end):
+                u0, u1, u2 = p[i, 0] - k0, p[i, 1] - k1, p[i, 2] - k2
+                w0, w1, w2 = p[i, 3], p[i, 4], p[i, 5]
+                m00 += u0 * w0
+                m01 += u0 * w1
+                m02 += u0 * w2
+                m10 += u1 * w0
+                m11 += u1 * w1
+                m12 += u1 * w2
+                m20 += u2 * w0
+                m21 += u2 * w1
+                m22 += u2 * w2
+        row_lo[0] += a0 - h0
+        row_lo[1] += a1 - h1
+        row_lo[2] += a2 - h2
+        row_lo[3] += n - hn
+        row_hi[0] += h0
+        row_hi[1] += h1
+        row_hi[2] += h2
+        row_hi[3] += hn
+        sums[N * B + j] = 0.0 if done[c] else n
+        sums[(V + 0) * B + j] = a0
+        sums[(V + 1) * B + j] = a1
+        sums[(V + 2) * B + j] = a2
+        sums[(U + 0) * B + j] = b0
+        sums[(U + 1) * B + j] = b1
+        sums[(U + 2) * B + j] = b2
+        sums[(UU + 0) * B + j] = e00
+        sums[(UU + 1) * B + j] = e11
+        sums[(UU + 2) * B + j] = e22
+        sums[(UU + 3) * B + j] = e01
+        sums[(UU + 4) * B + j] = e02
+        sums[(UU + 5) * B + j] = e12
+        sums[(UV + 0) * B + j] = m00
+        sums[(UV + 1) * B + j] = m01
+        sums[(UV + 2) * B + j] = m02
+        sums[(UV + 3) * B + j] = m10
+        sums[(UV + 4) * B + j] = m11
+        sums[(UV + 5) * B + j] = m12
+        sums[(UV + 6) * B + j] = m20
+        sums[(UV + 7) * B + j] = m21
+        sums[(UV + 8) * B + j] = m22
+        sums[V2 * B + j] = q2
+        ix, iy, iz = next_cell(ix, iy, iz, geom)
+        if ix == 0 or j == nc - 1:  # the row ends: its cells span the y bins edge - 1 and edge
+            lo_bin = int(edge) - 1
+            hi_bin = lo_bin + 1
+            if hi_bin >= nbins:
+                hi_bin = nbins - 1 if geom.walls else 0
+            for k in range(4):
+                if lo_bin >= 0:
+                    profile[lo_bin, k] += row_lo[k]
+                profile[hi_bin, k] += row_hi[k]
+                row_lo[k] = 0.0
+                row_hi[k] = 0.0
+
+
+@njit(cache=True)
+def block_wall_ghosts(cell_start, done, c_lo, nc, geom, s1, fluid, step, wall_exp, sums):
+    """Add the wall ghosts of the block's cut cells that hold fluid to their sums."""
+    ix, iy, iz = cell_indices(c_lo, geom)
+    for j in range(nc):
+        c = c_lo + j
+        if is_cut_layer(iy, geom) and cell_start[c + 1] > cell_start[c] and not done[c]:
+            e = wall_exp[0] if iy == 0 else wall_exp[1]
+            add_wall_ghosts(sums, j, CELLS_PER_BLOCK, c, iy, s1, geom, fluid.density, fluid.kT,
+                            fluid.seed, step, e)
+        ix, iy, iz = next_cell(ix, iy, iz, geom)
