@@ -41,36 +41,39 @@ REFERENCES = {
 }
 
 
-def scene_of(name, seed):
+def scene_of(name, seed, thermostat="mbs", steps=None):
     from analysis.theory import srd_viscosity
     from engine.scene import scene_from_dict
 
-    collision, ly, u, steps, every = CASES[name]
+    collision, ly, u, case_steps, every = CASES[name]
+    steps = steps or case_steps
     eta = srd_viscosity(DENSITY, ANGLE, DT) if collision == "srd" else SRDA_ESTIMATE
     k = 2.0 * math.pi / ly
     amplitude = round(u * eta * k * k / DENSITY, 6)
     return scene_from_dict({
         "box": [LX, ly, LZ], "walls": "none",
         "fluid": {"density": DENSITY, "collision": collision, "angle": ANGLE, "dt": DT, "kT": 1.0,
-                  "thermostat": "mbs", "kolmogorov": {"amplitude": amplitude, "mode": 1}},
+                  "thermostat": thermostat, "kolmogorov": {"amplitude": amplitude, "mode": 1}},
         "run": {"steps": steps, "seed": seed, "sample_every": every},
     })
 
 
-def measure(name, seed, out):
+def measure(name, seed, out, thermostat="mbs", steps=None):
     from analysis.theory import srd_viscosity
     from analysis.viscosity import kolmogorov_viscosity
     from engine.runner import Runner
 
-    scene = scene_of(name, seed)
+    scene = scene_of(name, seed, thermostat, steps)
     runner = Runner(scene, threads=numba.get_num_threads())
     start = time.perf_counter()
     runner.run(progress=True)
     wall = time.perf_counter() - start
     if out:
-        runner.write(os.path.join(out, f"{name}.nc"))
+        runner.write(os.path.join(out, f"{name}_{thermostat}.nc"))
     result = kolmogorov_viscosity(runner.sample_arrays(), scene=scene)
     fl = scene.fluid
+    temperature = runner.sample_arrays()["temperature"]
+    print(f"{name}: thermostat {thermostat}; kT from {temperature[0]:.4f} to {temperature[-1]:.4f}")
     print(f"{name}: {result.summary()}")
     print(f"{name}: A = {fl.kolmogorov.amplitude}, box {list(scene.box)}, {runner.sim.n_particles} particles, "
           f"{scene.run.steps} steps, seed {seed}, {wall:.0f} s wall "
@@ -86,7 +89,10 @@ def main():
     p.add_argument("cases", nargs="*", help="case names (default: all)")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--out", help="directory for NAME.nc run files")
+    p.add_argument("--out", help="directory for NAME_THERMOSTAT.nc run files")
+    p.add_argument("--thermostat", choices=["mbs", "none"], default="mbs",
+                   help="none: the fluid heats viscously (the script prints kT at start and end)")
+    p.add_argument("--steps", type=int, default=None, help="override the case's run length")
     p.add_argument("--list", action="store_true", help="list the cases and exit")
     args = p.parse_args()
     if args.list:
@@ -101,7 +107,7 @@ def main():
     if args.out:
         os.makedirs(args.out, exist_ok=True)
     for name in args.cases or list(CASES):
-        measure(name, args.seed, args.out)
+        measure(name, args.seed, args.out, args.thermostat, args.steps)
 
 
 if __name__ == "__main__":

@@ -40,8 +40,8 @@ def initial_fluid(box, density, kT, seed, excluded=None):
         keep = ~excluded(x)
         x = x[keep]
         v = v[keep]
-    # start in cell order (unshifted grid): the collision reads a cell's particles from
-    # contiguous memory from the first step on, not only after the first periodic reorder
+    # start in cell order (unshifted grid), so that the first sort into the shifted grid moves
+    # particles only between neighbouring cells
     order = np.argsort(_unshifted_cell(x, box), kind="stable")
     x = np.ascontiguousarray(x[order])
     v = np.ascontiguousarray(v[order])
