@@ -372,7 +372,9 @@ VISCOSITY = bv.PAPER_VISCOSITY
 @pytest.mark.slow
 @pytest.mark.parametrize("bx, box, steps, paper_error, max_error", [
     (2.0, 24, 8000, 0.095, 0.10),  # box = 3·(2bz)
-    (3.0, 26, 6000, 0.053, 0.15),  # box legal minimum + 2 (equilibrium statics do not need more)
+    # box legal minimum + 2 (equilibrium statics do not need more); 8000 steps: at 6000 a new
+    # realisation of the random streams put the block error of U_z at 0.152 (> max_error)
+    (3.0, 26, 8000, 0.053, 0.15),
 ])
 def test_equipartition_of_a_passive_spheroid(bx, box, steps, paper_error, max_error):
     # aspect ratio bz/bx = 2; the first 10 time units (≥ 6 velocity relaxation times) dropped
