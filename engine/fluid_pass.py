@@ -127,12 +127,8 @@ def _pass_range(t, p, cell_start, done, near_body, counts, geom, fluid, step, sh
     ncells = geom.ncells
     nchunks = profile.shape[0]
     nranges = counts.shape[0]
-    nbins = profile.shape[1]
     s0, s1, s2 = shift[0], shift[1], shift[2]
-    t0, t1, t2 = next_shift[0], next_shift[1], next_shift[2]
-    has_bodies = pack.shape[0] > 0
     angular = fluid.angular
-    walls_y = 1.0 if geom.walls else 0.0  # a slit's layer j starts at j - 1 + s_y
     B = CELLS_PER_BLOCK
     sums = np.empty(NSUMS * B)
     rules = np.empty(NRULE * B)
@@ -147,49 +143,62 @@ def _pass_range(t, p, cell_start, done, near_body, counts, geom, fluid, step, sh
                 if geom.walls:
                     block_wall_ghosts(cell_start, done, c_lo, nc, geom, s1, fluid, step, wall_exp, sums)
                 block_rules(sums, rules, redo, nc, B, c_lo, step, fluid)
-            # collide, fly, bin
-            ix, iy, iz = cell_indices(c_lo, geom)
-            for j in range(nc):
-                c = c_lo + j
-                start = uint64(cell_start[c])
-                end = uint64(cell_start[c + 1])
-                k0, k1, k2 = ix + s0, iy - walls_y + s1, iz + s2
-                ix, iy, iz = next_cell(ix, iy, iz, geom)
-                kappa = rules[R_KAPPA * B + j] if collide else -1.0
-                if sample and kappa >= 0.0:
-                    heat[ch, 0] += rules[R_E2 * B + j]
-                    heat[ch, 1] += 3.0 * (sums[N * B + j] - 1.0)
-                if kappa >= 0.0:
-                    rule = cell_rule(rules, j, B, kappa, k0, k1, k2)
-                else:
-                    rule = NO_COLLISION
-                m0 = m1 = m2 = 0.0
-                for i in range(start, end):
-                    w0, w1, w2 = collided(rule, p[i, 0], p[i, 1], p[i, 2], p[i, 3], p[i, 4], p[i, 5])
-                    m0 += w0
-                    m1 += w1
-                    m2 += w2
-                    if stream:
-                        x0, x1, x2, w0, w1, w2 = fly(p[i, 0], p[i, 1], p[i, 2], w0, w1, w2, geom, fluid, t0, t1, t2)
+            block_collide_fly(p, cell_start, near_body, counts[t], c_lo, nc, geom, fluid, shift, next_shift,
+                              pack, transfer, ch, sums, rules, heat[ch], momentum[ch], collide, stream, sample)
+
+
+@njit(cache=True, fastmath={"contract"}, error_model="numpy")
+def block_collide_fly(p, cell_start, near_body, counts, c_lo, nc, geom, fluid, shift, next_shift,
+                      pack, transfer, ch, sums, rules, heat, momentum, collide, stream, sample):
+    """Collide the particles of cells c_lo .. c_lo + nc - 1 by their rules (unless `collide`
+    is False), fly them into the next grid (if `stream`) and count them into its cells."""
+    B = CELLS_PER_BLOCK
+    s0, s1, s2 = shift[0], shift[1], shift[2]
+    t0, t1, t2 = next_shift[0], next_shift[1], next_shift[2]
+    has_bodies = pack.shape[0] > 0
+    walls_y = 1.0 if geom.walls else 0.0  # a slit's layer j starts at j - 1 + s_y
+    ix, iy, iz = cell_indices(c_lo, geom)
+    for j in range(nc):
+        c = c_lo + j
+        start = uint64(cell_start[c])
+        end = uint64(cell_start[c + 1])
+        k0, k1, k2 = ix + s0, iy - walls_y + s1, iz + s2
+        ix, iy, iz = next_cell(ix, iy, iz, geom)
+        kappa = rules[R_KAPPA * B + j] if collide else -1.0
+        if sample and kappa >= 0.0:
+            heat[0] += rules[R_E2 * B + j]
+            heat[1] += 3.0 * (sums[N * B + j] - 1.0)
+        if kappa >= 0.0:
+            rule = cell_rule(rules, j, B, kappa, k0, k1, k2)
+        else:
+            rule = NO_COLLISION
+        m0 = m1 = m2 = 0.0
+        for i in range(start, end):
+            w0, w1, w2 = collided(rule, p[i, 0], p[i, 1], p[i, 2], p[i, 3], p[i, 4], p[i, 5])
+            m0 += w0
+            m1 += w1
+            m2 += w2
+            if stream:
+                x0, x1, x2, w0, w1, w2 = fly(p[i, 0], p[i, 1], p[i, 2], w0, w1, w2, geom, fluid, t0, t1, t2)
+                cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
+                if has_bodies and near_body[cn]:
+                    hit, x0, x1, x2, w0, w1, w2 = bounce_off_bodies(
+                        x0, x1, x2, w0, w1, w2, fluid.dt, geom, pack, transfer, ch)
+                    if hit:
+                        x0 = wrap_into(x0, t0, geom.lx)
+                        x2 = wrap_into(x2, t2, geom.lz)
+                        if geom.walls:
+                            x1 = min(max(x1, 0.0), geom.ly)
+                        else:
+                            x1 = wrap_into(x1, t1, geom.ly)
                         cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
-                        if has_bodies and near_body[cn]:
-                            hit, x0, x1, x2, w0, w1, w2 = bounce_off_bodies(
-                                x0, x1, x2, w0, w1, w2, fluid.dt, geom, pack, transfer, ch)
-                            if hit:
-                                x0 = wrap_into(x0, t0, geom.lx)
-                                x2 = wrap_into(x2, t2, geom.lz)
-                                if geom.walls:
-                                    x1 = min(max(x1, 0.0), geom.ly)
-                                else:
-                                    x1 = wrap_into(x1, t1, geom.ly)
-                                cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
-                        counts[t, cn] += 1
-                        p[i, 0], p[i, 1], p[i, 2] = x0, x1, x2
-                    p[i, 3], p[i, 4], p[i, 5] = w0, w1, w2
-                if sample:
-                    momentum[ch, 0] += m0
-                    momentum[ch, 1] += m1
-                    momentum[ch, 2] += m2
+                counts[cn] += 1
+                p[i, 0], p[i, 1], p[i, 2] = x0, x1, x2
+            p[i, 3], p[i, 4], p[i, 5] = w0, w1, w2
+        if sample:
+            momentum[0] += m0
+            momentum[1] += m1
+            momentum[2] += m2
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
