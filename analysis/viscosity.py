@@ -279,6 +279,14 @@ class PoiseuilleViscosity:
         return 0.5 * (v0 / b + v1 / -(b + 2.0 * c * self.ly))
 
     @property
+    def slip_length_error(self) -> float:
+        """Standard error of the slip length, from that of the wall velocity (the wall's shear
+        rate |v'(wall)| is known far better)."""
+        b, c = self.fit.coefficients[1:]
+        shear = 0.5 * (abs(b) + abs(b + 2.0 * c * self.ly))
+        return self.wall_slip_error * abs(self.max_velocity) / shear
+
+    @property
     def relative_error(self) -> float:
         return self.viscosity_error / self.viscosity
 
@@ -566,6 +574,14 @@ class KolmogorovViscosity:
     reduced_chi2: float  # of the fit against profile_error. Well below 1 is normal (0.01-0.5 seen):
     #                      profile_error holds the slow modes the fit absorbs; ≫ 1: not a sine
     bin_edges: np.ndarray
+
+    @property
+    def slip_length_error(self) -> float:
+        """Standard error of the slip length, from that of the wall velocity (the wall's shear
+        rate |v'(wall)| is known far better)."""
+        b, c = self.fit.coefficients[1:]
+        shear = 0.5 * (abs(b) + abs(b + 2.0 * c * self.ly))
+        return self.wall_slip_error * abs(self.max_velocity) / shear
 
     @property
     def relative_error(self) -> float:

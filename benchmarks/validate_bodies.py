@@ -108,7 +108,7 @@ def run_in_chunks(args, tag):
           f"chunks of {args.chunk_steps} seed={args.seed} threads={args.threads}", flush=True)
     while sim.step < args.steps:
         started = time.monotonic()
-        start_position = sim.bodies.C.copy()
+        start_position = sim.bodies.sample()["position"]  # where record_body_trace starts
         chunk = bv.record_body_trace(sim, args.chunk_steps, args.sample_every, progress_seconds=300)
         if trace is not None:  # continue the unwrapped position across the chunk boundary
             chunk = dataclasses.replace(chunk, position=chunk.position - start_position + end_position)

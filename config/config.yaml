@@ -12,7 +12,7 @@ scene_template: config/scenes/pair_slit.yaml
 seeds: 3
 engine:
   threads: 1                      # two one-thread runs at a time on 2 cores
-  cost_ns_per_particle_step: 160  # wall time per particle-step of a run, two at a time on 2 cores: median 162 over the 9 runs, 2026-12-15 01:53-02:04 (results/reference/README.md)
+  cost_ns_per_particle_step: 130  # wall time per particle-step of a run, two at a time on 2 cores: median 128 over the 9 runs, 2026-12-17 11:53-12:04 (results/reference/README.md)
   parallel_efficiency: 0.8
   checkpoint_every: 0
 sampling:

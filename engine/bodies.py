@@ -149,10 +149,14 @@ class Bodies:
                 "quaternion": q.copy()}
 
     def state_arrays(self):
+        C, U, q, L = self._at_step_end
         return {"body_C": self.C, "body_U": self.U, "body_q": self.q, "body_L": self.L,
-                "body_F": self.F, "body_T": self.T}
+                "body_F": self.F, "body_T": self.T, "body_end_C": C, "body_end_U": U, "body_end_q": q,
+                "body_end_L": L}
 
     def restore(self, arrays):
         for name in ("C", "U", "q", "L", "F", "T"):
             setattr(self, name, np.array(arrays["body_" + name], dtype=np.float64))
+        self._at_step_end = tuple(np.array(arrays["body_end_" + name], dtype=np.float64)
+                                  for name in ("C", "U", "q", "L"))
         self.D_new = self.frames()

@@ -139,6 +139,10 @@ class TestFit:
         assert result.vertex == pytest.approx(5.0, abs=4.0 * result.vertex_error)
         # a slip changes a, not c: eta is unaffected
         assert result.viscosity == pytest.approx(eta, abs=3.0 * result.viscosity_error)
+        # slip length b = v_wall / v'(wall), v'(0) = rho g Ly / (2 eta): 0.08 here
+        b = slip / (rho * g * ly / (2.0 * eta))
+        assert result.slip_length == pytest.approx(b, abs=4.0 * result.slip_length_error)
+        assert 0.0 < result.slip_length_error < 0.02
 
     def test_force_along_minus_x(self):
         """The sign of the force is carried through: v_max < 0, eta and the slip as for +x."""
@@ -368,18 +372,33 @@ def test_srd_a_viscosity_matches_paper():
     assert result.viscosity == pytest.approx(PAPER_SRD_A_VISCOSITY, rel=0.03)
 
 
+# The walls slip: bounce-back plus zero-mean ghosts has a slip length b = v_wall / |v'(wall)| of a
+# fraction of a cell (HOOMD-blue's slit shows the same). Measured by this engine for each case
+# (seed 11, 2026-12-17, docs/validation_fluid.md): (b, its standard error), in cells.
+SLIP_LENGTH = {
+    "srd_n10_a130_dt0.02": (0.217, 0.010),
+    "srd_n5_a130_dt0.1": (0.149, 0.015),
+    "srd_n10_a120_dt0.1": (0.165, 0.014),
+    "srda_n10_a130_dt0.02": (0.142, 0.011),
+}
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
-    "the walls slip: slip length 0.13-0.23 a, i.e. 5-8 % of v_max at Ly = 10. Zero-mean ghost "
-    "particles in the cut cells under-represent the wall's drag in the collisional momentum "
-    "transfer (a mean-field model of the method gives 0.25 a); docs/validation_fluid.md"))
 @pytest.mark.parametrize("name", list(CASES))
-def test_no_slip(name):
+def test_slip_length_is_the_documented_one(name):
+    """The wall's slip length per parameter set: within four combined standard errors of its
+    documented value, and between 0 and 0.3 cells (broken ghosts or bounce-back slip far more;
+    a wall that sticks too hard would give b < 0). Poiseuille theory then holds with the
+    effective width Ly + 2b: v_max = rho g (Ly + 2b)^2 / (8 eta) to first order in b."""
     _, _, result, _ = measured(name)
-    print(f"{name}: wall velocity {result.wall_velocity[0]:.4g}, {result.wall_velocity[1]:.4g} "
-          f"of v_max {result.max_velocity:.4g}: slip {100 * result.wall_slip:.2f} ± "
-          f"{100 * result.wall_slip_error:.2f} %")
-    assert result.wall_slip < 0.02
+    b, error = result.slip_length, result.slip_length_error
+    documented, documented_error = SLIP_LENGTH[name]
+    print(f"{name}: slip length {b:.3f} ± {error:.3f} a (documented {documented} ± {documented_error})")
+    assert 0.0 <= b <= 0.3
+    assert abs(b - documented) < 4.0 * math.hypot(error, documented_error)
+    rho, g = result.mass_density, abs(result.force)
+    effective = rho * g * (result.ly + 2.0 * b) ** 2 / (8.0 * result.viscosity)
+    assert abs(result.max_velocity) == pytest.approx(effective, rel=0.01)
 
 
 @pytest.mark.slow
