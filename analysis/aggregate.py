@@ -22,6 +22,7 @@ import os
 import numpy as np
 import xarray as xr
 
+from engine.atomic import atomic_path
 from analysis.sweep import BOOLEAN_PARAMETERS, GRID_PARAMETERS, parse_run_path, rounded
 from analysis.theory import swim_speed
 
@@ -204,14 +205,8 @@ def write_netcdf(dataset: xr.Dataset, path) -> None:
         for name, variable in dataset.data_vars.items()
         if variable.dtype.kind in "fiu"
     }
-    tmp = path + ".tmp"
-    try:
+    with atomic_path(path) as tmp:
         dataset.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
 
 
 def open_timeseries(path) -> xr.Dataset:

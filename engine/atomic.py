@@ -1,6 +1,7 @@
-"""Files that appear only when complete: write to PATH.tmp, fsync, rename onto PATH."""
+"""Files that appear only when complete: write to a temporary beside PATH, fsync, rename onto PATH."""
 
 import os
+import uuid
 from contextlib import contextmanager
 
 
@@ -23,10 +24,11 @@ def atomic_path(path):
     """Yield a temporary path beside `path`; on success it replaces `path`, on failure it is removed.
 
     The caller writes the whole file to the yielded path; a crash midway leaves any previous
-    `path` untouched and no temporary behind.
+    `path` untouched and no temporary behind. The temporary's name is unique
+    (PATH.<pid>-<random>.tmp), so that two writers of the same path never share one.
     """
     path = os.fspath(path)
-    tmp = path + ".tmp"
+    tmp = f"{path}.{os.getpid()}-{uuid.uuid4().hex[:8]}.tmp"
     try:
         yield tmp
         with open(tmp, "rb") as f:

@@ -2,7 +2,7 @@
 
 A checkpoint is a set of named numpy arrays (particle positions and velocities, body state,
 accumulators, ...) plus a JSON-serialisable `meta` dict (step number, scene fingerprint, ...).
-The file is written to `path`.tmp, flushed, fsync'ed and moved onto `path` with os.replace, so a
+The file is written to a temporary beside `path` (engine.atomic), flushed, fsync'ed and moved onto `path` with os.replace, so a
 crash mid-write leaves the previous checkpoint intact. Uncompressed because checkpoints are
 large and written often: zip deflate of float noise costs time and saves little.
 

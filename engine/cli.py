@@ -14,6 +14,7 @@ log = logging.getLogger("engine")
 
 def _parser():
     p = argparse.ArgumentParser(prog="python -m engine", description=__doc__)
+    p.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a scene and write its netCDF file")
     run.add_argument("scene", help="scene file (YAML)")
@@ -22,7 +23,10 @@ def _parser():
     run.add_argument("--checkpoint-every", type=int, default=0, metavar="N",
                      help="write the full state every N steps (0: never)")
     run.add_argument("--checkpoint", default=None, help="checkpoint file (default: OUT with .ckpt.npz)")
-    run.add_argument("--resume", action="store_true", help="continue from the checkpoint")
+    run.add_argument("--resume", action="store_true",
+                     help="continue from the checkpoint (the scene may ask for more steps: the run is extended)")
+    run.add_argument("--keep-checkpoint", action="store_true",
+                     help="keep the final state as a checkpoint, so that the run can be extended later")
     run.add_argument("--quiet", action="store_true", help="no progress output")
     bench = sub.add_parser("bench", help="measure ns per particle-step and memory bandwidth")
     bench.add_argument("--threads", type=int, default=2, help="numba threads per engine (default 2)")
@@ -34,6 +38,12 @@ def _parser():
     bench.add_argument("--only", nargs="+", metavar="TEXT", default=None,
                        help="only the cases whose name contains one of these")
     return p
+
+
+def _version():
+    from .provenance import engine_version
+
+    return engine_version()
 
 
 def _fail(message):
@@ -69,47 +79,192 @@ def main(argv=None):
     return 0
 
 
-def _run(args):
+def _resumable(checkpoint_meta, scene, ckpt_path, scene_path):
+    """Why the checkpoint cannot continue `scene` (None if it can): another scene, another
+    engine, or more steps done than the scene asks for. Only run.steps may differ, so a run
+    can be extended."""
     from . import SOURCE_HASH
-    from .checkpoint import CheckpointError, default_checkpoint_path, load_checkpoint
-    from .scene import SceneError, load_scene
+    from .runner import fingerprint_but_steps
 
-    # everything that can be wrong with the input is checked before any work
+    if checkpoint_meta.get("scene_fingerprint") != scene.fingerprint():
+        extended = checkpoint_meta.get("scene_fingerprint_but_steps")
+        if extended is None or extended != fingerprint_but_steps(scene):
+            return (f"checkpoint {ckpt_path} belongs to another scene than {scene_path} "
+                    "(only run.steps may differ, to extend a run)")
+    if checkpoint_meta.get("step", 0) > scene.run.steps:
+        return (f"checkpoint {ckpt_path} is at step {checkpoint_meta['step']}, beyond the scene's "
+                f"run.steps = {scene.run.steps}")
+    made_by = checkpoint_meta.get("engine_source_hash")
+    if made_by != SOURCE_HASH:
+        # its continuation would be neither engine's run: the bytes would match no rerun
+        return (f"checkpoint {ckpt_path} was written by engine source {str(made_by)[:16]}, "
+                f"this engine is {SOURCE_HASH[:16]}: delete it to start the run afresh")
+    return None
+
+
+def _prepare(args, held):
+    """Every check of the input and of the machine, before any work; returns what the run needs.
+
+    Raises SceneError, CheckpointError, ValueError or OSError with a message naming the
+    offending value. The lock on the output, once taken, is appended to `held`.
+    """
+    from . import resources
+    from .checkpoint import default_checkpoint_path, load_checkpoint
+    from .scene import load_scene
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene = load_scene(args.scene)
+    for w in caught:
+        print(f"warning: {w.message}", file=sys.stderr)
+    if args.checkpoint_every < 0:
+        raise ValueError(f"--checkpoint-every = {args.checkpoint_every}: must be >= 0")
+    out = os.path.abspath(args.out)
+    if os.path.isdir(out):
+        raise ValueError(f"--out = {args.out} is a directory: give the run file's name, "
+                         f"for example {os.path.join(args.out, 'run.nc')}")
+    out_dir = os.path.dirname(out)
+    if not os.path.isdir(out_dir):
+        raise ValueError(f"--out = {args.out}: directory {out_dir} does not exist")
+    resources.check_writable(out_dir, f"--out = {args.out}")
+    held.append(_lock(out))
+    ckpt_path = str(args.checkpoint or default_checkpoint_path(args.out))
+    resume_from = None
+    if args.resume:
+        resume_from = load_checkpoint(ckpt_path)  # raises CheckpointError naming the path
+        why = _resumable(resume_from[1], scene, ckpt_path, args.scene)
+        if why:
+            raise ValueError(why)
+    elif os.path.exists(ckpt_path):
+        raise ValueError(f"checkpoint {ckpt_path} exists: add --resume to continue that run "
+                         "(or extend it, with a larger run.steps), or delete it to start afresh")
+    resources.check_memory(scene)
+    keeps_checkpoints = args.checkpoint_every > 0 or args.keep_checkpoint
+    need = resources.output_bytes(scene) + (2 * resources.checkpoint_bytes(scene) if keeps_checkpoints else 0)
+    resources.check_disk(out_dir, need, f"--out = {args.out}")
+    threads = _set_threads(args.threads)
+    return scene, ckpt_path, resume_from, threads
+
+
+def _lock(out):
+    """An exclusive lock on OUT.lock for the whole run: a second writer of OUT is refused."""
+    from filelock import FileLock, Timeout
+
+    lock = FileLock(out + ".lock")
     try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            scene = load_scene(args.scene)
-        for w in caught:
-            print(f"warning: {w.message}", file=sys.stderr)
-        if args.checkpoint_every < 0:
-            raise ValueError(f"--checkpoint-every = {args.checkpoint_every}: must be >= 0")
-        out_dir = os.path.dirname(os.path.abspath(args.out))
-        if not os.path.isdir(out_dir):
-            raise ValueError(f"--out = {args.out}: directory {out_dir} does not exist")
-        ckpt_path = str(args.checkpoint or default_checkpoint_path(args.out))
-        resume_from = None
-        if args.resume:
-            resume_from = load_checkpoint(ckpt_path)  # raises CheckpointError naming the path
-            if resume_from[1].get("scene_fingerprint") != scene.fingerprint():
-                raise ValueError(f"checkpoint {ckpt_path} belongs to another scene than {args.scene}")
-            made_by = resume_from[1].get("engine_source_hash")
-            if made_by != SOURCE_HASH:
-                # its continuation would be neither engine's run: the bytes would match no rerun
-                raise ValueError(f"checkpoint {ckpt_path} was written by engine source {str(made_by)[:16]}, "
-                                 f"this engine is {SOURCE_HASH[:16]}: delete it to start the run afresh")
-        threads = _set_threads(args.threads)
+        lock.acquire(timeout=0)
+    except Timeout:
+        raise ValueError(f"another run is writing {out} (it holds {out}.lock): wait for it to end, "
+                         "or give this one another --out") from None
+    return lock
+
+
+class _StopRequest:
+    """SIGINT and SIGTERM ask the run to stop after the current step (a numba kernel cannot
+    be interrupted midway); a second signal of either kind stops at once."""
+
+    def __init__(self):
+        self.signum = None
+        self.runner = None
+        self.previous = {}
+
+    def attach(self, runner):
+        self.runner = runner
+        runner.stop_requested = self.signum  # a signal during the set-up stops before step one
+
+    def __enter__(self):
+        import signal
+
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            self.previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum, frame):
+        if self.signum is not None:
+            raise KeyboardInterrupt
+        self.signum = signum
+        if self.runner is not None:
+            self.runner.stop_requested = signum
+
+    def __exit__(self, *exc):
+        import signal
+
+        for sig, handler in self.previous.items():
+            signal.signal(sig, handler)
+        return False
+
+
+def _resume_command(args):
+    words = ["python -m engine run", args.scene, "--out", args.out, "--resume"]
+    if args.checkpoint:
+        words += ["--checkpoint", args.checkpoint]
+    if args.checkpoint_every:
+        words += ["--checkpoint-every", str(args.checkpoint_every)]
+    return " ".join(words)
+
+
+def _run(args):
+    from .checkpoint import CheckpointError
+    from .scene import SceneError
+
+    held = []  # the output's lock, once taken
+    try:
+        # everything that can be wrong with the input is checked before any work
+        scene, ckpt_path, resume_from, threads = _prepare(args, held)
     except (SceneError, CheckpointError, ValueError, OSError) as err:
+        for lock in held:
+            lock.release()
         return _fail(err)
 
     from .runner import Runner
 
-    runner = Runner(scene, threads=threads)
-    if resume_from is not None:
-        runner.restore(*resume_from)
-        log.info("resumed at step %d from %s", runner.sim.step, ckpt_path)
-    runner.run(progress=not args.quiet, checkpoint_every=args.checkpoint_every, checkpoint_path=ckpt_path)
-    runner.write(args.out)
-    if os.path.exists(ckpt_path):
-        os.remove(ckpt_path)
+    try:
+        with _StopRequest() as stop:
+            runner = Runner(scene, threads=threads)
+            if resume_from is not None:
+                runner.restore(*resume_from)
+                log.info("resumed at step %d from %s", runner.sim.step, ckpt_path)
+            stop.attach(runner)
+            runner.run(progress=not args.quiet, checkpoint_every=args.checkpoint_every, checkpoint_path=ckpt_path)
+            if runner.stop_requested is not None:
+                return _stopped(args, runner, ckpt_path)
+            try:
+                runner.write(args.out)
+            except (OSError, RuntimeError) as err:  # netCDF4 reports a full disk as RuntimeError
+                return _write_failed(args, runner, ckpt_path, err)
+            if args.keep_checkpoint:
+                runner.save_checkpoint(ckpt_path)
+            elif os.path.exists(ckpt_path):
+                os.remove(ckpt_path)
+    finally:
+        held[0].release()  # acquired once, by _prepare
     log.info("wrote %s", args.out)
     return 0
+
+
+def _stopped(args, runner, ckpt_path):
+    import signal
+
+    name = signal.Signals(runner.stop_requested).name
+    step, steps = runner.sim.step, runner.scene.run.steps
+    if args.checkpoint_every or args.keep_checkpoint:
+        try:
+            runner.save_checkpoint(ckpt_path)
+        except OSError as err:
+            return _fail(f"{name} at step {step} of {steps}; the checkpoint could not be written ({err})")
+        print(f"stopped by {name} at step {step} of {steps}; saved {ckpt_path}; "
+              f"continue with: {_resume_command(args)}", file=sys.stderr)
+    else:
+        print(f"stopped by {name} at step {step} of {steps}; nothing saved "
+              "(runs with --checkpoint-every N can be continued)", file=sys.stderr)
+    return 128 + runner.stop_requested
+
+
+def _write_failed(args, runner, ckpt_path, err):
+    try:
+        runner.save_checkpoint(ckpt_path)
+    except OSError as ckpt_err:
+        return _fail(f"could not write {args.out} ({err}), nor the checkpoint {ckpt_path} ({ckpt_err}): "
+                     "the run is lost")
+    return _fail(f"could not write {args.out} ({err}); the finished run's state is in {ckpt_path}: "
+                 f"make room and write it with: {_resume_command(args)}")

@@ -209,7 +209,7 @@ def write_run(
     source_hash: str = "",
     extra_attrs: Mapping[str, Any] | None = None,
 ) -> None:
-    """Write a run's samples and provenance to `path`, atomically (`path`.tmp, then os.replace).
+    """Write a run's samples and provenance to `path`, atomically (a temporary beside it, then os.replace).
 
     `samples` maps registered variable names to arrays whose first axis is time; see
     VARIABLES for their dims; `source_hash` (engine.SOURCE_HASH of the process that ran)

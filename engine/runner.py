@@ -1,5 +1,6 @@
 """Drives a Simulation through a scene's run: sampling, progress, checkpoints, output."""
 
+import dataclasses
 import logging
 import sys
 import time
@@ -14,12 +15,19 @@ log = logging.getLogger("engine")
 PROGRESS_LOG_SECONDS = 30.0  # period of progress lines when not on a terminal
 
 
+def fingerprint_but_steps(scene):
+    """The scene's fingerprint with run.steps left out: a checkpoint whose scene differs only
+    in its length can be continued, which extends the run."""
+    return dataclasses.replace(scene, run=dataclasses.replace(scene.run, steps=0)).fingerprint()
+
+
 class Runner:
     def __init__(self, scene, threads=1):
         self.scene = scene
         self.threads = threads
         self.sim = Simulation(scene)
         self.samples = {name: [] for name in self._sample_names()}
+        self.stop_requested = None  # a signal number: the run stops after the current step
 
     def _sample_names(self):
         names = ["time", "temperature", "momentum", "velocity_profile"]
@@ -48,9 +56,19 @@ class Runner:
         t_start = time.perf_counter()
         step_start = sim.step
         last_log = t_start
-        while sim.step < run.steps:
+        while sim.step < run.steps and self.stop_requested is None:
             sample = (sim.step + 1) % run.sample_every == 0
             sim.do_step(sample=sample)
+            if sim.step == step_start + 1:
+                # the first step compiles the kernels (or loads them from numba's cache): it is
+                # reported apart and left out of the speed
+                first = time.perf_counter() - t_start
+                if progress and first > 2.0:
+                    log.info("first step: %.1f s (compiling the engine's kernels on first use after "
+                             "an engine change; later runs load them from the cache)", first)
+                t_start = time.perf_counter()
+                step_start = sim.step
+                last_log = t_start
             if sample:
                 self._take_sample()
             if checkpoint_every and sim.step % checkpoint_every == 0 and sim.step < run.steps:
@@ -79,6 +97,7 @@ class Runner:
         for name, values in self.samples.items():
             arrays["sample_" + name] = np.asarray(values)
         meta = {"scene_fingerprint": self.scene.fingerprint(), "step": self.sim.step,
+                "scene_fingerprint_but_steps": fingerprint_but_steps(self.scene),
                 "engine_version": provenance.engine_version(), "engine_source_hash": SOURCE_HASH}
         checkpoint.save_checkpoint(path, arrays, meta)
 

@@ -124,7 +124,9 @@ def test_save_is_durable_and_atomic(tmp_path, monkeypatch):
     )
     path = tmp_path / "c.npz"
     save_checkpoint(path, state(), META)
-    assert events[0] == "fsync" and events[1] == ("replace", str(path) + ".tmp", str(path))
+    assert events[0] == "fsync" and events[1][0] == "replace" and events[1][2] == str(path)
+    temporary = events[1][1]  # unique per writer, beside the file
+    assert temporary.startswith(str(path) + ".") and temporary.endswith(".tmp")
 
 
 def test_bad_inputs_are_refused(tmp_path):

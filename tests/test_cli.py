@@ -13,9 +13,15 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def _run(tmp_path, scene_dict, *extra):
+    """Run the command line on `scene_dict`; `extra` may hold its own `--out PATH`."""
     path = tmp_path / "scene.yaml"
     path.write_text(yaml.safe_dump(scene_dict))
+    extra = list(extra)
     out = tmp_path / "out.nc"
+    if "--out" in extra:
+        k = extra.index("--out")
+        out = extra.pop(k + 1)
+        extra.pop(k)
     r = subprocess.run([sys.executable, "-m", "engine", "run", str(path), "--out", str(out), "--quiet",
                         *map(str, extra)], cwd=REPO, capture_output=True, text=True)
     return r, out
@@ -95,3 +101,130 @@ def test_run_file_names_the_engine_source_it_ran(tmp_path):
     assert r.returncode == 0, r.stderr
     with xr.open_dataset(out) as ds:
         assert ds.attrs["engine_source_hash"] == SOURCE_HASH == source_hash()
+
+
+# ------------------------------------------------------------ nothing lost, one writer
+
+
+def _sha(path):
+    import hashlib
+
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_out_that_is_a_directory_is_refused(tmp_path):
+    path = tmp_path / "scene.yaml"
+    path.write_text(yaml.safe_dump(_good()))
+    r = subprocess.run([sys.executable, "-m", "engine", "run", str(path), "--out", str(tmp_path), "--quiet"],
+                       cwd=REPO, capture_output=True, text=True)
+    assert r.returncode == 2 and "is a directory" in r.stderr and "run.nc" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_read_only_output_folder_is_refused_before_work(tmp_path):
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    folder.chmod(0o500)
+    try:
+        r, _ = _run(tmp_path, _good(), "--out", folder / "run.nc")
+    finally:
+        folder.chmod(0o700)
+    assert r.returncode == 2 and "cannot write in" in r.stderr and not list(folder.iterdir())
+
+
+def test_output_folder_probe_refuses_an_unwritable_folder(tmp_path, monkeypatch):
+    """The probe itself (root can write anywhere, so the folder's failure is simulated)."""
+    import tempfile
+
+    from engine import resources
+
+    def refuse(**kw):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    with pytest.raises(ValueError, match="cannot write in .*Permission denied"):
+        resources.check_writable(str(tmp_path), "--out = x")
+
+
+def test_too_little_disk_or_memory_is_refused_naming_the_figures(tmp_path, monkeypatch):
+    import collections
+    import shutil
+
+    from engine import resources
+    from engine.scene import scene_from_dict
+
+    usage = collections.namedtuple("usage", "total used free")
+    monkeypatch.setattr(shutil, "disk_usage", lambda d: usage(10**6, 10**6 - 1000, 1000))
+    with pytest.raises(ValueError, match=r"writes up to 1\.0 MB .* 0\.0 MB free"):
+        resources.check_disk(str(tmp_path), resources.output_bytes(make_scene(box=(4, 4, 4))), "--out = x")
+    huge = scene_from_dict({**_good(), "box": [2000, 2000, 2000]})
+    with pytest.raises(ValueError, match=r"needs about [0-9.]+ GiB of memory .*2000 x 2000 x 2000"):
+        resources.check_memory(huge)
+    resources.check_memory(make_scene(box=(4, 4, 4)))  # a small scene passes
+
+
+def test_a_box_too_large_for_the_machine_is_refused_by_the_command(tmp_path):
+    d = _good()
+    d["box"] = [2000, 2000, 2000]
+    r, out = _run(tmp_path, d)
+    assert r.returncode == 2 and "GiB of memory" in r.stderr and "Traceback" not in r.stderr
+    assert not out.exists()
+
+
+def test_rerun_without_resume_keeps_an_existing_checkpoint(tmp_path):
+    ckpt = tmp_path / "out.ckpt.npz"
+    ckpt.write_bytes(b"a more advanced run's state")
+    r, out = _run(tmp_path, _good())
+    assert r.returncode == 2 and str(ckpt) in r.stderr and "--resume" in r.stderr
+    assert ckpt.read_bytes() == b"a more advanced run's state" and not out.exists()
+
+
+def test_a_second_writer_of_the_same_out_is_refused(tmp_path):
+    from filelock import FileLock
+
+    out = tmp_path / "out.nc"
+    with FileLock(str(out) + ".lock"):
+        r, _ = _run(tmp_path, _good())
+    assert r.returncode == 2 and "another run is writing" in r.stderr and not out.exists()
+
+
+def test_failed_final_write_keeps_the_state_and_says_how_to_finish(tmp_path, monkeypatch, capsys):
+    from engine import cli, runner
+
+    path = tmp_path / "scene.yaml"
+    path.write_text(yaml.safe_dump(_good()))
+    out = tmp_path / "out.nc"
+
+    def disk_full(self, target):
+        raise RuntimeError("NetCDF: HDF error")
+
+    monkeypatch.setattr(runner.Runner, "write", disk_full)
+    assert cli.main(["run", str(path), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    ckpt = tmp_path / "out.ckpt.npz"
+    assert "NetCDF: HDF error" in err and str(ckpt) in err and "--resume" in err and ckpt.exists()
+    monkeypatch.undo()
+    assert cli.main(["run", str(path), "--out", str(out), "--quiet", "--resume"]) == 0
+    reference = tmp_path / "ref.nc"
+    assert cli.main(["run", str(path), "--out", str(reference), "--quiet"]) == 0
+    assert _sha(out) == _sha(reference) and not ckpt.exists()
+
+
+def test_a_run_is_extended_to_the_bytes_of_one_longer_run(tmp_path):
+    short, longer = _good(), _good()
+    short["run"]["steps"], longer["run"]["steps"] = 6, 12
+    r, out = _run(tmp_path, short, "--keep-checkpoint")
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "out.ckpt.npz").exists()
+    r, out = _run(tmp_path, longer, "--resume")
+    assert r.returncode == 0, r.stderr
+    extended = _sha(out)
+    r, reference = _run(tmp_path, longer, "--out", tmp_path / "ref.nc")
+    assert r.returncode == 0, r.stderr
+    assert extended == _sha(reference)
+    other = _good()
+    other["run"]["steps"], other["fluid"]["dt"] = 12, 0.05
+    r, _ = _run(tmp_path, short, "--keep-checkpoint", "--out", tmp_path / "b.nc")
+    r, _ = _run(tmp_path, other, "--resume", "--out", tmp_path / "b.nc")
+    assert r.returncode == 2 and "another scene" in r.stderr  # only run.steps may differ

@@ -164,7 +164,8 @@ def test_write_goes_through_the_temporary_name(tmp_path, monkeypatch):
     monkeypatch.setattr(io.os, "replace", spy)
     path = tmp_path / "run.nc"
     write(path, FLUID_ONLY, fluid_samples(FLUID_ONLY, n=3))
-    assert seen == [(str(path) + ".tmp", str(path), False)]
+    assert len(seen) == 1 and seen[0][1:] == (str(path), False)
+    assert seen[0][0].startswith(str(path) + ".") and seen[0][0].endswith(".tmp")
 
 
 # ------------------------------------------------------------------ bad samples
@@ -295,3 +296,17 @@ def test_source_hash_follows_the_engine_sources_only(tmp_path, monkeypatch):
     assert changed_json != original
     (copy / "io.py").write_text((copy / "io.py").read_text() + "# edit\n")
     assert provenance.source_hash() not in (original, changed_json)
+
+
+def test_two_writers_of_one_path_use_different_temporaries(tmp_path):
+    """Concurrent writers of the same file never share (and break) one temporary."""
+    from engine.atomic import atomic_path
+
+    path = tmp_path / "run.nc"
+    with atomic_path(path) as first, atomic_path(path) as second:
+        assert first != second
+        for name in (first, second):
+            with open(name, "w") as f:
+                f.write(name)
+    assert path.read_text() == first  # the outer writer finished last
+    assert sorted(os.listdir(tmp_path)) == ["run.nc"]
