@@ -13,7 +13,9 @@ def _source_hash_and_numba_cache():
     numba checks a cached kernel only against the file that defines it: a kernel that
     inlines functions from another module (collide inlines the wall ghosts, which inline
     the random numbers) would keep running its old code after that module changed. One
-    cache folder per source hash makes every change of any engine file a fresh compile.
+    cache folder per source hash makes every change of the engine's behaviour a fresh
+    compile (an edit of comments, docstrings or messages only keeps the folder: numba
+    recompiles the edited file's own kernels, the code of the others is unchanged).
     The folder lies under $NUMBA_CACHE_DIR if set, else under engine/__pycache__/.
     """
     from .provenance import ENGINE_DIR, source_hash  # needs only engine.__file__ here

@@ -1,6 +1,7 @@
 """Run output (netCDF) and provenance: contents, CF metadata, byte-reproducibility, atomicity."""
 
 import hashlib
+import json
 import os
 import re
 import shutil
@@ -291,11 +292,46 @@ def test_source_hash_follows_the_engine_sources_only(tmp_path, monkeypatch):
     (copy / "__pycache__").mkdir(exist_ok=True)
     (copy / "__pycache__" / "junk.py").write_text("cached\n")
     assert provenance.source_hash() == original
-    (copy / "scene.schema.json").write_text((copy / "scene.schema.json").read_text() + " ")
+    schema = json.loads((copy / "scene.schema.json").read_text())
+    schema["description"] = "reworded"
+    (copy / "scene.schema.json").write_text(json.dumps(schema, indent=1))
+    assert provenance.source_hash() == original  # the schema's prose and layout do not count
+    schema["properties"]["fluid"]["properties"]["angle"]["default"] = 120.0
+    (copy / "scene.schema.json").write_text(json.dumps(schema))
     changed_json = provenance.source_hash()
-    assert changed_json != original
-    (copy / "io.py").write_text((copy / "io.py").read_text() + "# edit\n")
+    assert changed_json != original  # a default does
+    (copy / "io.py").write_text((copy / "io.py").read_text() + "x = 1\n")
     assert provenance.source_hash() not in (original, changed_json)
+
+
+def _edited(copy, name, old, new):
+    path = copy / name
+    text = path.read_text()
+    assert old in text, (name, old)
+    path.write_text(text.replace(old, new, 1))
+
+
+def test_source_hash_ignores_prose_and_follows_behaviour(tmp_path, monkeypatch):
+    """Comments, docstrings and the wording of warnings, errors and logs leave finished runs
+    and checkpoints valid; a change of a kernel, a constant or an option name does not."""
+    copy = tmp_path / "engine"
+    shutil.copytree(provenance.ENGINE_DIR, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(provenance, "ENGINE_DIR", copy)
+    original = provenance.source_hash()
+    _edited(copy, "collision.py", "def block_rules(", "# a comment\ndef block_rules(")
+    _edited(copy, "collision.py", '"""SRD: v_cm and R;', '"""Plain SRD: v_cm and R;')
+    _edited(copy, "runner.py", '"%d steps in %.1f s: %.1f ns per particle-step with %d threads"',
+            '"%d steps done in %.1f s: %.1f ns per particle-step, %d threads"')
+    _edited(copy, "cli.py", "must be at least 1", "has to be 1 or more")
+    assert provenance.source_hash() == original
+    for name, old, new in [("collision.py", "inv = 1.0 / n", "inv = 0.5 / n"),  # a kernel
+                           ("rng.py", "_M0 = uint64(0xD2511F53)", "_M0 = uint64(0xD2511F55)"),  # a constant
+                           ("rng.py", "ROTATION_AXIS = 2", "ROTATION_AXIS = 9"),  # a random stream
+                           ("simulation.py", '"srd+a"', '"srda"')]:  # an option name
+        _edited(copy, name, old, new)
+        changed = provenance.source_hash()
+        assert changed != original, (name, old)
+        original = changed
 
 
 def test_two_writers_of_one_path_use_different_temporaries(tmp_path):
