@@ -28,6 +28,9 @@ def _parser():
     run.add_argument("--keep-checkpoint", action="store_true",
                      help="keep the final state as a checkpoint, so that the run can be extended later")
     run.add_argument("--quiet", action="store_true", help="no progress output")
+    compile_ = sub.add_parser("compile", help="compile every kernel now (the first run after an engine "
+                              "change otherwise pays it)")
+    compile_.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
     bench = sub.add_parser("bench", help="measure ns per particle-step and memory bandwidth")
     bench.add_argument("--threads", type=int, default=2, help="numba threads per engine (default 2)")
     bench.add_argument("--quick", action="store_true", help="small boxes, for a smoke test")
@@ -67,6 +70,8 @@ def main(argv=None):
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s", stream=sys.stderr)
     if args.command == "run":
         return _run(args)
+    if args.command == "compile":
+        return _compile(args)
     from .bench import run_benchmarks
 
     if args.threads < 1 or args.repeats < 1:
@@ -76,6 +81,22 @@ def main(argv=None):
                        against=args.against, only=args.only)
     except RuntimeError as err:
         return _fail(err)
+    return 0
+
+
+def _compile(args):
+    import time
+
+    from .warmup import warm_up
+
+    try:
+        threads = _set_threads(args.threads)
+    except ValueError as err:
+        return _fail(err)
+    started = time.perf_counter()
+    print(f"compiling the engine's kernels ({threads} threads; numba caches them for later runs):")
+    warm_up(threads)
+    print(f"done in {time.perf_counter() - started:.1f} s")
     return 0
 
 

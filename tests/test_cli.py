@@ -228,3 +228,23 @@ def test_a_run_is_extended_to_the_bytes_of_one_longer_run(tmp_path):
     r, _ = _run(tmp_path, short, "--keep-checkpoint", "--out", tmp_path / "b.nc")
     r, _ = _run(tmp_path, other, "--resume", "--out", tmp_path / "b.nc")
     assert r.returncode == 2 and "another scene" in r.stderr  # only run.steps may differ
+
+
+def test_compile_warms_every_component(capsys):
+    """`python -m engine compile` runs scenes that together use every choice the schema offers
+    for collision, thermostat and walls, plus both forcings, squirmers and steric forces."""
+    from engine import cli
+    from engine.scene import scene_from_dict, scene_schema
+    from engine.warmup import SCENES
+
+    with pytest.warns(UserWarning):  # tiny boxes and plain SRD with bodies are warned about
+        scenes = [scene_from_dict(d) for d in SCENES.values()]
+    fluid = scene_schema()["properties"]["fluid"]["properties"]
+    for key, enum in (("collision", fluid["collision"]["enum"]), ("thermostat", fluid["thermostat"]["enum"])):
+        assert {getattr(s.fluid, key) for s in scenes} == set(enum), key
+    assert {s.walls for s in scenes} == set(scene_schema()["properties"]["walls"]["enum"])
+    assert any(s.fluid.kolmogorov for s in scenes) and any(any(s.fluid.force) for s in scenes)
+    assert any(len(s.bodies) >= 2 and s.steric is not None for s in scenes)
+    assert cli.main(["compile", "--threads", "1"]) == 0
+    said = capsys.readouterr().out
+    assert all(name in said for name in SCENES) and "done in" in said
