@@ -39,7 +39,9 @@ __all__ = [
     "scene_of_run",
 ]
 
-# Units in words (CF allows any string; udunits would misread "a" and "m").
+# The MPC unit of each quantity, in words. Every number in a run file is a multiple of its
+# MPC unit, i.e. dimensionless: the CF attribute `units` is "1" (which UDUNITS parses), and
+# `mpc_units` names the MPC unit ("a" and "m" would be read by UDUNITS as years and metres).
 LENGTH = "a (MPC cell size)"
 TIME = "MPC time unit sqrt(m a^2 / kT)"
 VELOCITY = "a per MPC time unit"
@@ -47,21 +49,39 @@ MOMENTUM = "m a per MPC time unit"
 ANGULAR_VELOCITY = "radian per MPC time unit"
 ENERGY = "kT units (m a^2 per MPC time unit^2)"
 DIMENSIONLESS = "1"
+UNIT_SYSTEM = ("MPC units: length a (collision cell size), mass m (fluid particle mass), energy kT, "
+               "time sqrt(m a^2 / kT); every number is a multiple of its variable's mpc_units, so "
+               "its CF units are 1")
 
 
 @dataclass(frozen=True)
 class VariableSpec:
     dims: tuple[str, ...]
-    units: str
+    units: str  # the MPC unit, in words (written as mpc_units)
     long_name: str
+    cell_methods: str = ""  # "time: mean" for a mean over the sampling interval
 
 
 VARIABLES: dict[str, VariableSpec] = {}
 
 
-def register_variable(name: str, dims: tuple[str, ...], units: str, long_name: str) -> None:
-    """Declare a sampled variable that write_run accepts (first dimension: "time")."""
-    spec = VariableSpec(tuple(dims), units, long_name)
+def _cf_attrs(units: str, long_name: str, cell_methods: str = "") -> dict[str, str]:
+    attrs = {"units": "1", "long_name": long_name}
+    if units != DIMENSIONLESS:
+        attrs["mpc_units"] = units
+    if cell_methods:
+        attrs["cell_methods"] = cell_methods
+    return attrs
+
+
+def register_variable(name: str, dims: tuple[str, ...], units: str, long_name: str, cell_methods: str = "") -> None:
+    """Declare a sampled variable that write_run accepts (first dimension: "time").
+
+    `units`: its MPC unit in words (e.g. io.VELOCITY); `cell_methods`: "time: mean" for a
+    mean over the sampling interval (the time coordinate's bounds say which), empty for a
+    value at the sampling time.
+    """
+    spec = VariableSpec(tuple(dims), units, long_name, cell_methods)
     if not spec.dims or spec.dims[0] != "time":
         raise ValueError(f"variable {name!r}: dims = {spec.dims}: the first dimension must be 'time'")
     if not units or not long_name:
@@ -84,8 +104,11 @@ register_variable(
     ("time", "y", "component"),
     VELOCITY,
     "fluid velocity averaged over the sampling interval in bins one cell wide along y",
+    cell_methods="time: mean",
 )
-register_variable("position", ("time", "body", "component"), LENGTH, "body centre")
+register_variable("position", ("time", "body", "component"), LENGTH,
+                  "body centre, wrapped into the box along periodic axes (it jumps by the box side "
+                  "where the body crosses a periodic face)")
 register_variable("orientation", ("time", "body", "component"), DIMENSIONLESS, "body axis unit vector e")
 register_variable("velocity", ("time", "body", "component"), VELOCITY, "body centre-of-mass velocity")
 register_variable(
@@ -114,16 +137,16 @@ def _dimension_sizes(scene: Scene, n_samples: int) -> dict[str, int]:
 def _coordinate(dim: str, scene: Scene) -> xr.Variable:
     """The coordinate of a scene-defined dimension, with units and long_name."""
     if dim == "component":
-        return xr.Variable(dim, np.array(["x", "y", "z"]), {"units": DIMENSIONLESS, "long_name": "Cartesian component"})
+        return xr.Variable(dim, np.array(["x", "y", "z"]), _cf_attrs(DIMENSIONLESS, "Cartesian component"))
     if dim == "quaternion_component":
         values = np.array(["q0", "q1", "q2", "q3"])
-        return xr.Variable(dim, values, {"units": DIMENSIONLESS, "long_name": "quaternion component"})
+        return xr.Variable(dim, values, _cf_attrs(DIMENSIONLESS, "quaternion component"))
     if dim == "y":
         centres = np.arange(scene.box[1], dtype=float) + 0.5
-        return xr.Variable(dim, centres, {"units": LENGTH, "long_name": "bin centre along y"})
+        return xr.Variable(dim, centres, _cf_attrs(LENGTH, "bin centre along y"))
     if dim == "body":
         index = np.arange(len(scene.bodies), dtype=np.int64)
-        return xr.Variable(dim, index, {"units": DIMENSIONLESS, "long_name": "body index in the scene's bodies list"})
+        return xr.Variable(dim, index, _cf_attrs(DIMENSIONLESS, "body index in the scene's bodies list"))
     raise KeyError(dim)
 
 
@@ -172,8 +195,14 @@ def _dataset(scene, arrays, engine_version, git_revision, source_hash, extra_att
     data_vars = {}
     for name, array in arrays.items():
         spec = VARIABLES[name]
-        data_vars[name] = xr.Variable(spec.dims, array, {"units": spec.units, "long_name": spec.long_name})
+        data_vars[name] = xr.Variable(spec.dims, array, _cf_attrs(spec.units, spec.long_name, spec.cell_methods))
     time = data_vars.pop("time")
+    if any(VARIABLES[name].cell_methods for name in data_vars):
+        # each sample ends a sampling interval of sample_every steps: its bounds
+        interval = scene.run.sample_every * scene.fluid.dt
+        time.attrs["bounds"] = "time_bounds"
+        # no attributes of its own: CF bounds inherit those of their coordinate (CF 7.1)
+        data_vars["time_bounds"] = xr.Variable(("time", "nv"), np.stack([time.values - interval, time.values], axis=1))
     used_dims = {dim for var in data_vars.values() for dim in var.dims}
     coords = {"time": time}
     coords |= {dim: _coordinate(dim, scene) for dim in sorted(used_dims & set(_dimension_sizes(scene, 0)) - {"time"})}
@@ -188,6 +217,10 @@ def _dataset(scene, arrays, engine_version, git_revision, source_hash, extra_att
         "source": f"squirmer-mpc engine {engine_version}",
         "engine_version": str(engine_version),
         "git_revision": str(git_revision),
+        # no date: the same scene and seed give the same bytes
+        "history": f"written by squirmer-mpc engine {engine_version} (python -m engine run) from the scene "
+                   "in the attribute scene_yaml",
+        "mpc_unit_system": UNIT_SYSTEM,
     }
     if source_hash:
         attrs["engine_source_hash"] = str(source_hash)

@@ -87,14 +87,30 @@ def test_every_variable_and_coordinate_has_units_and_long_name(tmp_path):
     write(path, SLIT_PAIR, body_samples(SLIT_PAIR))
     with netCDF4.Dataset(path) as nc:  # the raw file, not xarray's view of it
         assert set(nc.variables) == {
-            "time", "component", "y", "body", "quaternion_component", "temperature", "momentum",
+            "time", "time_bounds", "component", "y", "body", "quaternion_component", "temperature", "momentum",
             "velocity_profile", "position", "orientation", "velocity", "angular_velocity", "quaternion",
         }
         for name, var in nc.variables.items():
-            assert var.getncattr("units") and var.getncattr("long_name"), name
+            if name != "time_bounds":  # bounds inherit the attributes of their coordinate (CF 7.1)
+                assert var.getncattr("units") == "1" and var.getncattr("long_name"), name  # MPC units
             assert "_FillValue" not in var.ncattrs(), name
-        assert "since" not in nc["time"].units and "MPC time unit" in nc["time"].units
+        assert "MPC time unit" in nc["time"].mpc_units and "a (MPC cell size)" == nc["position"].mpc_units
         assert nc["temperature"].long_name.startswith("fluid temperature, kT units")
+        assert "MPC units" in nc.mpc_unit_system
+
+
+def test_interval_means_have_time_bounds(tmp_path):
+    """The velocity profile is a mean over each sampling interval, the other variables are
+    values at the sample's time: cell_methods and the time coordinate's bounds say so."""
+    path = tmp_path / "run.nc"
+    write(path, SLIT_PAIR, body_samples(SLIT_PAIR))
+    ds = io.read_run(path)
+    assert ds["velocity_profile"].attrs["cell_methods"] == "time: mean"
+    assert all("cell_methods" not in ds[name].attrs for name in ("temperature", "momentum", "position"))
+    assert ds["time"].attrs["bounds"] == "time_bounds"
+    interval = SLIT_PAIR.run.sample_every * SLIT_PAIR.fluid.dt
+    assert np.allclose(ds["time_bounds"][:, 1], ds["time"]) and np.allclose(
+        ds["time_bounds"][:, 1] - ds["time_bounds"][:, 0], interval)
 
 
 def test_global_attributes_provenance_and_scene(tmp_path):
@@ -108,7 +124,7 @@ def test_global_attributes_provenance_and_scene(tmp_path):
     for key, value in SLIT_PAIR.attrs().items():
         assert np.array_equal(a[key], value), key
     assert (a["threads"], a["note"], a["flag"]) == (2, "test", 1)
-    assert not any("history" in k.lower() or "date" in k.lower() for k in a)
+    assert "python -m engine run" in a["history"] and not any("date" in k.lower() for k in a)
     assert io.scene_of_run(ds) == SLIT_PAIR
     assert io.scene_of_run(path) == SLIT_PAIR
 
@@ -117,7 +133,7 @@ def test_fluid_only_run_has_no_body_dimensions(tmp_path):
     path = tmp_path / "fluid.nc"
     write(path, FLUID_ONLY, fluid_samples(FLUID_ONLY, n=3))
     ds = io.read_run(path)
-    assert set(ds.dims) == {"time", "component", "y"}
+    assert set(ds.dims) == {"time", "component", "y", "nv"}  # nv: the two time bounds
     assert ds.attrs["n_bodies"] == 0 and ds["velocity_profile"].shape == (3, 5, 3)
 
 
@@ -221,7 +237,8 @@ def test_a_new_variable_is_one_register_line(tmp_path, monkeypatch):
     samples["wall_stress"] = np.ones((3, 2, 3))
     write(tmp_path / "run.nc", FLUID_ONLY, samples)
     ds = io.read_run(tmp_path / "run.nc")
-    assert ds["kinetic_energy"].attrs == {"units": io.ENERGY, "long_name": "kinetic energy of the fluid"}
+    assert ds["kinetic_energy"].attrs == {"units": "1", "mpc_units": io.ENERGY,
+                                          "long_name": "kinetic energy of the fluid"}
     assert ds["wall_stress"].dims == ("time", "wall", "component") and ds.sizes["wall"] == 2
 
 
@@ -346,3 +363,22 @@ def test_two_writers_of_one_path_use_different_temporaries(tmp_path):
                 f.write(name)
     assert path.read_text() == first  # the outer writer finished last
     assert sorted(os.listdir(tmp_path)) == ["run.nc"]
+
+
+def test_a_cf_checker_accepts_the_run_file(tmp_path):
+    """The IOOS compliance checker (CF 1.10) finds nothing but one named exception: the time
+    coordinate is in MPC time units, not a calendar time ("<unit> since <epoch>"), so it
+    carries no standard_name "time" (which would demand calendar units)."""
+    from compliance_checker.runner import CheckSuite, ComplianceChecker
+
+    path = tmp_path / "run.nc"
+    write(path, SLIT_PAIR, body_samples(SLIT_PAIR))
+    CheckSuite.load_all_available_checkers()
+    report = tmp_path / "report.json"
+    ComplianceChecker.run_checker(str(path), ["cf:1.10"], 0, "normal", output_filename=str(report),
+                                  output_format="json")
+    result = json.loads(report.read_text())["cf:1.10"]
+    failed = [message for check in result["high_priorities"] + result["medium_priorities"]
+              if check["value"][0] < check["value"][1] for message in check["msgs"]]
+    assert all(m == "Coordinate variable 'time' should have standard_name='time', found: 'None'"
+                          for m in failed), failed
