@@ -2,9 +2,18 @@
 # here because Snakemake ignores the default target of an included file.
 #
 #   snakemake                                    the default (reduced) sweep, config/config.yaml
+#   snakemake --config seeds=1                   the same with one key changed
 #   snakemake --configfile config/paper.yaml     the paper's study
 #   snakemake speed_accuracy / stability         issue 6: cost against error, where methods break
 # See docs/pipeline.md.
+
+# The default sweep. A --configfile replaces it instead of being merged into it: a merge would add
+# the default's studies to the other sweep's. --config KEY=VALUE applies on top of either. The
+# path is absolute so that --directory elsewhere finds it.
+if not workflow.overwrite_configfiles:
+
+    configfile: f"{workflow.basedir}/config/config.yaml"
+
 
 include: "workflow/rules/theory.smk"
 include: "workflow/rules/common.smk"

@@ -144,8 +144,9 @@ def repo_copy(tmp_path):
 
 
 def test_default_sweep_prints_its_size_and_cost(repo_copy):
-    _, output = snakemake("-n", workdir=repo_copy)
+    _, output = snakemake("-n", "--cores", "2", workdir=repo_copy)
     assert re.search(r"\[default \(reduced\)\] Sweep: 9 runs \(3 grid points x 3 seeds\), estimated [0-9.]+ core-hours", output)
+    assert re.search(r"\[default \(reduced\)\] Runs to make on --cores 2: 2 runs at a time, 1 thread each, [0-9.]+ core-hours, about \d+ min of wall time", output)
     counts = job_counts(output)
     assert counts["run_engine"] == 9 and counts["observables"] == 9 and counts["aggregate"] == 1
     assert counts["summary"] == 1 and sum(v for k, v in counts.items() if k.startswith("figure_")) == 7
@@ -159,6 +160,8 @@ def test_paper_study_on_the_cluster_profile(repo_copy):
     )  # fmt: skip
     assert re.search(r"\[paper\] Sweep: 260 runs \(52 grid points x 5 seeds\)", output)
     assert job_counts(output)["run_engine"] == 260
+    assert "[paper] Runs to make per cluster job (run_engine, 8 threads):" in output
+    assert "260 jobs, 100 at a time (--jobs 100)" in output
     block = output[output.index("rule run_engine:") :].split("\n\n")[0]
     assert "threads: 8" in block
     mem_mb = int(re.search(r"mem_mb=(\d+)", block).group(1))
@@ -170,7 +173,31 @@ def test_a_bad_config_value_fails_before_any_job(repo_copy):
     config = {**SMALL, "studies": {"s": {"product": {"beta": [4], "bx": [2, -1]}}}}
     code, output = snakemake("-n", "--configfile", write_config(repo_copy / "bad.yaml", config), workdir=repo_copy, check=False)
     assert code != 0 and "Job stats" not in output
-    assert "-1 is less than or equal to the minimum of 0" in output and "['bx'][1]" in output
+    assert "studies.s.product.bx[1] = -1: -1 is less than or equal to the minimum of 0" in output
+    assert "Failed validating" not in output  # one line, not jsonschema's dump of the schema
+
+
+def test_the_default_config_needs_no_configfile_and_takes_config_overrides(repo_copy):
+    _, output = snakemake("-n", "--config", "seeds=1", "--until", "run_engine", workdir=repo_copy)
+    assert "[default (reduced)] Sweep: 3 runs (3 grid points x 1 seeds)" in output
+
+
+def test_a_configfile_replaces_the_default_config(repo_copy):
+    # merged into config/config.yaml, the default's squirmer_type study (beta -4, 0, 4) would add
+    # two points to this one-point sweep; --config applies on top
+    config = write_config(repo_copy / "one.yaml", {**SMALL, "studies": {"one": {}}})
+    _, output = snakemake("-n", "--configfile", config, "--config", "seeds=1", "--until", "run_engine", workdir=repo_copy)
+    assert "[test] Sweep: 1 runs (1 grid points x 1 seeds)" in output
+
+
+def test_a_misspelt_config_key_is_one_line_naming_it(repo_copy):
+    code, output = snakemake("-n", "--config", "sedds=1", workdir=repo_copy, check=False)
+    assert code != 0 and "Job stats" not in output
+    assert "Invalid config (config/config.yaml + --config): sedds = 1: no such key (did you mean seeds?)" in output
+    assert "Failed validating" not in output and len(output.splitlines()) < 10
+    config = {**SMALL, "base": {**SMALL["base"], "betaa": 4}}
+    code, output = snakemake("-n", "--configfile", write_config(repo_copy / "bad.yaml", config), workdir=repo_copy, check=False)
+    assert code != 0 and "base.betaa = 4: no such key (did you mean base.beta?)" in output
 
 
 def test_a_grid_point_the_engine_rejects_fails_before_any_job_and_is_named(repo_copy):
@@ -202,13 +229,40 @@ def test_cached_reruns(repo_copy):
     assert job_counts(output)["run_engine"] == 2
     assert all("/beta~0/" in run for run in jobs_of(output, "run_engine"))
 
-    # a change of the engine's code: every run it made is out of date
+    # a change of the engine's code (not a comment: the source hash leaves those out): every
+    # run it made is out of date
     with open(repo_copy / "engine" / "rng.py", "a") as f:
-        f.write("\n# an edit of the engine\n")
+        f.write("\n_AN_EDIT_OF_THE_ENGINE = 1\n")
     _, output = run("-n", "--configfile", config, "--until", "run_engine")
     assert job_counts(output)["run_engine"] == 4
     assert "made by this engine already" not in output  # all four are to make again
     assert "Params have changed since last execution" in output
+
+
+def test_the_engine_job_execs_the_engine_and_keeps_the_log_of_every_attempt(repo_copy):
+    """The stand-in fails its first attempt; with one retry the job succeeds, and both attempts'
+    logs remain. The engine's pid is the shell's (exec), so a signal to the job reaches it."""
+    main = repo_copy / "engine" / "__main__.py"
+    main.write_text(main.read_text().replace(
+        "scene = load_scene(args.scene)\n",
+        "import os, pathlib\n"
+        "print(f'engine pid {os.getpid()}', flush=True)\n"
+        "marker = pathlib.Path(args.out).with_name('failed-once')\n"
+        "if not marker.exists():\n"
+        "    marker.touch()\n"
+        "    sys.exit('the first attempt fails')\n"
+        "scene = load_scene(args.scene)\n",
+    ))  # fmt: skip
+    config = write_config(repo_copy / "one.yaml", {**SMALL, "seeds": 1, "studies": {"one": {}}})
+    _, output = snakemake("--cores", "1", "--retries", "1", "-p", "--configfile", config, "--until", "run_engine", workdir=repo_copy)
+    assert f"exec {sys.executable} -m engine run " in output  # the interpreter that runs Snakemake
+    (run,) = repo_copy.glob("results/runs/**/run.nc")
+    first, second = (run.with_name(f"engine.log.{n}").read_text() for n in (1, 2))
+    assert first.startswith("== attempt 1: ") and "the first attempt fails" in first
+    assert second.startswith("== attempt 2: ") and run.with_name("engine.log").read_text() == second
+    for log in (first, second):
+        shell_pid = re.match(r"== attempt \d: .* pid (\d+)", log).group(1)
+        assert f"engine pid {shell_pid}\n" in log
 
 
 # --- the whole pipeline on synthetic runs -------------------------------------------------------------

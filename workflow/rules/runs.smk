@@ -31,10 +31,17 @@ rule run_engine:
         mem_mb=lambda wildcards: int(SWEEP.at[wildcards.run, "mem_mb"]),
         runtime=run_engine_runtime,
     shell:
+        # Snakemake deletes a job's log before every attempt, so each attempt's log is also
+        # hard-linked as engine.log.N (N = 1, 2, ...), which Snakemake leaves alone: the logs of
+        # failed, killed and resumed attempts stay. `exec`: the engine replaces the shell, so a
+        # signal to the job (Ctrl-C, scancel, a time limit) reaches the engine itself.
         "resume=''; "
         "if [ -n '{CHECKPOINT_OPTION}' ] && [ -e {RUN_DIR}/{wildcards.run}/run.ckpt.npz ]; then resume=' --resume'; fi; "
-        "python -m engine run {input.scene} --out {output} --threads {threads}{CHECKPOINT_OPTION}$resume "
-        "> {log} 2>&1"
+        "n=1; while [ -e {log}.$n ]; do n=$((n + 1)); done; "
+        ": > {log}; ln -f {log} {log}.$n; "
+        "echo \"== attempt $n: $(date -u +%Y-%m-%dT%H:%M:%SZ) on $(uname -n), pid $$${{resume:+, resumed from the checkpoint}}\" >> {log}; "
+        "exec {ENGINE_PYTHON:q} -m engine run {input.scene} --out {output} --threads {threads}{CHECKPOINT_OPTION}$resume "
+        ">> {log} 2>&1"
 
 
 rule observables:

@@ -17,7 +17,8 @@ from engine.scene import scene_from_dict
 
 SPEED_ACCURACY_CONFIG_FILE = repo_path(os.environ.get("SPEED_ACCURACY_CONFIG", "config/speed_accuracy.yaml"))
 SPEED_ACCURACY = yaml.safe_load(SPEED_ACCURACY_CONFIG_FILE.read_text())
-validate(SPEED_ACCURACY, str(REPO / "workflow/schemas/speed_accuracy.schema.yaml"))
+validate_config(SPEED_ACCURACY, str(REPO / "workflow/schemas/speed_accuracy.schema.yaml"),
+                f"Invalid speed-accuracy config ({SPEED_ACCURACY_CONFIG_FILE.name})")
 SPEED_ACCURACY_DIR = "results/speed_accuracy"
 SPEED_ACCURACY_GRIDS = {name: speed_accuracy_lib.expand_grid(SPEED_ACCURACY, name) for name in SPEED_ACCURACY["grids"]}
 SPEED_ACCURACY_JOBS = {}  # job -> setting, over all grids; a job shared by two grids must agree
