@@ -2,8 +2,9 @@
 
 A scene is a YAML mapping (see docs/scene.md and engine/scene.schema.json). Loading goes
 
-    YAML text -> plain dict -> finiteness check -> JSON schema (Draft 2020-12, unknown keys are
-    errors) -> frozen dataclasses with defaults filled in -> semantic checks -> warnings
+    UTF-8 bytes -> YAML nodes (aliases may not expand beyond what a valid scene can hold)
+    -> plain dict -> finiteness check -> JSON schema (Draft 2020-12, unknown keys are errors)
+    -> frozen dataclasses with defaults filled in -> semantic checks -> warnings
 
 Every error is a ``SceneError`` (a ``ValueError``) whose message names the key path and the
 offending value; every warning is an ``MPCWarning`` that says why and names the number.
@@ -264,6 +265,8 @@ class _SceneLoader(yaml.SafeLoader):
 def _mapping_without_duplicates(loader, node, deep=False):
     seen = set()
     for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge":
+            continue  # "<<: *anchor" takes the keys of another mapping; keys written here override them
         key = loader.construct_object(key_node, deep=deep)
         if key in seen:
             raise SceneError(f"duplicate key {key!r} (line {key_node.start_mark.line + 1})")
@@ -279,20 +282,101 @@ _SceneLoader.add_implicit_resolver(
 )
 
 
+def _max_yaml_values() -> int:
+    """The most values (scalars, lists, mappings, keys included) a valid scene can hold.
+
+    A body is at most 19 values (6 keys, 4 numbers, 2 vectors of 3); the rest of a scene is
+    well under 1000. Aliases share one node, so a few lines can stand for billions of values
+    ("billion laughs"); a document that expands beyond this is refused before it is built.
+    """
+    return 1000 + 25 * scene_schema()["properties"]["bodies"]["maxItems"]
+
+
+def _expanded_size(root: yaml.Node) -> int:
+    """Number of values the node graph stands for once every alias is written out.
+
+    Each node is counted once and its size remembered, so the cost is linear in the text.
+    A node that contains itself (an anchor used inside its own value) raises SceneError.
+    """
+    size: dict[int, int] = {}
+    stack = [(root, False)]
+    on_path: set[int] = set()
+    while stack:
+        node, children_done = stack.pop()
+        key = id(node)
+        if children_done:
+            on_path.discard(key)
+            size[key] = 1 + sum(size[id(child)] for child in _children(node))
+            continue
+        if key in size:
+            continue
+        on_path.add(key)
+        stack.append((node, True))
+        for child in _children(node):
+            if id(child) in on_path:
+                raise SceneError(
+                    f"line {child.start_mark.line + 1}: the value anchored here contains an alias to "
+                    "itself (a scene cannot be infinite)"
+                )
+            if id(child) not in size:
+                stack.append((child, False))
+    return size[id(root)]
+
+
+def _children(node: yaml.Node) -> list[yaml.Node]:
+    if isinstance(node, yaml.SequenceNode):
+        return node.value
+    if isinstance(node, yaml.MappingNode):
+        return [part for pair in node.value for part in pair]
+    return []
+
+
+def _parse_yaml(text: str):
+    loader = _SceneLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        values = _expanded_size(node)
+        if values > _max_yaml_values():
+            raise SceneError(
+                f"aliases expand the document to {values} values, more than any scene can hold "
+                f"({_max_yaml_values()}): refused before building it"
+            )
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+def _decode(data: bytes) -> str:
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        line = data.count(b"\n", 0, err.start) + 1
+        column = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
+        raise SceneError(
+            f"not UTF-8 text: byte 0x{data[err.start]:02x} at line {line}, column {column} "
+            "cannot be decoded (save the scene file as UTF-8)"
+        ) from None
+
+
 def load_scene(path: str | Path) -> Scene:
     """Read, validate and normalise the scene file at `path` (errors name the file)."""
     path = Path(path)
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except OSError as err:
         raise SceneError(f"{path}: cannot read scene file ({err.strerror})") from err
     try:
-        data = yaml.load(text, Loader=_SceneLoader)  # noqa: S506 - a SafeLoader subclass
+        # UTF-8 whatever the locale: a scene file must mean the same on every machine
+        data = _parse_yaml(_decode(raw))
         return scene_from_dict(data)
     except SceneError as err:
         raise SceneError(f"{path}: {err}") from err
     except yaml.YAMLError as err:
         raise SceneError(f"{path}: not valid YAML: {err}") from err
+    except RecursionError:
+        raise SceneError(f"{path}: not a scene: lists or mappings nested too deeply") from None
 
 
 # --------------------------------------------------------------------------------------------
@@ -373,8 +457,10 @@ def _schema_error_messages(err: jsonschema.ValidationError) -> list[str]:
         return [f"{where} = {_show(value)}: must be one of {allowed}" + _did_you_mean(value, err.validator_value)]
     if kind in ("minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum"):
         return [f"{where} = {_show(value)}: {_bounds_text(schema)}"]
-    if kind in ("minItems", "maxItems"):
+    if kind in ("minItems", "maxItems") and schema.get("minItems") == schema.get("maxItems"):
         return [f"{where} = {_show(value)}: must have {schema['minItems']} entries"]
+    if kind == "maxItems":  # a long list is not shown
+        return [f"{where} has {len(value)} entries: at most {schema['maxItems']} allowed"]
     return [f"{where} = {_show(value)}: {err.message}"]
 
 
@@ -537,7 +623,15 @@ def _semantic_problems(scene: Scene) -> list[str]:
             f"fluid.kolmogorov = {_show(dataclasses.asdict(kolmogorov))} with walls: {scene.walls}: "
             "Kolmogorov forcing needs a periodic y direction (walls: none)"
         )
+    force = scene.fluid.force
+    if force[1] != 0.0 and scene.has_walls:
+        problems.append(
+            f"fluid.force = {list(force)} with walls: {scene.walls}: the walls are normal to y, and a "
+            "force along y is not supported there (fluid.force[1] must be 0)"
+        )
     dv = scene.steric.safety_distance
+    lj_range = _LJ_RANGE_PER_DV * dv
+    partner = _largest_partners(scene.bodies)
     for i, body in enumerate(scene.bodies):
         for k in range(3):
             if not 0.0 <= body.position[k] < box[k]:
@@ -554,25 +648,150 @@ def _semantic_problems(scene: Scene) -> list[str]:
                     f"sqrt((A^-1)_yy) = {half_height:.6g} plus safety distance {dv} "
                     f"must lie inside (0, Ly = {box[1]})"
                 )
-        reach = 2.0 * (body.bz + dv) + _LJ_RANGE_PER_DV * dv
         for k in _body_periodic_axes(scene):
-            if reach > box[k] / 2:
-                problems.append(
-                    f"bodies[{i}]: steric diameter 2 (bz + dv) + LJ range = {reach:.6g} exceeds half "
-                    f"the box side L{AXES[k]}/2 = {box[k] / 2:g} in the periodic {AXES[k]} direction "
-                    "(minimum image would break)"
-                )
+            problems += _minimum_image_problems(scene, i, partner[i], k, lj_range)
     if problems:
         return problems
+    return _overlap_problems(scene)
 
-    for i in range(len(scene.bodies)):
-        for j in range(i + 1, len(scene.bodies)):
-            contact = _contact_function(scene, scene.bodies[i], scene.bodies[j])
-            if contact < 1.0:
-                problems.append(
-                    f"bodies[{i}] and bodies[{j}] overlap: Perram-Wertheim contact function "
-                    f"max F = {contact:.6g} < 1 for the steric shapes (semi-axes + safety distance {dv})"
-                )
+
+def _largest_partners(bodies) -> list[int | None]:
+    """For each body, the other body with the largest bz (None for a lone body)."""
+    if len(bodies) < 2:
+        return [None] * len(bodies)
+    order = sorted(range(len(bodies)), key=lambda i: -bodies[i].bz)
+    first, second = order[0], order[1]
+    return [second if i == first else first for i in range(len(bodies))]
+
+
+def _minimum_image_problems(scene: Scene, i: int, j: int | None, k: int, lj_range: float) -> list[str]:
+    """Whether body i, along the periodic axis k, can meet its own image or two images of body j.
+
+    Two bodies interact only at centre distances below (bz_i + dv) + (bz_j + dv) + LJ range,
+    whatever their orientations. Minimum image is exact when that is at most half the box
+    side; the largest partner j is the strictest. A lone body's only partner is its own image,
+    which the steric forces do not see: the box side need only be at least its steric diameter
+    plus the LJ range, and 2 bz + 1 cell, so that no cell holds both ends of the body (the
+    fluid coupling takes each cell's nearest image of the body).
+    """
+    body, side, axis = scene.bodies[i], scene.box[k], AXES[k]
+    dv = scene.steric.safety_distance
+    where = f"the box side L{axis} = {side:g} in the periodic {axis} direction"
+    own = 2.0 * (body.bz + dv) + lj_range
+    if own > side:
+        return [f"bodies[{i}]: steric diameter 2 (bz + dv) + LJ range = {own:.6g} exceeds {where} "
+                "(the body would meet its own periodic image)"]
+    cells = 2.0 * body.bz + 1.0
+    if cells > side:
+        return [f"bodies[{i}]: diameter 2 bz + 1 cell = {cells:.6g} exceeds {where} (a cell would hold "
+                "both ends of the body, which the fluid coupling's minimum image cannot tell apart)"]
+    if j is None:
+        return []
+    other = scene.bodies[j]
+    reach = (body.bz + dv) + (other.bz + dv) + lj_range
+    if reach <= side / 2:
+        return []
+    half = f"half the box side L{axis}/2 = {side / 2:g} in the periodic {axis} direction (minimum image would break)"
+    if other.bz == body.bz:
+        return [f"bodies[{i}]: steric diameter 2 (bz + dv) + LJ range = {reach:.6g} exceeds {half}"]
+    return [f"bodies[{i}] with bodies[{j}]: steric reach (bz + dv) of both + LJ range = {reach:.6g} exceeds {half}"]
+
+
+# Below this many bodies every pair is listed (a few thousand distances), which spares the
+# import of scipy.spatial; from here on a k-d tree finds the near pairs.
+_TREE_FROM_BODIES = 100
+
+
+def _candidate_pairs(scene: Scene) -> np.ndarray:
+    """The pairs (i < j, sorted) whose circumscribed steric spheres meet: centre distance
+    (minimum image) at most bz_i + bz_j + 2 dv, the only pairs that can overlap.
+
+    Many bodies: a k-d tree finds them in O(N log N). Each pair is searched from its larger
+    member, within 2 (bz + dv) of it, so that one large body does not widen the search around
+    all the others.
+    """
+    n = len(scene.bodies)
+    if n < 2:
+        return np.empty((0, 2), dtype=np.int64)
+    dv = scene.steric.safety_distance
+    centres = np.array([b.position for b in scene.bodies], dtype=float)
+    bz = np.array([b.bz for b in scene.bodies], dtype=float)
+    if n < _TREE_FROM_BODIES:
+        a, b = np.triu_indices(n, 1)
+    else:
+        a, b = _near_pairs_from_tree(scene, centres, 2.0 * (bz + dv))
+        larger = (bz[b] < bz[a]) | ((bz[b] == bz[a]) & (b < a))  # a is the larger member: keep it once
+        a, b = a[larger], b[larger]
+    r = centres[b] - centres[a]
+    for k in _body_periodic_axes(scene):
+        r[:, k] -= scene.box[k] * np.round(r[:, k] / scene.box[k])
+    # slightly wider than the bound: the exact test, in _contact_function, decides at the bound
+    near = np.linalg.norm(r, axis=1) <= (bz[a] + bz[b] + 2.0 * dv) * (1.0 + 1e-9) + 1e-9
+    pairs = np.sort(np.stack([a[near], b[near]], axis=1), axis=1)
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
+def _near_pairs_from_tree(scene: Scene, centres: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(a, b): every b within radius[a] of a (minimum image where bodies see images), a != b."""
+    from scipy.spatial import cKDTree  # imported here, like minimize_scalar: scipy is slow to import
+
+    boxsize = np.zeros(3)  # 0: not periodic for the tree
+    for k in _body_periodic_axes(scene):
+        boxsize[k] = scene.box[k]
+    tree = cKDTree(centres, boxsize=boxsize)
+    # slightly wider, so that the tree's rounding loses no pair at the bound
+    found = tree.query_ball_point(centres, radius * (1.0 + 1e-9) + 1e-9, return_sorted=False)
+    counts = np.fromiter((len(f) for f in found), dtype=np.int64, count=len(centres))
+    a = np.repeat(np.arange(len(centres)), counts)
+    b = np.fromiter((j for f in found for j in f), dtype=np.int64, count=int(counts.sum()))
+    return a, b
+
+
+# F(lambda) at these lambdas is a lower bound of max F: above 1 (with a margin far beyond the
+# maximiser's tolerance) the pair is apart whatever the maximiser would find.
+_SAMPLE_LAMBDAS = (0.1, 0.3, 0.5, 0.7, 0.9)
+_SURELY_APART_MARGIN = 1e-9
+
+
+def _surely_apart(scene: Scene, pairs: np.ndarray) -> np.ndarray:
+    """Mask of the candidate pairs that F(lambda) > 1 at some sampled lambda proves apart.
+
+    One batched evaluation for all pairs; it spares the scalar maximisation (about a
+    millisecond a pair) for the neighbours of a dense but valid packing.
+    """
+    apart = np.zeros(len(pairs), dtype=bool)
+    if len(pairs) == 0:
+        return apart
+    dv = scene.steric.safety_distance
+    e = np.array([b.orientation for b in scene.bodies], dtype=float)
+    bz = np.array([b.bz for b in scene.bodies], dtype=float) + dv
+    bx = np.array([b.bx for b in scene.bodies], dtype=float) + dv
+    eet = e[:, :, None] * e[:, None, :]
+    inverse_shape = bx[:, None, None] ** 2 * (np.eye(3) - eet) + bz[:, None, None] ** 2 * eet
+    i, j = pairs[:, 0], pairs[:, 1]
+    r = np.array([b.position for b in scene.bodies], dtype=float)
+    r = r[j] - r[i]
+    for k in _body_periodic_axes(scene):
+        r[:, k] -= scene.box[k] * np.round(r[:, k] / scene.box[k])
+    for lam in _SAMPLE_LAMBDAS:
+        m = (1.0 - lam) * inverse_shape[i] + lam * inverse_shape[j]
+        f = lam * (1.0 - lam) * np.einsum("pk,pk->p", r, np.linalg.solve(m, r[:, :, None])[:, :, 0])
+        apart |= f > 1.0 + _SURELY_APART_MARGIN
+    return apart
+
+
+def _overlap_problems(scene: Scene) -> list[str]:
+    """Every pair of bodies whose steric shapes overlap, in the order (i, j), i < j."""
+    dv = scene.steric.safety_distance
+    problems = []
+    pairs = _candidate_pairs(scene)
+    for i, j in pairs[~_surely_apart(scene, pairs)].tolist():
+        contact = _contact_function(scene, scene.bodies[i], scene.bodies[j])
+        if contact < 1.0:
+            problems.append(
+                f"bodies[{i}] and bodies[{j}] overlap: Perram-Wertheim contact function "
+                f"max F = {contact:.6g} < 1 for the steric shapes (semi-axes + safety distance {dv})"
+            )
     return problems
 
 

@@ -1,7 +1,10 @@
 """The scene file: defaults, normalisation, round trips, errors that name the key, warnings."""
 
 import copy
+import dataclasses
 import math
+import sys
+import time
 import warnings
 from pathlib import Path
 
@@ -74,7 +77,7 @@ def test_minimal_scene_gets_the_documented_defaults():
 
 
 def test_types_are_normalised():
-    s = quiet(with_changes(MINIMAL, walls="slit", **{"fluid.density": 5, "fluid.force": [0, 1, 0], "box": [10.0, 10, 10]}))
+    s = quiet(with_changes(MINIMAL, walls="slit", **{"fluid.density": 5, "fluid.force": [1, 0, 0], "box": [10.0, 10, 10]}))
     assert isinstance(s.fluid.density, float) and isinstance(s.fluid.force, tuple)
     assert all(isinstance(x, float) for x in s.fluid.force)
     assert all(type(n) is int for n in s.box)
@@ -241,6 +244,8 @@ ERRORS = [
     ({"fluid.force": [1, 2]}, "fluid.force = [1, 2]: must have 3 entries"),
     ({"fluid.dt": float("nan")}, "fluid.dt = nan: must be a finite number"),
     ({"fluid.force": [0, float("-inf"), 0]}, "fluid.force[1] = -inf: must be a finite number"),
+    ({"walls": "slit", "fluid.force": [0, 0.01, 0]},
+     "fluid.force = [0.0, 0.01, 0.0] with walls: slit: the walls are normal to y"),
     ({"fluid.density": float("inf")}, "fluid.density = inf: must be a finite number"),
     ({"run.steps": 0}, "run.steps = 0: must be >= 1"),
     ({"run.steps": True}, "run.steps = True: must be an integer"),
@@ -299,6 +304,7 @@ BODY_ERRORS = [
     # e in the xz plane: half-height bx = 3, and 3.0 - 3 - 0.05 < 0
     ({"bodies.0.position": [36, 3.0, 45]}, "bodies[0] does not fit between the walls: y = 3.0 with half-height"),
     ({"box": [24, 7, 90]}, "bodies[0]: steric diameter 2 (bz + dv) + LJ range = 12.1122 exceeds half the box side Lx/2 = 12"),
+    ({"box": [90, 7, 24]}, "bodies[1]: steric diameter 2 (bz + dv) + LJ range = 12.1122 exceeds half the box side Lz/2 = 12"),
 ]
 
 
@@ -332,6 +338,158 @@ def test_wall_potential_without_walls_also_requires_the_fit():
     with pytest.raises(SceneError, match="periodic y direction"):
         scene_from_dict(with_changes(PAPER_PAIR, walls="none", **{"steric.walls": False}))
     quiet(with_changes(PAPER_PAIR, walls="none", **{"steric.walls": True}))
+
+
+def test_force_along_y_in_a_slit_is_refused_as_the_engine_would():
+    """The scene refuses what Simulation would refuse later with a plain traceback."""
+    from engine.simulation import Simulation
+
+    slit = with_changes(MINIMAL, walls="slit")
+    with pytest.raises(SceneError, match=r"fluid.force = \[0.0, -0.5, 0.0\] with walls: slit: .*fluid.force\[1\] must be 0"):
+        scene_from_dict(with_changes(slit, **{"fluid.force": [0, -0.5, 0]}))
+    # what the check stands for: the engine refuses the same force when it gets past the scene
+    valid = quiet(with_changes(slit, **{"fluid.force": [0.01, 0, 0.01]}))
+    bypassed = dataclasses.replace(valid, fluid=dataclasses.replace(valid.fluid, force=(0.01, -0.5, 0.0)))
+    with pytest.raises(ValueError, match="force along y"):
+        Simulation(bypassed)
+    # along y without walls: accepted (it warns that nothing balances it)
+    assert any("accelerates" in m for m in warned(with_changes(MINIMAL, **{"fluid.force": [0, 0.01, 0]})))
+
+
+def lone_body(box, bz=6.0, bx=3.0, **body):
+    position = [n / 2 for n in box]
+    return {"box": list(box), "run": {"steps": 100},
+            "bodies": [{"bz": bz, "bx": bx, "B1": 0.05, "beta": 4, "position": position, **body}]}
+
+
+def test_a_lone_body_needs_only_room_for_itself():
+    """One body has no steric partner: the box need not be twice its steric diameter."""
+    for box in ((24, 24, 24), (13, 13, 13), (13, 40, 40)):
+        s = with_warnings_ignored(lone_body(box))
+        assert len(s.bodies) == 1
+    with_warnings_ignored(with_changes(lone_body((24, 7, 24)), walls="slit"))  # in the slit
+
+
+@pytest.mark.parametrize("box, message", [
+    ((12, 24, 24), "bodies[0]: steric diameter 2 (bz + dv) + LJ range = 12.1122 exceeds the box side Lx = 12 "
+                   "in the periodic x direction (the body would meet its own periodic image)"),
+    ((24, 24, 12), "exceeds the box side Lz = 12 in the periodic z direction (the body would meet its own"),
+])
+def test_a_lone_body_that_meets_its_own_image_is_refused(box, message):
+    with pytest.raises(SceneError) as err:
+        scene_from_dict(lone_body(box))
+    assert message in str(err.value)
+
+
+def test_a_lone_body_whose_ends_share_a_cell_is_refused():
+    """bz = 6.8 in Lx = 14: the steric shape (13.71) fits, but 2 bz + 1 = 14.6 > 14, so a cell
+    would hold both ends of the body, which the coupling's nearest image cannot tell apart."""
+    with pytest.raises(SceneError, match=r"bodies\[0\]: diameter 2 bz \+ 1 cell = 14.6 exceeds the box side Lx = 14"):
+        scene_from_dict(lone_body((14, 40, 40), bz=6.8))
+    with_warnings_ignored(lone_body((15, 40, 40), bz=6.8))
+
+
+def test_minimum_image_still_binds_pairs():
+    two = lone_body((24, 24, 24))
+    two["bodies"] = [dict(two["bodies"][0], position=[6, 12, 12]), dict(two["bodies"][0], position=[18, 12, 12])]
+    with pytest.raises(SceneError) as err:
+        scene_from_dict(two)
+    text = str(err.value)
+    assert "6 problems" in text  # both bodies, in x, y and z
+    assert "bodies[0]: steric diameter 2 (bz + dv) + LJ range = 12.1122 exceeds half the box side Lx/2 = 12" in text
+    assert "minimum image would break" in text
+    # the pair's own reach counts: a sphere of radius 1 beside the bz = 6 body interacts within
+    # 6.05 + 1.05 + LJ range = 7.11 < 12, so minimum image holds
+    small = copy.deepcopy(two)
+    small["bodies"][1].update(bz=1, bx=1)
+    with_warnings_ignored(small)
+    # bz = 6 and 5 in Lx = 22: 6.05 + 5.05 + 0.0122 = 11.11 > 11
+    unequal = with_changes(two, box=[22, 40, 40], **{"bodies.1.bz": 5})
+    with pytest.raises(SceneError) as err:
+        scene_from_dict(unequal)
+    text = str(err.value)
+    assert "bodies[0] with bodies[1]: steric reach (bz + dv) of both + LJ range = 11.1122 exceeds half the box side Lx/2 = 11" in text
+    assert "bodies[1] with bodies[0]: steric reach" in text
+
+
+def with_warnings_ignored(data):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MPCWarning)
+        return scene_from_dict(data)
+
+
+# ------------------------------------------------------------------ many bodies
+
+
+def random_bodies(n, box, rng):
+    bodies = []
+    for _ in range(n):
+        bz = rng.uniform(0.3, 4.0)
+        axis = rng.standard_normal(3)
+        position = rng.uniform(0, 1, 3) * box
+        # a few exactly on the faces, where the periodic images meet
+        if rng.uniform() < 0.1:
+            position[rng.integers(3)] = 0.0
+        bodies.append(scene_module.Body(bz=bz, bx=bz * rng.uniform(0.3, 1.0), B1=0.0, beta=0.0,
+                                        position=tuple(float(x) for x in position),
+                                        orientation=scene_module._unit_vector(axis)))
+    return tuple(bodies)
+
+
+@pytest.mark.parametrize("tree", [True, False], ids=["k-d tree", "all pairs"])
+@pytest.mark.parametrize("walls, steric_walls", [("none", False), ("slit", True), ("none", True)])
+def test_candidate_pairs_give_the_verdicts_of_every_pair(walls, steric_walls, tree, monkeypatch):
+    """The candidates are exactly the pairs within bz_i + bz_j + 2 dv (minimum image where
+    bodies see images), and the overlaps found are those of the check of every pair."""
+    monkeypatch.setattr(scene_module, "_TREE_FROM_BODIES", 2 if tree else 10**9)
+    rng = np.random.default_rng(3)
+    box = np.array([40, 16, 40])
+    base = quiet(with_changes(MINIMAL, box=box.tolist(), walls=walls, **{"steric.walls": steric_walls}))
+    scene = dataclasses.replace(base, bodies=random_bodies(200, box, rng))
+    bodies, dv = scene.bodies, scene.steric.safety_distance
+    # every pair: minimum image where bodies see images (x and z; y unless walls or the wall
+    # potential keep them inside); _contact_function says "apart" unsolved beyond the bound
+    centres = np.array([b.position for b in bodies])
+    bz = np.array([b.bz for b in bodies])
+    r = centres[None, :, :] - centres[:, None, :]
+    periodic = [0, 2] if walls == "slit" or steric_walls else [0, 1, 2]
+    r[:, :, periodic] -= box[periodic] * np.round(r[:, :, periodic] / box[periodic])
+    within = np.linalg.norm(r, axis=2) <= bz[:, None] + bz[None, :] + 2 * dv
+    near = [(i, j) for i, j in zip(*np.nonzero(np.triu(within, 1)))]
+    overlapping = []
+    for i, j in near:
+        contact = scene_module._contact_function(scene, bodies[i], bodies[j])
+        if contact < 1.0:
+            overlapping.append(f"bodies[{i}] and bodies[{j}] overlap: Perram-Wertheim contact function "
+                               f"max F = {contact:.6g} < 1")
+    assert scene_module._candidate_pairs(scene).tolist() == [[int(i), int(j)] for i, j in near]
+    found = scene_module._overlap_problems(scene)
+    assert [m.split(" for the steric")[0] for m in found] == overlapping
+    assert 20 < len(overlapping) < len(near)  # some overlaps, and near pairs that are apart
+
+
+def lattice_of_spheres(n, radius=3.0, spacing=10.0, seed=1):
+    """n spheres, one per lattice site with a jitter that keeps them apart, in a periodic box."""
+    side = math.ceil(n ** (1 / 3))
+    rng = np.random.default_rng(seed)
+    sites = np.stack(np.unravel_index(np.arange(n), (side,) * 3), axis=1)
+    jitter = (spacing - 2 * (radius + 0.05) - 0.1) / 2
+    centres = (sites + 0.5) * spacing + rng.uniform(-jitter, jitter, (n, 3))
+    return {"box": [int(side * spacing)] * 3, "run": {"steps": 100},
+            "bodies": [{"bz": radius, "bx": radius, "position": c.tolist()} for c in centres]}
+
+
+def test_the_body_cap_is_the_engines_and_is_enforced():
+    """The ghost particles' random-number counters hold MAX_BODIES bodies (engine.coupling)."""
+    from engine.coupling import MAX_BODIES
+
+    assert scene_schema()["properties"]["bodies"]["maxItems"] == MAX_BODIES
+    at_cap = lattice_of_spheres(MAX_BODIES)
+    assert len(quiet(at_cap).bodies) == MAX_BODIES  # also: thousands of bodies are checked quickly
+    over = {**at_cap, "bodies": at_cap["bodies"] + at_cap["bodies"][-1:]}
+    with pytest.raises(SceneError) as err:
+        scene_from_dict(over)
+    assert str(err.value) == f"bodies has {MAX_BODIES + 1} entries: at most {MAX_BODIES} allowed"
 
 
 # ------------------------------------------------------------------ overlap (Perram-Wertheim)
@@ -425,6 +583,76 @@ def test_yaml_syntax_error_and_missing_file_name_the_file(tmp_path):
     with pytest.raises(SceneError, match=r"bad2.yaml: fluid.angle = 190"):
         (tmp_path / "bad2.yaml").write_text("box: [4, 4, 4]\nrun: {steps: 100}\nfluid: {angle: 190}\n")
         load_scene(tmp_path / "bad2.yaml")
+
+
+def test_yaml_anchors_and_aliases_still_work(tmp_path):
+    path = tmp_path / "anchors.yaml"
+    path.write_text(
+        "box: [90, 7, 90]\nwalls: slit\nrun: {steps: 1000}\n"
+        "bodies:\n"
+        "  - &puller {bz: 6, bx: 3, B1: 0.05, beta: 4, position: &centre [36, 3.5, 45], orientation: [1, 0, 1]}\n"
+        "  - <<: *puller\n    position: [54, 3.5, 45]\n    orientation: [-1, 0, 1]\n"
+        "fluid: {force: &no_force [0, 0, 0]}\n"
+    )
+    s = load_scene(path)
+    assert s == quiet(PAPER_PAIR) and s.bodies[0].position == (36.0, 3.5, 45.0)
+
+
+def test_yaml_alias_bomb_is_refused_at_once(tmp_path):
+    """Levels of ten aliases each: a few hundred bytes stand for 10^levels values ("billion laughs")."""
+    def laughs(levels):
+        lines = ["box: [10, 10, 10]", "run: {steps: 100}", "a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
+        lines += [f"a{k}: &a{k} [" + ", ".join([f"*a{k - 1}"] * 10) + "]" for k in range(1, levels)]
+        path = tmp_path / f"laughs{levels}.yaml"
+        path.write_text("\n".join(lines) + "\n")
+        return path
+
+    # 10^6 first (without the bound it would be built, slowly, and refused for its unknown keys),
+    # then 10^9, which without the bound would never finish
+    for levels, digits in ((6, 7), (9, 10)):
+        start = time.perf_counter()
+        with pytest.raises(SceneError, match=rf"laughs{levels}.yaml: aliases expand the document to \d{{{digits}}} "
+                                             r"values, more than any scene can hold"):
+            load_scene(laughs(levels))
+        assert time.perf_counter() - start < 1.0
+
+
+def test_yaml_alias_to_itself_and_deep_nesting_are_refused(tmp_path):
+    path = tmp_path / "loop.yaml"
+    path.write_text("box: [10, 10, 10]\nrun: {steps: 100}\nbodies: &b [*b]\n")
+    with pytest.raises(SceneError, match=r"loop.yaml: line 3: the value anchored here contains an alias to itself"):
+        load_scene(path)
+    deep = tmp_path / "deep.yaml"
+    levels = sys.getrecursionlimit()  # the composer recurses at least once a level
+    deep.write_text("box: " + "[" * levels + "]" * levels + "\nrun: {steps: 100}\n")
+    with pytest.raises(SceneError, match=r"deep.yaml: not a scene: lists or mappings nested too deeply"):
+        load_scene(deep)
+
+
+def test_alias_bound_admits_the_largest_valid_scene():
+    """Every key written out, MAX_BODIES bodies: still under the bound on expanded values."""
+    def values(node):  # what the YAML composer makes nodes of: keys, values and containers
+        if isinstance(node, dict):
+            return 1 + sum(1 + values(v) for v in node.values())
+        if isinstance(node, list):
+            return 1 + sum(values(v) for v in node)
+        return 1
+
+    largest = quiet(with_changes(PAPER_PAIR, **{"fluid.kolmogorov": {"amplitude": 0.01}, "walls": "none",
+                                                "box": [90, 40, 90]})).to_dict()
+    largest["bodies"] = largest["bodies"][:1] * scene_schema()["properties"]["bodies"]["maxItems"]
+    assert values(largest) <= scene_module._max_yaml_values()
+
+
+def test_non_utf8_scene_file_names_the_file(tmp_path):
+    path = tmp_path / "latin1.yaml"
+    path.write_bytes(b"box: [10, 10, 10]\nrun: {steps: 100}\n# caf\xe9\n")
+    with pytest.raises(SceneError, match=r"latin1.yaml: not UTF-8 text: byte 0xe9 at line 3, column 6"):
+        load_scene(path)
+    # UTF-8 is read as UTF-8 whatever the locale
+    good = tmp_path / "utf8.yaml"
+    good.write_bytes("box: [10, 10, 10]  # \u03b8, \u00e9\nrun: {steps: 100}\n".encode())
+    assert load_scene(good) == quiet(MINIMAL)
 
 
 # ------------------------------------------------------------------ warnings
