@@ -44,12 +44,11 @@ class AggregationError(ValueError):
 
 
 def initial_sample(run: xr.Dataset) -> xr.Dataset:
-    """The scene's initial state (time 0) as one sample of the run, from the scene attributes
-    (bodies_position, bodies_orientation); velocities unknown (NaN)."""
-    n = run.sizes["body"]
+    """The scene's initial state (time 0) as one sample of the run, from the run's variables
+    initial_position, initial_orientation; velocities unknown (NaN)."""
     first = run.isel(time=[0]).copy(deep=True).assign_coords(time=[0.0])
-    first["position"].values[0] = np.reshape(np.asarray(run.attrs["bodies_position"], float), (n, 3))
-    first["orientation"].values[0] = np.reshape(np.asarray(run.attrs["bodies_orientation"], float), (n, 3))
+    first["position"].values[0] = run["initial_position"].transpose("body", "component").values
+    first["orientation"].values[0] = run["initial_orientation"].transpose("body", "component").values
     for name in ("velocity", "angular_velocity"):
         if name in first:
             first[name].values[:] = np.nan
@@ -65,8 +64,7 @@ def reduce_run(run: xr.Dataset, run_path: str) -> xr.Dataset:
     from analysis import observables  # the observables of a run (another engineer's module)
 
     point, seed_index = parse_run_path(run_path)
-    bz, bx, B1 = (float(np.atleast_1d(run.attrs[f"bodies_{k}"])[0]) for k in ("bz", "bx", "B1"))
-    beta = float(np.atleast_1d(run.attrs["bodies_beta"])[0])
+    bz, bx, B1, beta = (float(run[k].values[0]) for k in ("bz", "bx", "B1", "beta"))
     expected = {"bz": rounded(point["aspect"] * point["bx"]), "bx": point["bx"], "B1": point["B1"], "beta": point["beta"]}
     found = {"bz": bz, "bx": bx, "B1": B1, "beta": beta}
     for key in expected:
@@ -74,7 +72,9 @@ def reduce_run(run: xr.Dataset, run_path: str) -> xr.Dataset:
             raise AggregationError(f"run {run_path}: the run file has {key} = {found[key]}, its path says {expected[key]}")
     prepended = float(run.time[0]) > 0.0
     if prepended:
-        run = xr.concat([initial_sample(run), run], dim="time", data_vars="all", coords="minimal", compat="override", join="outer")
+        # "minimal": the samples gain the initial one; the per-body parameters stay as they are
+        run = xr.concat([initial_sample(run), run], dim="time", data_vars="minimal", coords="minimal",
+                        compat="override", join="outer")
     sigma = 2.0 * bz
     U0 = float(swim_speed(bz, bx, B1))
     tau = run["time"].values * U0 / sigma

@@ -1,10 +1,10 @@
-"""Observables of a pair of spheroidal squirmers from a run file (issue 4, item 4).
+"""Observables of a pair of spheroidal squirmers from a run file.
 
 A run is an xarray Dataset with ``position``, ``orientation`` (unit axis e), ``velocity`` and
 ``angular_velocity`` of dims (time, body, component), ``quaternion`` (time, body,
-quaternion_component) and the global attributes ``bodies_bz``, ``bodies_bx`` (per-body
-semi-axes), ``box`` (three box lengths) and ``walls`` ("none" or "slit"; with a slit, y is
-not periodic). The pair observables use bodies 0 and 1.
+quaternion_component), the per-body semi-axes ``bz``, ``bx`` (variables on ``body``) and the
+global attributes ``box`` (three box lengths) and ``walls`` ("none" or "slit"; with a slit, y
+is not periodic). The pair observables use bodies 0 and 1.
 
 Surface distance
 ----------------
@@ -249,9 +249,10 @@ def _require_pair(ds, variable):
 
 
 def _semi_axes(ds, values, attribute):
-    values = ds.attrs.get(attribute) if values is None else values
     if values is None:
-        raise ObservableInputError(f"semi-axes not given and the run has no attribute {attribute!r}")
+        if attribute not in ds.data_vars:
+            raise ObservableInputError(f"semi-axes not given and the run has no variable {attribute!r}")
+        values = ds[attribute].values
     values = np.atleast_1d(np.asarray(values, dtype=np.float64))
     if len(values) < 2:
         raise ObservableInputError(f"{attribute} must list a semi-axis per body, got {values.tolist()}")
@@ -292,12 +293,12 @@ def surface_distance(ds, bz=None, bx=None):
     Positive when apart (the exact Euclidean distance), negative when overlapping (minus the
     penetration depth); computed by spheroid_surface_distance (module docstring) with the
     minimum image in the periodic directions of the run. bz, bx: per-body semi-axes, read from
-    the attributes bodies_bz, bodies_bx when not given.
+    the run's variables bz, bx (on `body`) when not given.
     """
     _require_pair(ds, "position")
     _require_pair(ds, "orientation")
-    bz = _semi_axes(ds, bz, "bodies_bz")
-    bx = _semi_axes(ds, bx, "bodies_bx")
+    bz = _semi_axes(ds, bz, "bz")
+    bx = _semi_axes(ds, bx, "bx")
     box, periodic = periodicity(ds)
     C = ds["position"].transpose("time", "body", "component").values
     e = ds["orientation"].transpose("time", "body", "component").values

@@ -179,6 +179,28 @@ def _checked_samples(scene: Scene, samples: Mapping[str, Any]) -> dict[str, np.n
     return arrays
 
 
+# the scene's per-body parameters and initial state: variables on `body`, read by the analysis
+BODY_VARIABLES = {
+    "bz": (LENGTH, "semi-axis along the body axis", lambda b: b.bz),
+    "bx": (LENGTH, "semi-axis perpendicular to the body axis", lambda b: b.bx),
+    "B1": (VELOCITY, "first squirming mode B1 (Eq. 12)", lambda b: b.B1),
+    "beta": (DIMENSIONLESS, "squirmer parameter beta = B2 / B1 (Eq. 12)", lambda b: b.beta),
+    "initial_position": (LENGTH, "body centre at time 0 (the scene's)", lambda b: b.position),
+    "initial_orientation": (DIMENSIONLESS, "body axis unit vector e at time 0 (the scene's)", lambda b: b.orientation),
+}
+
+
+def _body_variables(scene: Scene) -> dict[str, xr.Variable]:
+    if not scene.bodies:
+        return {}
+    out = {}
+    for name, (units, long_name, get) in BODY_VARIABLES.items():
+        values = np.array([get(b) for b in scene.bodies], dtype=np.float64)
+        dims = ("body",) if values.ndim == 1 else ("body", "component")
+        out[name] = xr.Variable(dims, values, _cf_attrs(units, long_name))
+    return out
+
+
 def _netcdf_attr(key: str, value) -> Any:
     """str, int, float or a 1-D numeric array; booleans become 0/1."""
     if isinstance(value, (bool, np.bool_)):
@@ -203,6 +225,7 @@ def _dataset(scene, arrays, engine_version, git_revision, source_hash, extra_att
         time.attrs["bounds"] = "time_bounds"
         # no attributes of its own: CF bounds inherit those of their coordinate (CF 7.1)
         data_vars["time_bounds"] = xr.Variable(("time", "nv"), np.stack([time.values - interval, time.values], axis=1))
+    data_vars |= _body_variables(scene)
     used_dims = {dim for var in data_vars.values() for dim in var.dims}
     coords = {"time": time}
     coords |= {dim: _coordinate(dim, scene) for dim in sorted(used_dims & set(_dimension_sizes(scene, 0)) - {"time"})}

@@ -211,13 +211,11 @@ class Scene:
     def attrs(self) -> dict[str, Any]:
         """Flat, netCDF-safe global attributes (str, int, float, 1-D numeric arrays).
 
-        Booleans become 0/1 (netCDF has no boolean attribute). Body vectors are flattened
-        body by body: bodies_position = [x0, y0, z0, x1, y1, z1, ...]. ``scene_yaml`` holds
-        the full normalised scene, so a run can be re-created from its output file.
+        Booleans become 0/1 (netCDF has no boolean attribute). The bodies' parameters are not
+        attributes but variables on the `body` dimension (engine.io.BODY_VARIABLES).
+        ``scene_yaml`` holds the full normalised scene, so a run can be re-created from its
+        output file.
         """
-        def column(get, dtype=float) -> np.ndarray:
-            return np.array([get(b) for b in self.bodies], dtype=dtype).reshape(-1)
-
         f = self.fluid
         return {
             "box": np.array(self.box, dtype=np.int64),
@@ -236,12 +234,6 @@ class Scene:
             "run_seed": int(self.run.seed),
             "run_sample_every": int(self.run.sample_every),
             "n_bodies": len(self.bodies),
-            "bodies_bz": column(lambda b: b.bz),
-            "bodies_bx": column(lambda b: b.bx),
-            "bodies_B1": column(lambda b: b.B1),
-            "bodies_beta": column(lambda b: b.beta),
-            "bodies_position": column(lambda b: b.position),
-            "bodies_orientation": column(lambda b: b.orientation),
             "steric_safety_distance": float(self.steric.safety_distance),
             "steric_walls": int(self.steric.walls),
             "scene_sha256": self.fingerprint(),

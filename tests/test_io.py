@@ -89,6 +89,7 @@ def test_every_variable_and_coordinate_has_units_and_long_name(tmp_path):
         assert set(nc.variables) == {
             "time", "time_bounds", "component", "y", "body", "quaternion_component", "temperature", "momentum",
             "velocity_profile", "position", "orientation", "velocity", "angular_velocity", "quaternion",
+            "bz", "bx", "B1", "beta", "initial_position", "initial_orientation",
         }
         for name, var in nc.variables.items():
             if name != "time_bounds":  # bounds inherit the attributes of their coordinate (CF 7.1)
@@ -382,3 +383,18 @@ def test_a_cf_checker_accepts_the_run_file(tmp_path):
               if check["value"][0] < check["value"][1] for message in check["msgs"]]
     assert all(m == "Coordinate variable 'time' should have standard_name='time', found: 'None'"
                           for m in failed), failed
+
+
+def test_per_body_parameters_are_variables_on_body(tmp_path):
+    path = tmp_path / "run.nc"
+    write(path, SLIT_PAIR, body_samples(SLIT_PAIR))
+    ds = io.read_run(path)
+    for name, get in (("bz", lambda b: b.bz), ("bx", lambda b: b.bx), ("B1", lambda b: b.B1),
+                      ("beta", lambda b: b.beta)):
+        assert ds[name].dims == ("body",) and list(ds[name].values) == [get(b) for b in SLIT_PAIR.bodies], name
+    assert ds["initial_position"].dims == ("body", "component")
+    assert np.array_equal(ds["initial_position"].values, [b.position for b in SLIT_PAIR.bodies])
+    assert np.array_equal(ds["initial_orientation"].values, [b.orientation for b in SLIT_PAIR.bodies])
+    assert ds["bz"].attrs["mpc_units"] == io.LENGTH
+    write(tmp_path / "fluid.nc", FLUID_ONLY, fluid_samples(FLUID_ONLY, n=3))
+    assert "bz" not in io.read_run(tmp_path / "fluid.nc")

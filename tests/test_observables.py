@@ -188,9 +188,10 @@ def make_run(C, e, U, walls="slit", box=(90.0, 7.0, 90.0), bz=(6.0, 6.0), bx=(3.
     return xr.Dataset(
         {"position": (dims, C), "orientation": (dims, e), "velocity": (dims, U),
          "angular_velocity": (dims, np.zeros_like(C)),
-         "quaternion": (("time", "body", "quaternion_component"), q)},
+         "quaternion": (("time", "body", "quaternion_component"), q),
+         "bz": ("body", np.array(bz, dtype=float)), "bx": ("body", np.array(bx, dtype=float))},
         coords={"time": np.arange(n_time) * 0.5, "component": ["x", "y", "z"]},
-        attrs={"bodies_bz": np.array(bz), "bodies_bx": np.array(bx), "box": np.array(box), "walls": walls},
+        attrs={"box": np.array(box), "walls": walls},
     )
 
 
@@ -250,6 +251,6 @@ def test_run_input_errors_name_the_problem():
     with pytest.raises(ObservableInputError, match="walls"):
         surface_distance(ds)
     ds = make_run(C, np.array([[Z, Z]]), np.zeros_like(C))
-    del ds.attrs["bodies_bx"]
-    with pytest.raises(ObservableInputError, match="bodies_bx"):
+    ds = ds.drop_vars("bx")
+    with pytest.raises(ObservableInputError, match="'bx'"):
         surface_distance(ds)

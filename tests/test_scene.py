@@ -203,16 +203,15 @@ def test_attrs_are_netcdf_safe_and_complete():
         assert ok, (key, value)
     assert list(attrs["box"]) == [90, 7, 90] and attrs["walls"] == "slit"
     assert attrs["fluid_density"] == 10.0 and attrs["fluid_collision"] == "srd+a"
-    assert list(attrs["bodies_bz"]) == [6.0, 6.0] and list(attrs["bodies_beta"]) == [4.0, 4.0]
-    assert attrs["bodies_position"].shape == (6,) and list(attrs["bodies_position"][3:]) == [54, 3.5, 45]
+    assert not any(key.startswith("bodies_") for key in attrs)  # variables on `body` instead (engine.io)
     assert attrs["steric_walls"] == 1 and attrs["n_bodies"] == 2
     assert attrs["scene_sha256"] == s.fingerprint()
     assert quiet(yaml.safe_load(attrs["scene_yaml"])) == s
 
 
 def test_attrs_without_bodies_keep_the_keys():
-    attrs = quiet(MINIMAL).attrs()
-    assert attrs["n_bodies"] == 0 and attrs["bodies_bz"].shape == (0,)
+    assert quiet(MINIMAL).attrs().keys() == quiet(PAPER_PAIR).attrs().keys()
+    assert quiet(MINIMAL).attrs()["n_bodies"] == 0
 
 
 # ------------------------------------------------------------------ errors name the key and value
