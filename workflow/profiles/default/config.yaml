@@ -1,4 +1,4 @@
-# Local default profile (loaded by itself for this workflow): a 2-core workstation.
+# Local profile (pass --workflow-profile workflow/profiles/default): a 2-core workstation.
 # Each engine run takes config engine.threads cores (1 in the default sweep: two runs at a time).
 cores: 2
 printshellcmds: true
