@@ -239,6 +239,7 @@ def _run(args):
 
     from .runner import Runner
 
+    _say_if_compiling()
     try:
         with _StopRequest() as stop:
             runner = Runner(scene, threads=threads)
@@ -261,6 +262,17 @@ def _run(args):
         held[0].release()  # acquired once, by _prepare
     log.info("wrote %s", args.out)
     return 0
+
+
+def _say_if_compiling():
+    """numba's cache for this engine source is empty on the first run after an engine change:
+    say so before the silent minute of compilation (the first step's time is reported after)."""
+    from numba.core import config as numba_config
+
+    cache = numba_config.CACHE_DIR
+    if not (os.path.isdir(cache) and any(os.scandir(cache))):
+        log.info("compiling the engine's kernels: the first run after an engine change takes about a "
+                 "minute longer (they are cached in %s; `python -m engine compile` does it ahead)", cache)
 
 
 def _stopped(args, runner, ckpt_path):

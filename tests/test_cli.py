@@ -248,3 +248,23 @@ def test_compile_warms_every_component(capsys):
     assert cli.main(["compile", "--threads", "1"]) == 0
     said = capsys.readouterr().out
     assert all(name in said for name in SCENES) and "done in" in said
+
+
+def test_an_empty_kernel_cache_is_announced_before_compiling(tmp_path, monkeypatch, caplog):
+    import logging
+
+    from numba.core import config as numba_config
+
+    from engine import cli
+
+    empty = tmp_path / "engine-new"
+    monkeypatch.setattr(numba_config, "CACHE_DIR", str(empty))
+    with caplog.at_level(logging.INFO, logger="engine"):
+        cli._say_if_compiling()
+    assert "compiling the engine's kernels" in caplog.text and str(empty) in caplog.text
+    caplog.clear()
+    empty.mkdir()
+    (empty / "kernel.nbi").write_bytes(b"index")
+    with caplog.at_level(logging.INFO, logger="engine"):
+        cli._say_if_compiling()
+    assert caplog.text == ""
