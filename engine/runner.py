@@ -56,10 +56,12 @@ class Runner:
         t_start = time.perf_counter()
         step_start = sim.step
         last_log = t_start
+        first_step = True
         while sim.step < run.steps and self.stop_requested is None:
             sample = (sim.step + 1) % run.sample_every == 0
             sim.do_step(sample=sample)
-            if sim.step == step_start + 1:
+            if first_step:
+                first_step = False
                 # the first step compiles the kernels (or loads them from numba's cache): it is
                 # reported apart and left out of the speed
                 first = time.perf_counter() - t_start

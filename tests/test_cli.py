@@ -268,3 +268,16 @@ def test_an_empty_kernel_cache_is_announced_before_compiling(tmp_path, monkeypat
     with caplog.at_level(logging.INFO, logger="engine"):
         cli._say_if_compiling()
     assert caplog.text == ""
+
+
+def test_the_speed_line_leaves_out_only_the_first_step(caplog):
+    """The run's closing line (which the sweep's reports read) counts every step but the first,
+    whose time is mostly compilation."""
+    import logging
+
+    from engine.runner import Runner
+
+    runner = Runner(make_scene(box=(4, 4, 4), steps=6, sample_every=2))
+    with caplog.at_level(logging.INFO, logger="engine"):
+        runner.run(progress=True)
+    assert "5 steps in" in caplog.text and "ns per particle-step" in caplog.text
