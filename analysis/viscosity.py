@@ -576,14 +576,6 @@ class KolmogorovViscosity:
     bin_edges: np.ndarray
 
     @property
-    def slip_length_error(self) -> float:
-        """Standard error of the slip length, from that of the wall velocity (the wall's shear
-        rate |v'(wall)| is known far better)."""
-        b, c = self.fit.coefficients[1:]
-        shear = 0.5 * (abs(b) + abs(b + 2.0 * c * self.ly))
-        return self.wall_slip_error * abs(self.max_velocity) / shear
-
-    @property
     def relative_error(self) -> float:
         return self.viscosity_error / self.viscosity
 

@@ -66,30 +66,10 @@ def test_cli_output_is_bit_identical_for_1_and_2_threads(tmp_path):
     assert _sha(tmp_path / "t1.nc") == _sha(tmp_path / "t2.nc")
 
 
-def test_run_killed_with_sigkill_resumes_to_the_same_bytes(tmp_path):
-    scene = _scene_file(tmp_path, steps=3000, sample_every=100)
-    ref = tmp_path / "ref.nc"
-    assert _engine(scene, "--out", ref, "--threads", 1).returncode == 0
-    out = tmp_path / "run.nc"
-    ckpt = tmp_path / "run.ckpt.npz"
-    proc = subprocess.Popen([sys.executable, "-m", "engine", "run", str(scene), "--out", str(out),
-                             "--threads", "1", "--checkpoint-every", "500", "--quiet"], cwd=REPO)
-    deadline = time.time() + 300
-    while not ckpt.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    assert ckpt.exists(), "no checkpoint was written"
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    if out.exists():
-        pytest.skip("the run finished before it could be killed (machine too fast for this test)")
-    r = _engine(scene, "--out", out, "--threads", 2, "--resume", "--checkpoint-every", "500")
-    assert r.returncode == 0, r.stderr
-    assert _sha(out) == _sha(ref)
-    assert not ckpt.exists()  # removed once the run is complete
-
-
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_sigint_and_sigterm_save_a_checkpoint_and_say_how_to_resume(tmp_path, sig):
+def _interrupted_run(tmp_path, sig):
+    """A 3000-step run with a checkpoint every 500 steps, sent `sig` once its first checkpoint
+    exists, and the same scene run whole: (scene file, whole run, output, checkpoint, exit
+    code, stderr). Skips if the run ends before the signal arrives."""
     scene = _scene_file(tmp_path, steps=3000, sample_every=100)
     ref = tmp_path / "ref.nc"
     assert _engine(scene, "--out", ref, "--threads", 1).returncode == 0
@@ -106,10 +86,26 @@ def test_sigint_and_sigterm_save_a_checkpoint_and_say_how_to_resume(tmp_path, si
     _, err = proc.communicate(timeout=120)
     if out.exists():
         pytest.skip("the run finished before the signal arrived (machine too fast for this test)")
-    assert proc.returncode == 128 + sig, err
-    said = [line for line in err.splitlines() if "stopped by" in line]
-    assert len(said) == 1 and "Traceback" not in err, err  # one line, no traceback
-    assert f"stopped by {signal.Signals(sig).name} at step" in said[0] and "--resume" in said[0]
+    return scene, ref, out, ckpt, proc.returncode, err
+
+
+def _resume_gives_the_whole_run(scene, ref, out):
     r = _engine(scene, "--out", out, "--threads", 2, "--resume", "--checkpoint-every", "500")
     assert r.returncode == 0, r.stderr
     assert _sha(out) == _sha(ref)
+
+
+def test_run_killed_with_sigkill_resumes_to_the_same_bytes(tmp_path):
+    scene, ref, out, ckpt, _, _ = _interrupted_run(tmp_path, signal.SIGKILL)
+    _resume_gives_the_whole_run(scene, ref, out)
+    assert not ckpt.exists()  # removed once the run is complete
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_sigint_and_sigterm_save_a_checkpoint_and_say_how_to_resume(tmp_path, sig):
+    scene, ref, out, _, code, err = _interrupted_run(tmp_path, sig)
+    assert code == 128 + sig, err
+    said = [line for line in err.splitlines() if "stopped by" in line]
+    assert len(said) == 1 and "Traceback" not in err, err  # one line, no traceback
+    assert f"stopped by {signal.Signals(sig).name} at step" in said[0] and "--resume" in said[0]
+    _resume_gives_the_whole_run(scene, ref, out)
