@@ -19,6 +19,7 @@ import hashlib
 import json
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import engine
@@ -114,12 +115,16 @@ def source_hash() -> str:
 
     Content only (no names, no mtimes): each file contributes the sha256 of its behaviour
     text, so file boundaries are unambiguous; renaming a file without changing any content
-    keeps the hash.
+    keeps the hash. The syntax tree is Python's own (`ast.dump`), so another Python minor
+    version may give another hash for the same sources.
     """
     cache_path = ENGINE_DIR / "__pycache__" / "behaviour-hashes.json"
+    # the cached digests hold only for this very algorithm and Python: both name the cache
+    algorithm = hashlib.sha256(Path(__file__).read_bytes() + sys.version.encode()).hexdigest()
     try:
-        cache = json.loads(cache_path.read_text())
-    except (OSError, ValueError):
+        stored = json.loads(cache_path.read_text())
+        cache = stored["files"] if stored.get("algorithm") == algorithm else {}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
         cache = {}
     total = hashlib.sha256()
     fresh = {}
@@ -133,7 +138,7 @@ def source_hash() -> str:
         try:
             cache_path.parent.mkdir(exist_ok=True)
             with atomic_path(cache_path) as tmp:
-                Path(tmp).write_text(json.dumps(fresh))
+                Path(tmp).write_text(json.dumps({"algorithm": algorithm, "files": fresh}))
         except OSError:
             pass  # a read-only installation recomputes every time
     return total.hexdigest()

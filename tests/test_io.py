@@ -336,6 +336,12 @@ def test_source_hash_ignores_prose_and_follows_behaviour(tmp_path, monkeypatch):
     shutil.copytree(provenance.ENGINE_DIR, copy, ignore=shutil.ignore_patterns("__pycache__"))
     monkeypatch.setattr(provenance, "ENGINE_DIR", copy)
     original = provenance.source_hash()
+    cache = copy / "__pycache__" / "behaviour-hashes.json"
+    stored = json.loads(cache.read_text())
+    stored["algorithm"] = "an older way of hashing"
+    stored["files"] = {key: "0" * 64 for key in stored["files"]}  # digests of that older way
+    cache.write_text(json.dumps(stored))
+    assert provenance.source_hash() == original  # a cache of another algorithm is not trusted
     _edited(copy, "collision.py", "def block_rules(", "# a comment\ndef block_rules(")
     _edited(copy, "collision.py", '"""SRD: v_cm and R;', '"""Plain SRD: v_cm and R;')
     _edited(copy, "runner.py", '"%d steps in %.1f s: %.1f ns per particle-step with %d threads"',
