@@ -43,25 +43,13 @@ class AggregationError(ValueError):
 # 1. One run -> its observables
 
 
-def initial_sample(run: xr.Dataset) -> xr.Dataset:
-    """The scene's initial state (time 0) as one sample of the run, from the run's variables
-    initial_position, initial_orientation; velocities unknown (NaN)."""
-    first = run.isel(time=[0]).copy(deep=True).assign_coords(time=[0.0])
-    first["position"].values[0] = run["initial_position"].transpose("body", "component").values
-    first["orientation"].values[0] = run["initial_orientation"].transpose("body", "component").values
-    for name in ("velocity", "angular_velocity"):
-        if name in first:
-            first[name].values[:] = np.nan
-    return first
-
-
 def reduce_run(run: xr.Dataset, run_path: str) -> xr.Dataset:
     """The observables of one engine run (contract layout) on tau = t U0/sigma.
 
-    The time axis starts with the initial state at tau = 0 (the engine samples at the end of
-    each interval). Raises AggregationError if the run's scene is not the grid point of its
-    path (a run file in the wrong directory)."""
-    from analysis import observables  # the observables of a run (another engineer's module)
+    The time axis starts with the initial state at tau = 0 (the run file's first sample).
+    Raises AggregationError if the run's scene is not the grid point of its path (a run file
+    in the wrong directory) or the file has no t = 0 sample (an older engine's file: rerun it)."""
+    from analysis import observables
 
     point, seed_index = parse_run_path(run_path)
     bz, bx, B1, beta = (float(run[k].values[0]) for k in ("bz", "bx", "B1", "beta"))
@@ -70,11 +58,9 @@ def reduce_run(run: xr.Dataset, run_path: str) -> xr.Dataset:
     for key in expected:
         if not np.isclose(found[key], expected[key], rtol=1e-9, atol=1e-12):
             raise AggregationError(f"run {run_path}: the run file has {key} = {found[key]}, its path says {expected[key]}")
-    prepended = float(run.time[0]) > 0.0
-    if prepended:
-        # "minimal": the samples gain the initial one; the per-body parameters stay as they are
-        run = xr.concat([initial_sample(run), run], dim="time", data_vars="minimal", coords="minimal",
-                        compat="override", join="outer")
+    if float(run.time[0]) != 0.0:
+        raise AggregationError(f"run {run_path}: its first sample is at t = {float(run.time[0])}, not the initial "
+                               "state at t = 0 (a run file from an older engine): rerun it")
     sigma = 2.0 * bz
     U0 = float(swim_speed(bz, bx, B1))
     tau = run["time"].values * U0 / sigma
@@ -83,8 +69,6 @@ def reduce_run(run: xr.Dataset, run_path: str) -> xr.Dataset:
         "surface_distance": observables.surface_distance(run),
         "swimming_speed": observables.swimming_speed(run) / U0,
     }
-    if prepended:  # the initial velocities are unknown (sums over components skip NaN)
-        values["swimming_speed"][0] = np.nan
     data = {}
     for name, array in values.items():
         dims = tuple("tau" if d == "time" else d for d in array.dims)

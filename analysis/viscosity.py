@@ -331,6 +331,8 @@ def _read_profiles(run):
         profile = profile.transpose("time", "y").values
         time = np.asarray(run["time"].values, dtype=np.float64)
         y = np.asarray(run["y"].values, dtype=np.float64)
+        if time.size and time[0] == 0.0:  # the initial state ends no interval: no profile
+            profile, time = profile[1:], time[1:]
     elif isinstance(run, Mapping):  # Runner.sample_arrays()
         if "velocity_profile" not in run:
             raise ViscosityInputError(f"samples have no 'velocity_profile' (keys: {sorted(run)})")

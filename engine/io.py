@@ -1,8 +1,11 @@
 """Run output: one CF-style netCDF file per run, written atomically and reproducibly.
 
-The file holds the sampled time series (one entry per sampling interval) and, as global
-attributes, the scene (``Scene.attrs()``, including the full normalised YAML) and the engine's
-provenance. There are no timestamps or history: the same inputs give the same bytes.
+The file holds the sampled time series and, as global attributes, the scene (``Scene.attrs()``,
+including the full normalised YAML) and the engine's provenance. The first sample is the
+initial state at t = 0; each later one ends a sampling interval. Values a t = 0 sample cannot
+have (a mean over the interval before it, the temperature measured in a collision) are
+missing there (NaN, declared as _FillValue). There are no timestamps: the same inputs give
+the same bytes.
 
 Variables are declared once in a small registry (name -> dims, units, long_name), so a new
 observable is one ``register_variable`` line. Dimension sizes follow from the scene:
@@ -60,6 +63,7 @@ class VariableSpec:
     units: str  # the MPC unit, in words (written as mpc_units)
     long_name: str
     cell_methods: str = ""  # "time: mean" for a mean over the sampling interval
+    defined_at_start: bool = True  # False: missing (NaN) in the t = 0 sample
 
 
 VARIABLES: dict[str, VariableSpec] = {}
@@ -74,14 +78,18 @@ def _cf_attrs(units: str, long_name: str, cell_methods: str = "") -> dict[str, s
     return attrs
 
 
-def register_variable(name: str, dims: tuple[str, ...], units: str, long_name: str, cell_methods: str = "") -> None:
+def register_variable(name: str, dims: tuple[str, ...], units: str, long_name: str, cell_methods: str = "",
+                      defined_at_start: bool | None = None) -> None:
     """Declare a sampled variable that write_run accepts (first dimension: "time").
 
     `units`: its MPC unit in words (e.g. io.VELOCITY); `cell_methods`: "time: mean" for a
     mean over the sampling interval (the time coordinate's bounds say which), empty for a
-    value at the sampling time.
+    value at the sampling time; `defined_at_start`: whether the t = 0 sample has a value
+    (default: not for interval means).
     """
-    spec = VariableSpec(tuple(dims), units, long_name, cell_methods)
+    if defined_at_start is None:
+        defined_at_start = not cell_methods
+    spec = VariableSpec(tuple(dims), units, long_name, cell_methods, defined_at_start)
     if not spec.dims or spec.dims[0] != "time":
         raise ValueError(f"variable {name!r}: dims = {spec.dims}: the first dimension must be 'time'")
     if not units or not long_name:
@@ -91,19 +99,22 @@ def register_variable(name: str, dims: tuple[str, ...], units: str, long_name: s
     VARIABLES[name] = spec
 
 
-register_variable("time", ("time",), TIME, "simulation time at the end of each sampling interval")
+register_variable("time", ("time",), TIME, "simulation time: 0, then the end of each sampling interval")
 register_variable(
     "temperature",
     ("time",),
     ENERGY,
-    "fluid temperature, kT units (from fluid velocities relative to the local cell mean)",
+    "fluid temperature, kT units (from fluid velocities relative to the local cell mean after the "
+    "sample's collision; missing at t = 0, before any collision)",
+    defined_at_start=False,
 )
 register_variable("momentum", ("time", "component"), MOMENTUM, "total momentum of fluid plus bodies")
 register_variable(
     "velocity_profile",
     ("time", "y", "component"),
     VELOCITY,
-    "fluid velocity averaged over the sampling interval in bins one cell wide along y",
+    "fluid velocity averaged over the sampling interval in bins one cell wide along y (missing at "
+    "t = 0, which ends no interval)",
     cell_methods="time: mean",
 )
 register_variable("position", ("time", "body", "component"), LENGTH,
@@ -163,6 +174,8 @@ def _checked_samples(scene: Scene, samples: Mapping[str, Any]) -> dict[str, np.n
     time = arrays["time"]
     if time.ndim != 1:
         raise ValueError(f"samples['time'] has shape {time.shape}; expected one dimension (time)")
+    if time.size == 0 or time[0] != 0.0:
+        raise ValueError(f"samples['time'] = {time}: the first sample must be the initial state at time 0")
     if np.any(np.diff(time) <= 0):
         raise ValueError(f"samples['time'] = {time}: must increase strictly")
     sizes = _dimension_sizes(scene, len(time))
@@ -176,17 +189,17 @@ def _checked_samples(scene: Scene, samples: Mapping[str, Any]) -> dict[str, np.n
         if array.ndim != len(dims) or array.shape != expected:
             wanted = ", ".join(f"{dim}={sizes.get(dim, '?')}" for dim in dims)
             raise ValueError(f"samples[{name!r}] has shape {array.shape}; expected ({wanted})")
+        if not VARIABLES[name].defined_at_start and not np.all(np.isnan(array[0])):
+            raise ValueError(f"samples[{name!r}] at time 0 = {array[0]}: it is undefined there and must be NaN")
     return arrays
 
 
-# the scene's per-body parameters and initial state: variables on `body`, read by the analysis
+# the scene's per-body parameters: variables on `body`, read by the analysis
 BODY_VARIABLES = {
     "bz": (LENGTH, "semi-axis along the body axis", lambda b: b.bz),
     "bx": (LENGTH, "semi-axis perpendicular to the body axis", lambda b: b.bx),
     "B1": (VELOCITY, "first squirming mode B1 (Eq. 12)", lambda b: b.B1),
     "beta": (DIMENSIONLESS, "squirmer parameter beta = B2 / B1 (Eq. 12)", lambda b: b.beta),
-    "initial_position": (LENGTH, "body centre at time 0 (the scene's)", lambda b: b.position),
-    "initial_orientation": (DIMENSIONLESS, "body axis unit vector e at time 0 (the scene's)", lambda b: b.orientation),
 }
 
 
@@ -220,11 +233,13 @@ def _dataset(scene, arrays, engine_version, git_revision, source_hash, extra_att
         data_vars[name] = xr.Variable(spec.dims, array, _cf_attrs(spec.units, spec.long_name, spec.cell_methods))
     time = data_vars.pop("time")
     if any(VARIABLES[name].cell_methods for name in data_vars):
-        # each sample ends a sampling interval of sample_every steps: its bounds
+        # each sample after the first ends a sampling interval of sample_every steps; the t = 0
+        # sample ends none (bounds [0, 0])
         interval = scene.run.sample_every * scene.fluid.dt
+        start = np.maximum(time.values - interval, 0.0)
         time.attrs["bounds"] = "time_bounds"
         # no attributes of its own: CF bounds inherit those of their coordinate (CF 7.1)
-        data_vars["time_bounds"] = xr.Variable(("time", "nv"), np.stack([time.values - interval, time.values], axis=1))
+        data_vars["time_bounds"] = xr.Variable(("time", "nv"), np.stack([start, time.values], axis=1))
     data_vars |= _body_variables(scene)
     used_dims = {dim for var in data_vars.values() for dim in var.dims}
     coords = {"time": time}
@@ -267,15 +282,19 @@ def write_run(
 ) -> None:
     """Write a run's samples and provenance to `path`, atomically (a temporary beside it, then os.replace).
 
-    `samples` maps registered variable names to arrays whose first axis is time; see
-    VARIABLES for their dims; `source_hash` (engine.SOURCE_HASH of the process that ran)
+    `samples` maps registered variable names to arrays whose first axis is time, starting with
+    the initial state at time 0 (NaN where a variable is not defined_at_start); see VARIABLES
+    for their dims; `source_hash` (engine.SOURCE_HASH of the process that ran)
     becomes the attribute engine_source_hash. Raises ValueError for missing, unknown or
     misshapen samples.
     """
-    dataset = _dataset(scene, _checked_samples(scene, samples), engine_version, git_revision, source_hash,
-                       extra_attrs)
-    # no _FillValue: every sample is defined, and CF readers should not look for missing data
+    arrays = _checked_samples(scene, samples)
+    dataset = _dataset(scene, arrays, engine_version, git_revision, source_hash, extra_attrs)
+    # a _FillValue only where values are missing (the t = 0 sample of variables undefined there)
     encoding = {name: {"_FillValue": None} for name in dataset.variables}
+    for name in arrays:
+        if not VARIABLES[name].defined_at_start:
+            encoding[name] = {"_FillValue": np.nan}
     with atomic_path(path) as tmp:
         dataset.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
 

@@ -27,6 +27,9 @@ class Runner:
         self.threads = threads
         self.sim = Simulation(scene)
         self.samples = {name: [] for name in self._sample_names()}
+        # the state at t = 0, the run file's first sample (a resumed run builds the same one:
+        # the initial state follows from the scene and its seed)
+        self.initial = self._initial_sample()
         self.stop_requested = None  # a signal number: the run stops after the current step
 
     def _sample_names(self):
@@ -34,6 +37,15 @@ class Runner:
         if self.sim.bodies is not None:
             names += ["position", "orientation", "velocity", "angular_velocity", "quaternion"]
         return names
+
+    def _initial_sample(self):
+        sim = self.sim
+        initial = {"time": 0.0, "temperature": np.nan, "momentum": sim.momentum(),
+                   # a mean over the interval before t = 0: there is none
+                   "velocity_profile": np.full_like(sim.take_velocity_profile(), np.nan)}
+        if sim.bodies is not None:
+            initial |= sim.bodies.sample()
+        return initial
 
     def _take_sample(self):
         sim = self.sim
@@ -92,7 +104,12 @@ class Runner:
                      done, elapsed, 1e9 * elapsed / (done * sim.n_particles), self.threads)
 
     def sample_arrays(self):
+        """The samples taken so far, one per sampling interval (t > 0), as arrays."""
         return {name: np.asarray(values) for name, values in self.samples.items()}
+
+    def run_arrays(self):
+        """What the run file holds: the initial state at t = 0, then the interval samples."""
+        return {name: np.asarray([self.initial[name], *values]) for name, values in self.samples.items()}
 
     def save_checkpoint(self, path):
         arrays = dict(self.sim.state_arrays())
@@ -110,5 +127,5 @@ class Runner:
             self.samples[name] = list(stored) if stored.size else []
 
     def write(self, path):
-        io.write_run(path, self.scene, self.sample_arrays(), engine_version=provenance.engine_version(),
+        io.write_run(path, self.scene, self.run_arrays(), engine_version=provenance.engine_version(),
                      git_revision=provenance.git_revision(), source_hash=SOURCE_HASH)

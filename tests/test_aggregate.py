@@ -112,7 +112,8 @@ def test_netcdf_round_trip(tmp_path):
 
 
 def contract_run(p, seed_index, times, e1, e2, c1, c2, u1, u2):
-    """A run file with the engine contract's layout (time, body, component), two bodies."""
+    """A run file with the engine contract's layout (time, body, component), two bodies; the
+    first of `times` is the initial state (0 in the engine's files)."""
     bz, bx = p["aspect"] * p["bx"], p["bx"]
     stack = lambda a, b: np.stack([np.asarray(a, float), np.asarray(b, float)], axis=1)  # noqa: E731
     n = len(times)
@@ -128,9 +129,6 @@ def contract_run(p, seed_index, times, e1, e2, c1, c2, u1, u2):
             "bx": ("body", np.array([bx, bx])),
             "B1": ("body", np.array([p["B1"]] * 2)),
             "beta": ("body", np.array([p["beta"]] * 2)),
-            "initial_position": (("body", "component"),
-                                 np.stack([c1[0], c2[0]]) if np.ndim(c1) == 2 else np.stack([c1, c2])),
-            "initial_orientation": (("body", "component"), np.array([[0.6, 0, 0.8], [-0.6, 0, 0.8]])),
         },
         coords={"time": np.asarray(times, float), "body": [0, 1], "component": ["x", "y", "z"]},
         attrs={
@@ -146,22 +144,31 @@ def contract_run(p, seed_index, times, e1, e2, c1, c2, u1, u2):
 def test_reduce_run_puts_cos_theta_and_speed_on_the_reduced_time():
     pytest.importorskip("analysis.observables")
     p = point()
-    times = np.arange(1, 11) * 10.0
-    angle = np.linspace(0.3, 1.2, 10)
+    times = np.arange(0, 11) * 10.0  # the initial state, then 10 samples
+    angle = np.linspace(0.3, 1.2, 11)
     e1 = np.stack([np.cos(angle), 0 * angle, np.sin(angle)], axis=1)
     e2 = e1 * [-1, 1, 1]
-    c1 = np.tile([10.0, 2.5, 16.0], (10, 1))
-    c2 = np.tile([22.0, 2.5, 16.0], (10, 1))
+    c1 = np.tile([10.0, 2.5, 16.0], (11, 1))
+    c2 = np.tile([22.0, 2.5, 16.0], (11, 1))
     U0 = swim_speed(4.0, 2.0, 0.05)
     u1, u2 = 0.8 * U0 * e1, 0.6 * U0 * e2
     out = aggregate.reduce_run(contract_run(p, 2, times, e1, e2, c1, c2, u1, u2), run_path(p, 2))
-    assert out["tau"].values[0] == 0.0  # the initial state from the scene attributes
-    np.testing.assert_allclose(out["tau"].values[1:], times * U0 / 8.0)
-    np.testing.assert_allclose(out["cos_theta"].values[1:], -np.cos(2 * angle), atol=1e-12)
-    assert out["cos_theta"].values[0] == pytest.approx(-0.36 + 0.64)
-    np.testing.assert_allclose(out["swimming_speed"].values[1:], np.tile([0.8, 0.6], (10, 1)), atol=1e-12)
-    assert np.isnan(out["swimming_speed"].values[0]).all()  # initial velocities unknown
+    np.testing.assert_allclose(out["tau"].values, times * U0 / 8.0)
+    assert out["tau"].values[0] == 0.0
+    np.testing.assert_allclose(out["cos_theta"].values, -np.cos(2 * angle), atol=1e-12)
+    np.testing.assert_allclose(out["swimming_speed"].values, np.tile([0.8, 0.6], (11, 1)), atol=1e-12)
     assert out.attrs["seed_index"] == 2 and out.attrs["beta"] == 4.0 and out.attrs["wall_potential"] == 1
+
+
+def test_a_run_without_the_initial_sample_is_refused():
+    """Files of an engine that wrote no t = 0 sample: a clear error, not a shifted axis."""
+    pytest.importorskip("analysis.observables")
+    p = point()
+    e = np.tile([0.0, 0.0, 1.0], (2, 1))
+    c = np.tile([10.0, 2.5, 16.0], (2, 1))
+    run = contract_run(p, 0, [10.0, 20.0], e, e, c, c + [6, 0, 0], 0 * e, 0 * e)
+    with pytest.raises(aggregate.AggregationError, match="first sample is at t = 10.0, not the initial state"):
+        aggregate.reduce_run(run, run_path(p, 0))
 
 
 def test_reduce_run_measures_the_gap_of_parallel_spheroids():
@@ -171,10 +178,10 @@ def test_reduce_run_measures_the_gap_of_parallel_spheroids():
     gaps = np.array([0.5, 1.0, 3.0])
     c1 = np.tile([10.0, 2.5, 16.0], (3, 1))
     c2 = c1 + np.stack([2 * 2.0 + gaps, 0 * gaps, 0 * gaps], axis=1)  # side by side, bx = 2
-    run = contract_run(p, 0, [10.0, 20.0, 30.0], e, e, c1, c2, 0 * e, 0 * e)
+    run = contract_run(p, 0, [0.0, 20.0, 30.0], e, e, c1, c2, 0 * e, 0 * e)
     out = aggregate.reduce_run(run, run_path(p, 0))
-    np.testing.assert_allclose(out["surface_distance"].values[1:], gaps, atol=1e-6)
-    np.testing.assert_allclose(out["cos_theta"].values[1:], 1.0)
+    np.testing.assert_allclose(out["surface_distance"].values, gaps, atol=1e-6)
+    np.testing.assert_allclose(out["cos_theta"].values, 1.0)
 
 
 def test_a_run_in_the_wrong_directory_is_refused():
@@ -182,6 +189,6 @@ def test_a_run_in_the_wrong_directory_is_refused():
     p = point()
     e = np.tile([0.0, 0.0, 1.0], (2, 1))
     c = np.tile([10.0, 2.5, 16.0], (2, 1))
-    run = contract_run(p, 0, [10.0, 20.0], e, e, c, c + [6, 0, 0], 0 * e, 0 * e)
+    run = contract_run(p, 0, [0.0, 20.0], e, e, c, c + [6, 0, 0], 0 * e, 0 * e)
     with pytest.raises(aggregate.AggregationError, match="beta = 4.0, its path says 0.0"):
         aggregate.reduce_run(run, run_path(point(beta=0), 0))

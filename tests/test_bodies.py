@@ -12,6 +12,7 @@ import xarray as xr
 import yaml
 
 from engine import coupling, geometry
+from engine.scene import load_scene
 from engine.simulation import Simulation
 
 from conftest import make_scene
@@ -104,9 +105,19 @@ def test_run_file_holds_the_body_trajectories(tmp_path):
     assert r.returncode == 0, r.stderr
     ds = xr.open_dataset(out)
     for name in ("position", "orientation", "velocity", "angular_velocity"):
-        assert ds[name].dims == ("time", "body", "component") and ds[name].shape == (4, 2, 3)
+        # the initial state, then one sample per 5 steps
+        assert ds[name].dims == ("time", "body", "component") and ds[name].shape == (5, 2, 3)
         assert "units" in ds[name].attrs
-    assert ds["quaternion"].shape == (4, 2, 4)
+    assert ds["quaternion"].shape == (5, 2, 4)
+    # the first sample is the scene's initial state: bodies where the scene put them, at rest
+    initial = ds.isel(time=0)
+    loaded = load_scene(scene)
+    assert float(initial["time"]) == 0.0 and np.isnan(initial["temperature"])
+    assert np.isnan(initial["velocity_profile"]).all() and np.isfinite(ds["temperature"][1:]).all()
+    assert np.array_equal(initial["position"].values, [b.position for b in loaded.bodies])
+    assert np.allclose(initial["orientation"].values, [b.orientation for b in loaded.bodies], atol=1e-15)
+    assert not initial["velocity"].values.any() and not initial["angular_velocity"].values.any()
+    assert not np.array_equal(ds["position"][1].values, initial["position"].values)  # and then they move
     e = ds["orientation"].values
     assert np.allclose(np.linalg.norm(e, axis=-1), 1.0, atol=1e-12)
     q = ds["quaternion"].values

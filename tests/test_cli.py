@@ -64,7 +64,7 @@ def test_good_scene_writes_a_cf_file(tmp_path):
     r, out = _run(tmp_path, _good())
     assert r.returncode == 0, r.stderr
     ds = xr.open_dataset(out)
-    assert ds.sizes["time"] == 2 and ds.sizes["y"] == 4
+    assert ds.sizes["time"] == 3 and ds.sizes["y"] == 4  # t = 0 and two samples
     for name in ("temperature", "momentum", "velocity_profile"):
         assert "units" in ds[name].attrs and "long_name" in ds[name].attrs
     assert ds.attrs["fluid_angle"] == 130

@@ -35,10 +35,10 @@ def fluid_samples(scene, n=10, seed=0):
     rng = np.random.default_rng(seed)
     ny = scene.box[1]
     return {
-        "time": (np.arange(n) + 1) * scene.run.sample_every * scene.fluid.dt,
-        "temperature": 1 + 0.01 * rng.standard_normal(n),
+        "time": np.arange(n) * scene.run.sample_every * scene.fluid.dt,  # t = 0, then interval ends
+        "temperature": np.r_[np.nan, 1 + 0.01 * rng.standard_normal(n - 1)],
         "momentum": 1e-12 * rng.standard_normal((n, 3)),
-        "velocity_profile": rng.standard_normal((n, ny, 3)),
+        "velocity_profile": np.r_[np.full((1, ny, 3), np.nan), rng.standard_normal((n - 1, ny, 3))],
     }
 
 
@@ -73,7 +73,7 @@ def test_round_trip_values_dims_and_coordinates(tmp_path):
     write(path, SLIT_PAIR, samples)
     ds = io.read_run(path)
     for name, array in samples.items():
-        assert np.array_equal(ds[name].values, array), name
+        assert np.array_equal(ds[name].values, array, equal_nan=True), name
         assert ds[name].dims == io.VARIABLES[name].dims
     assert ds["time"].dtype == np.float64  # not decoded as a calendar time or a timedelta
     assert list(ds["component"].values) == ["x", "y", "z"]
@@ -89,12 +89,13 @@ def test_every_variable_and_coordinate_has_units_and_long_name(tmp_path):
         assert set(nc.variables) == {
             "time", "time_bounds", "component", "y", "body", "quaternion_component", "temperature", "momentum",
             "velocity_profile", "position", "orientation", "velocity", "angular_velocity", "quaternion",
-            "bz", "bx", "B1", "beta", "initial_position", "initial_orientation",
+            "bz", "bx", "B1", "beta",
         }
         for name, var in nc.variables.items():
             if name != "time_bounds":  # bounds inherit the attributes of their coordinate (CF 7.1)
                 assert var.getncattr("units") == "1" and var.getncattr("long_name"), name  # MPC units
-            assert "_FillValue" not in var.ncattrs(), name
+            # missing values only where the t = 0 sample has none
+            assert ("_FillValue" in var.ncattrs()) == (name in ("temperature", "velocity_profile")), name
         assert "MPC time unit" in nc["time"].mpc_units and "a (MPC cell size)" == nc["position"].mpc_units
         assert nc["temperature"].long_name.startswith("fluid temperature, kT units")
         assert "MPC units" in nc.mpc_unit_system
@@ -111,7 +112,21 @@ def test_interval_means_have_time_bounds(tmp_path):
     assert ds["time"].attrs["bounds"] == "time_bounds"
     interval = SLIT_PAIR.run.sample_every * SLIT_PAIR.fluid.dt
     assert np.allclose(ds["time_bounds"][:, 1], ds["time"]) and np.allclose(
-        ds["time_bounds"][:, 1] - ds["time_bounds"][:, 0], interval)
+        ds["time_bounds"][1:, 1] - ds["time_bounds"][1:, 0], interval)
+    assert list(ds["time_bounds"][0].values) == [0.0, 0.0]  # the initial state ends no interval
+
+
+def test_the_first_sample_is_the_initial_state(tmp_path):
+    """Every run file starts at t = 0; what is undefined there (the interval mean before it,
+    the temperature of a collision) is missing, as NaN and _FillValue, and nothing else is."""
+    path = tmp_path / "run.nc"
+    write(path, SLIT_PAIR, body_samples(SLIT_PAIR))
+    ds = io.read_run(path)
+    assert ds["time"].values[0] == 0.0
+    assert np.isnan(ds["temperature"][0]) and np.isnan(ds["velocity_profile"][0]).all()
+    assert all(np.isfinite(ds[name][0]).all() for name in ("momentum", "position", "orientation", "velocity"))
+    assert np.isfinite(ds["temperature"][1:]).all() and np.isfinite(ds["velocity_profile"][1:]).all()
+    assert ds["velocity_profile"].mean("time").notnull().all()  # xarray skips the missing t = 0
 
 
 def test_global_attributes_provenance_and_scene(tmp_path):
@@ -197,7 +212,10 @@ def test_write_goes_through_the_temporary_name(tmp_path, monkeypatch):
         (lambda s: s.update(momentum=np.zeros((3, 2))), r"samples\['momentum'\] has shape \(3, 2\); expected \(time=3, component=3\)"),
         (lambda s: s.update(velocity_profile=np.zeros((3, 6, 3))), r"expected \(time=3, y=5, component=3\)"),
         (lambda s: s.update(temperature=np.zeros(4)), r"samples\['temperature'\] has shape \(4,\)"),
-        (lambda s: s.update(time=np.array([0.2, 0.2, 0.6])), r"must increase strictly"),
+        (lambda s: s.update(time=np.array([0.0, 0.2, 0.2])), r"must increase strictly"),
+        (lambda s: s.update(time=np.array([0.2, 0.4, 0.6])), r"the first sample must be the initial state at time 0"),
+        (lambda s: s["temperature"].__setitem__(0, 1.0), r"samples\['temperature'\] at time 0 = 1.0: .* must be NaN"),
+        (lambda s: s["velocity_profile"].__setitem__(0, 0.0), r"samples\['velocity_profile'\] at time 0"),
         (lambda s: s.update(position=np.zeros((3, 1, 3))), r"body variable but the scene has no bodies"),
         (lambda s: s.update(temperature=np.array(["a", "b", "c"])), r"expected a numeric array"),
     ],
@@ -398,9 +416,6 @@ def test_per_body_parameters_are_variables_on_body(tmp_path):
     for name, get in (("bz", lambda b: b.bz), ("bx", lambda b: b.bx), ("B1", lambda b: b.B1),
                       ("beta", lambda b: b.beta)):
         assert ds[name].dims == ("body",) and list(ds[name].values) == [get(b) for b in SLIT_PAIR.bodies], name
-    assert ds["initial_position"].dims == ("body", "component")
-    assert np.array_equal(ds["initial_position"].values, [b.position for b in SLIT_PAIR.bodies])
-    assert np.array_equal(ds["initial_orientation"].values, [b.orientation for b in SLIT_PAIR.bodies])
     assert ds["bz"].attrs["mpc_units"] == io.LENGTH
     write(tmp_path / "fluid.nc", FLUID_ONLY, fluid_samples(FLUID_ONLY, n=3))
     assert "bz" not in io.read_run(tmp_path / "fluid.nc")

@@ -50,8 +50,8 @@ scene = load_scene(args.scene)
 b = scene.bodies[0]
 e = b.eccentricity  # Keller-Wu U0 (Eq. 29); e = 0.87 here, far from the cancellation at e -> 0
 U0 = b.B1 / e * (1 / e - (1 / e**2 - 1) * np.arctanh(e))
-n = scene.run.steps // scene.run.sample_every
-t = np.arange(1, n + 1) * scene.run.sample_every * scene.fluid.dt
+n = scene.run.steps // scene.run.sample_every + 1  # the initial state, then one per interval
+t = np.arange(n) * scene.run.sample_every * scene.fluid.dt
 tau = t * U0 / (2 * b.bz)
 rng = np.random.default_rng(scene.run.seed)
 meet = np.clip(tau / 0.5, 0, 1)
@@ -69,9 +69,9 @@ q1 = np.stack([np.cos(half), 0 * half, np.sin(half), 0 * half], axis=1)
 q2 = np.stack([np.cos(half), 0 * half, -np.sin(half), 0 * half], axis=1)
 samples = {
     "time": t,
-    "temperature": np.ones(n),
+    "temperature": np.r_[np.nan, np.ones(n - 1)],  # no collision before t = 0
     "momentum": np.zeros((n, 3)),
-    "velocity_profile": np.zeros((n, scene.box[1], 3)),
+    "velocity_profile": np.r_[np.full((1, scene.box[1], 3), np.nan), np.zeros((n - 1, scene.box[1], 3))],
     "position": np.stack([c1, c2], axis=1),
     "orientation": np.stack([e1, e2], axis=1),
     "velocity": 0.8 * U0 * np.stack([e1, e2], axis=1),
