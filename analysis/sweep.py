@@ -209,13 +209,15 @@ def pair_geometry(point: dict) -> PairGeometry:
 
 
 def run_length(point: dict, dt: float, samples_per_time_unit: float) -> tuple[int, int]:
-    """(steps, sample_every) for a point: steps = ceil(duration sigma/U0 / dt), sampled at
-    least ``samples_per_time_unit`` times per sigma/U0."""
+    """(steps, sample_every) for a point, sampled at least ``samples_per_time_unit`` times per
+    sigma/U0: steps is the smallest multiple of sample_every reaching duration sigma/U0, so
+    the last sample lies at or past the end of the common time axis (a run that stopped
+    short of it would lose the axis' last point)."""
     geometry = pair_geometry(point)
     steps_per_unit = geometry.time_unit / dt
-    steps = math.ceil(point["duration"] * steps_per_unit - 1e-9)
-    sample_every = max(1, math.floor(steps_per_unit / samples_per_time_unit))
-    return steps, min(sample_every, steps)
+    needed = math.ceil(point["duration"] * steps_per_unit - 1e-9)
+    sample_every = min(max(1, math.floor(steps_per_unit / samples_per_time_unit)), needed)
+    return sample_every * math.ceil(needed / sample_every), sample_every
 
 
 def build_scene(point: dict, seed: int, template: dict, samples_per_time_unit: float) -> dict:

@@ -118,7 +118,9 @@ def test_run_length_covers_the_duration_in_sigma_over_u0():
     point = base_point(duration=3)
     steps, sample_every = sweep.run_length(point, dt=0.02, samples_per_time_unit=20)
     U0, sigma = swim_speed(4, 2, 0.05), 8.0
-    assert steps * 0.02 * U0 / sigma >= 3.0 > (steps - 1) * 0.02 * U0 / sigma
+    # the run ends with a sample, the first one at or past tau = 3
+    assert steps % sample_every == 0
+    assert steps * 0.02 * U0 / sigma >= 3.0 > (steps - sample_every) * 0.02 * U0 / sigma
     # at least 20 samples per sigma/U0
     assert sample_every * 0.02 * U0 / sigma <= 1 / 20
 

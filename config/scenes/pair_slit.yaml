@@ -8,7 +8,7 @@
 box: [90, 7, 90]
 walls: slit
 fluid: {density: 10, collision: srd+a, angle: 130, dt: 0.02, kT: 1.0, thermostat: mbs, force: [0, 0, 0]}
-run: {steps: 87122, seed: 1, sample_every: 726}
+run: {steps: 87846, seed: 1, sample_every: 726}
 bodies:
   - {bz: 6.0, bx: 3.0, B1: 0.05, beta: 4.0, position: [36.0, 3.5, 45.0], orientation: [0.55557023302, 0.0, 0.831469612303]}
   - {bz: 6.0, bx: 3.0, B1: 0.05, beta: 4.0, position: [54.0, 3.5, 45.0], orientation: [-0.55557023302, 0.0, 0.831469612303]}
