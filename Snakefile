@@ -4,7 +4,7 @@
 #   snakemake                                    the default (reduced) sweep, config/config.yaml
 #   snakemake --config seeds=1                   the same with one key changed
 #   snakemake --configfile config/paper.yaml     the paper's study
-#   snakemake speed_accuracy / stability         issue 6: cost against error, where methods break
+#   snakemake speed_accuracy / stability         cost against error, where methods break
 # See docs/pipeline.md.
 
 # The default sweep. A --configfile replaces it instead of being merged into it: a merge would add

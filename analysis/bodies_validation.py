@@ -1,4 +1,4 @@
-"""Validation of the engine's embedded spheroids against theory (EQUATIONS.md §9-10).
+"""Validation of the engine's embedded spheroids against theory (paper Sec. V, Eqs. 29, 53–58).
 
 Four measurements of the paper's Sec. V (Theers et al. 2016), each a function of recorded
 data, plus the thin driver that records them from a running `engine.simulation.Simulation`:
@@ -37,7 +37,7 @@ from analysis.theory import flow_field, rotational_friction
 from engine.rigid_body import rotation_matrix
 
 # SRD+a viscosity at the paper's parameters (density 10, 130°, h = 0.02): the paper quotes
-# 17.8; an independent Kolmogorov-flow measurement gave 17.59 ± 0.09 (EQUATIONS.md §9).
+# 17.8; an independent Kolmogorov-flow measurement gave 17.59 ± 0.09 (docs/theory.md).
 PAPER_VISCOSITY = 17.8
 PAPER_VISCOSITY_ERROR = 0.3
 # This engine's own value there, 18.49 ± 0.09 (Poiseuille, six runs; docs/validation_fluid.md):

@@ -1,4 +1,4 @@
-"""The pair scene's box-size study (issue 6): the fixed point against the box side, and its cost.
+"""The pair scene's box-size study: the fixed point against the box side, and its cost.
 
     python -m analysis.box_size [results/box_size]
 

@@ -27,7 +27,7 @@ def sound_speed(kT=1.0, mass=1.0):
 
 
 def max_surface_speed(bz, bx, B1, beta):
-    """max over the surface of |u_sq| = |B1 (1 + β ζ)| (ρ/bx²)/n_m (EQUATIONS.md §2).
+    """max over the surface of |u_sq| = |B1 (1 + β ζ)| (ρ/bx²)/n_m (Eq. 12; engine/squirmer.py).
 
     On the surface ζ = z/bz, ρ = bx sqrt(1 − ζ²), n_m = sqrt((z/bz²)² + (ρ/bx²)²);
     the maximum is taken on a fine grid of ζ (the speed is smooth in ζ).

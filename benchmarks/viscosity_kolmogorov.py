@@ -7,7 +7,7 @@ Every case is the paper's fluid (density 10, α = 130°, h = 0.02, MBS thermosta
 box 16 × Ly × 16 with the force f_x = A sin(2π y/Ly) (mode 1) and A chosen for a velocity
 amplitude u ≈ 0.05 (0.1 in the linearity check). Two heights, Ly = 16 and 32, show the
 wavenumber dependence of η. Each case prints η ± its block-averaging error and the references
-(EQUATIONS.md §9): the SRD formula 41.17 and an independent Kolmogorov measurement 40.3 ± 0.2
+(docs/theory.md): the SRD formula 41.17 and an independent Kolmogorov measurement 40.3 ± 0.2
 for SRD; for SRD+a the independent Kolmogorov 17.59 ± 0.09, the paper's 17.8 and this engine's
 Poiseuille value 18.49 ± 0.09 (docs/validation_fluid.md). With --out, each run is written to
 DIR/NAME.nc (re-analyse with ``kolmogorov_viscosity(engine.io.read_run(path))``).

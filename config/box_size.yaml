@@ -1,4 +1,4 @@
-# Issue 6's box-size knob for the pair scene: the default sweep's pullers (beta = 4, which have
+# The box-size knob for the pair scene: the default sweep's pullers (beta = 4, which have
 # a fixed point) and pushers (beta = -4, which should not) in boxes of side Lx = Lz = 6, 8, 12
 # and 15 bz (the paper's), 3 seeds each, so that the fixed-point <cos theta> and whether a fixed point exists can
 # be compared with the largest box.

@@ -70,7 +70,7 @@ def sound_speed(kT: float) -> float:
 
 
 def max_surface_speed(body) -> float:
-    """max over the surface of |u_sq| = |B1 (1 + beta zeta)| (rho/bx^2)/n_m (EQUATIONS.md §2).
+    """max over the surface of |u_sq| = |B1 (1 + beta zeta)| (rho/bx^2)/n_m (Eq. 12; engine/squirmer.py).
 
     On the surface zeta = z/bz, rho = bx sqrt(1 - zeta^2), n_m = sqrt((z/bz^2)^2 + (rho/bx^2)^2);
     sampled on 2001 values of zeta (the speed is smooth; the sampled maximum is within 1e-6).

@@ -1,11 +1,12 @@
-"""Rigid-body kinematics and Omelyan's rotational velocity Verlet (EQUATIONS.md §6).
+"""Rigid-body kinematics and Omelyan's rotational velocity Verlet (paper Eqs. 36, 44–52, App. A).
 
 Conventions
 -----------
 * A body's state is its centre C, velocity U, unit quaternion q = (q0, q1, q2, q3) and
   angular momentum L, all in the laboratory frame except q.
-* ``rotation_matrix(q)`` is the matrix D of the paper's Eq. A1 (with the erratum of
-  EQUATIONS.md §6): it maps laboratory components to body components, v_b = D v_s.
+* ``rotation_matrix(q)`` is the matrix D of the paper's Eq. A1, with its (3,1) element
+  corrected to 2(q1q3 + q0q2) (docs/theory.md, "The paper's misprints"): it maps laboratory
+  components to body components, v_b = D v_s (Eq. 36).
   D is the transpose of the usual active rotation matrix of q, so v_s = Dᵀ v_b.
 * The body axis is e = Dᵀ (0, 0, 1): the body z axis is the spheroid's symmetry axis.
 * q̇ = ½ Q(q) (0, Ω_b) with the body-frame angular velocity Ω_b = I_b⁻¹ D L; Q(q) p is the
@@ -222,7 +223,7 @@ def advance_momenta(U, L, F_old, F_new, T_old, T_new, mass, tau):
 
 
 def spheroid_mass_inertia(bz, bx, density):
-    """Mass and body-frame principal moments of a uniform spheroid (EQUATIONS.md §6).
+    """Mass and body-frame principal moments of a uniform spheroid (paper, text after Eq. 36).
 
     M = ρ (4π/3) bz bx², Ix = Iy = M (bx² + bz²)/5, Iz = 2 M bx²/5; bz is the semi-axis
     along the body z axis. For a neutrally buoyant body ρ is the fluid's mass density,

@@ -1,4 +1,4 @@
-"""The spheroidal squirmer's prescribed surface velocity (EQUATIONS.md §2, Eq. 12).
+"""The spheroidal squirmer's prescribed surface velocity (paper Eq. 12).
 
 In the body frame (swim axis +z), at a surface point with cylindrical coordinates (rho, z),
 

@@ -1,4 +1,4 @@
-"""Steric repulsion between spheroids and with the slit walls (EQUATIONS.md §8, paper App. C).
+"""Steric repulsion between spheroids and with the slit walls (paper App. C, Eqs. C1–C23).
 
 Model
 -----

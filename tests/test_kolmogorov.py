@@ -324,7 +324,7 @@ def test_smoke_kolmogorov(smoke_run, tmp_path):
 # 110 000 steps. benchmarks/viscosity_kolmogorov.py has the longer runs and Ly = 32.
 SLOW = {"srd": (0.031742, 90_000), "srd+a": (0.013879, 110_000)}
 POISEUILLE_SRD_A = 18.49  # ± 0.09, this engine's slit runs (docs/validation_fluid.md)
-INDEPENDENT_KOLMOGOROV = {"srd": 40.3, "srd+a": 17.59}  # EQUATIONS.md §9
+INDEPENDENT_KOLMOGOROV = {"srd": 40.3, "srd+a": 17.59}  # docs/theory.md, reference values
 _slow_runs = {}
 
 

@@ -90,7 +90,7 @@ def _fluid(dt, collision="srd", density=10.0, angle=130.0):
 
 
 def test_schmidt_number_at_the_papers_parameters():
-    """eta = 41.17 and D = 0.0103 (EQUATIONS.md §9): plain-SRD Sc = 400 at rho 10, 130°, h 0.02."""
+    """eta = 41.17 and D = 0.0103 (docs/theory.md): plain-SRD Sc = 400 at rho 10, 130°, h 0.02."""
     from engine.regimes import schmidt_number
     from engine.scene import scene_from_dict
 

@@ -1,4 +1,4 @@
-"""Rigid-body frames, quaternions and Omelyan's rotational Verlet (EQUATIONS.md §6)."""
+"""Rigid-body frames, quaternions and Omelyan's rotational Verlet (paper Eqs. 36, 44–52, App. A)."""
 
 import math
 

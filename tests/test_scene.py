@@ -711,7 +711,7 @@ def test_reynolds_threshold_uses_plain_srd_viscosity_for_srd():
 
 
 def test_plain_srd_viscosity_matches_the_quoted_values():
-    """EQUATIONS section 9: 41.17 at (10, 130 deg, 0.02); 3.96 at (5, 130 deg, 0.1)."""
+    """Plain-SRD formula (docs/theory.md): 41.17 at (10, 130 deg, 0.02); 3.96 at (5, 130 deg, 0.1)."""
     def fluid(density, dt):
         return quiet(with_changes(MINIMAL, **{"fluid.density": density, "fluid.dt": dt})).fluid
 
@@ -734,7 +734,7 @@ def test_keller_wu_swim_speed_against_high_precision(e):
 def test_keller_wu_limits():
     assert scene_module._swim_speed_per_B1(0.0) == 2 / 3
     assert scene_module._swim_speed_per_B1(1.0) == 1.0
-    # the paper's bz = 6, bx = 3 squirmer with B1 = 0.05: U0 = 0.0413 (EQUATIONS section 9, Pe ~ 60)
+    # the paper's bz = 6, bx = 3 squirmer with B1 = 0.05: U0 = 0.0413 (Eq. 29; docs/theory.md, Pe ~ 60)
     assert 0.05 * scene_module._swim_speed_per_B1(math.sqrt(27) / 6) == pytest.approx(0.0413218, rel=1e-6)
 
 

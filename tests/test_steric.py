@@ -1,4 +1,4 @@
-"""Steric spheroid–spheroid and spheroid–wall interactions (EQUATIONS.md §8, paper App. C)."""
+"""Steric spheroid–spheroid and spheroid–wall interactions (paper App. C)."""
 
 import math
 

@@ -31,7 +31,7 @@ def semi_axes(e, bz=6.0):
 
 
 def closed_forms(bz, bx, B1, B2, eta, dps=80):
-    """The textbook closed forms (EQUATIONS.md §3, §9) at high precision, for the exact float shape."""
+    """The textbook closed forms (Eqs. 21–31, 56–58; Perrin) at high precision, for the exact float shape."""
     with mp.workdps(dps):
         bz, bx, B1, B2, eta = (mp.mpf(float(q)) for q in (bz, bx, B1, B2, eta))
         c = mp.sqrt(bz**2 - bx**2)
@@ -84,8 +84,8 @@ def test_sphere_limits():
             assert close(xi, 6 * math.pi * eta * R, 1e-15)
 
 
-def test_small_eccentricity_series_of_equations_md():
-    """EQUATIONS.md §9: U0/B1 = Σ 2e^(2k−2)/(4k²−1), ξ∥ and ξ⊥ series (independent of our sums)."""
+def test_small_eccentricity_series():
+    """Series of Eqs. 29, 56–57 (docs/theory.md): U0/B1 = Σ 2e^(2k−2)/(4k²−1), ξ∥ and ξ⊥ (independent of our sums)."""
     e = 0.3
     bz, bx = semi_axes(e, bz=1.0)
     series = sum(2 * e ** (2 * k - 2) / (4 * k * k - 1) for k in range(1, 80))
@@ -127,10 +127,10 @@ def test_orientation_correlation():
 # ------------------------------------------------------------ fluid and numbers -----------
 
 
-def test_srd_viscosity_of_equations_md():
+def test_srd_viscosity_quoted_values():
     assert srd_viscosity(10, 130, 0.02) == pytest.approx(41.17, abs=0.005)
     assert srd_viscosity(5, 130, 0.1) == pytest.approx(3.96, abs=0.005)
-    # kinetic part alone at the paper's parameters (EQUATIONS.md: 0.097); it is ∝ h
+    # kinetic part alone at the paper's parameters (0.097, docs/theory.md); it is ∝ h
     kinetic = srd_viscosity(10, 130, 0.02) - (1 - math.cos(math.radians(130))) * (9 + math.exp(-10)) / (18 * 0.02)
     assert kinetic == pytest.approx(0.097, abs=5e-4)
 
@@ -152,7 +152,7 @@ def test_srd_self_diffusion():
 
 
 def test_peclet_and_reynolds_numbers_of_the_paper():
-    """bz = 6, bx = 3, B1 = 0.05, η = 17.8: Pe ≈ 60 (EQUATIONS.md §9), Re = ρ U0 bz/η."""
+    """bz = 6, bx = 3, B1 = 0.05, η = 17.8: Pe = U0/(2 D_R⊥ σ) ≈ 60 (docs/theory.md), Re = ρ U0 bz/η."""
     U0 = swim_speed(6.0, 3.0, 0.05)
     xi_perp = rotational_friction(6.0, 3.0, 17.8)[1]
     pe = peclet_number(6.0, 3.0, 0.05, 17.8)

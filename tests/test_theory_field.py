@@ -36,7 +36,7 @@ def outward_normals(points, bz, bx):
 
 
 def blake_velocity(points, R, B1, B2):
-    """Blake's squirmer (lab frame), EQUATIONS.md §3."""
+    """Blake's squirmer (lab frame, Blake 1971), the paper's limit bx = bz."""
     r = np.linalg.norm(points, axis=-1)
     rho = np.hypot(points[..., 0], points[..., 1])
     cos_t, sin_t = points[..., 2] / r, rho / r

@@ -1,9 +1,10 @@
 """The flow field against an independent arbitrary-precision evaluation of the closed forms.
 
-The reference below is written from EQUATIONS.md §3 directly, in prolate spheroidal
-coordinates (τ, ζ), with the closed forms of H2, H3, U0, α2 (the general form of Eq. 21),
-α5 and α6 and no series at all. Working precision grows with τ so that the cancellation
-of the closed forms (∝ τ⁴, and ∝ τ0⁴ in the coefficients) leaves > 30 correct digits.
+The reference below is written from the paper's closed forms directly (Eqs. 2, 9–10, 21–29,
+B5–B6), in prolate spheroidal coordinates (τ, ζ), with the closed forms of H2, H3, U0,
+α2 (the general form of Eq. 21), α5 and α6 and no series at all. Working precision grows
+with τ so that the cancellation of the closed forms (∝ τ⁴, and ∝ τ0⁴ in the coefficients)
+leaves > 30 correct digits.
 A sphere (bx == bz, c = 0) has no spheroidal coordinates and uses Blake's closed form.
 
 Accuracy criterion: relative error |v − v_ref|/|v_ref| (and |Ψ − Ψ_ref|/|Ψ_ref|) at most
@@ -89,7 +90,7 @@ def _spheroid(point, bz, bx, B1, B2):
     root = mp.sqrt(tau * tau - zeta * zeta)
     v_tau = dpsi_dzeta / (c * c * root * mp.sqrt(tau * tau - 1))  # Eq. 9
     v_zeta = -dpsi_dtau_reduced / (c * c * root)  # Eq. 10
-    # Unit vectors (ρ, z components) of EQUATIONS.md §1.
+    # Unit vectors (ρ, z components): the τ and ζ derivatives of Eq. 2, normalised.
     e_tau = (tau * mp.sqrt(one_minus_zeta2) / root, zeta * mp.sqrt(tau * tau - 1) / root)
     e_zeta = (-zeta * mp.sqrt(tau * tau - 1) / root, tau * mp.sqrt(one_minus_zeta2) / root)
     v_rho = v_tau * e_tau[0] + v_zeta * e_zeta[0]
@@ -252,7 +253,7 @@ def test_reference_satisfies_boundary_conditions():
 
 
 def test_reference_coefficient_alpha2_is_the_corrected_simplified_form():
-    """EQUATIONS.md erratum: Eq. 21 with U0 of Eq. 29 equals −2 B1 c² τ0 (τ0² − 1)."""
+    """Misprint (docs/theory.md): Eq. 21 with U0 of Eq. 29 equals −2 B1 c² τ0 (τ0² − 1), not +."""
     with mp.workdps(50):
         bz, bx, B1 = mp.mpf(3), mp.mpf(1), mp.mpf("0.4")
         c = mp.sqrt(bz**2 - bx**2)

@@ -36,7 +36,7 @@ from engine.scene import scene_from_dict
 
 try:
     from analysis.theory import srd_viscosity
-except ImportError:  # the theory package is written in parallel; EQUATIONS.md §9
+except ImportError:  # the plain-SRD formula of analysis/theory/fluid.py (docs/theory.md)
     def srd_viscosity(density, angle, dt, kT=1.0, mass=1.0, cell=1.0):
         alpha = math.radians(angle)
         n = density * cell**3
@@ -45,7 +45,7 @@ except ImportError:  # the theory package is written in parallel; EQUATIONS.md �
         return kinetic + mass * (1.0 - math.cos(alpha)) * f / (18.0 * cell * dt)
 
 SOUND_SPEED = math.sqrt(5.0 / 3.0)  # ideal gas, kT = m = 1
-PAPER_SRD_A_VISCOSITY = 17.8  # Theers et al. 2016 at density 10, 130°, dt 0.02 (EQUATIONS.md §9)
+PAPER_SRD_A_VISCOSITY = 17.8  # Theers et al. 2016 at density 10, 130°, dt 0.02 (paper Sec. III)
 
 
 # --- synthetic profiles --------------------------------------------------------------------

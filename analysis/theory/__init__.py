@@ -2,8 +2,8 @@
 
 Flow field, swimming speed and far-field strengths of the squirmer (squirmer.py), the
 friction coefficients of a spheroid (friction.py), and the transport coefficients of the
-SRD fluid with the Reynolds and Péclet numbers (fluid.py). Equations: EQUATIONS.md §3, §9;
-numerical strategy: docs/theory.md.
+SRD fluid with the Reynolds and Péclet numbers (fluid.py). Equations: the paper's Eqs. 12–31,
+55–58 and App. B; its misprints, corrected here, and the numerical strategy: docs/theory.md.
 """
 
 from .friction import orientation_correlation, rotational_friction, translational_friction

@@ -1,7 +1,8 @@
 """Transport coefficients of the plain SRD fluid and the squirmer's dimensionless numbers.
 
 SRD (stochastic rotation dynamics) with rotation angle α, time step h, cell size a and
-N_c = n a³ particles per cell on average; f = N_c − 1 + e^(−N_c) (EQUATIONS.md §9):
+N_c = n a³ particles per cell on average; f = N_c − 1 + e^(−N_c) (Kikuchi et al. 2003;
+Tüzel et al. 2003):
 
     η = η_kin + η_col,
     η_kin = (n kT h/2) [5 N_c / (f (2 − cos α − cos 2α)) − 1]     (Kikuchi et al. 2003),

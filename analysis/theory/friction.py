@@ -1,4 +1,4 @@
-"""Friction coefficients of a prolate spheroid and its orientational decorrelation (EQUATIONS.md §9).
+"""Friction coefficients of a prolate spheroid and its orientational decorrelation (Eqs. 55–58).
 
 With L = ln((1+e)/(1−e)) = 2 atanh e the textbook forms (Eqs. 56–58; Perrin) are
 

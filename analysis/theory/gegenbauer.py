@@ -1,7 +1,7 @@
 """Reduced Gegenbauer functions of the second kind, evaluated without cancellation.
 
 The flow field of the spheroidal squirmer is built from the Gegenbauer functions
-(EQUATIONS.md §3, Appendix B of the paper), with coth⁻¹x = ½ ln((x+1)/(x−1)),
+(Appendix B of the paper, Eqs. B5–B6), with coth⁻¹x = ½ ln((x+1)/(x−1)),
 
     H2(τ) = (1 − τ²) coth⁻¹(τ)/2 + τ/2,
     H3(τ) = (1 − τ²) τ coth⁻¹(τ)/2 + (3τ² − 2)/6.
@@ -16,7 +16,7 @@ with the variable w = 1/τ² ∈ [0, 1) (y = √w = 1/τ) and the reduced functi
     S3(w)  = τ² H3(τ)  = Σ_k w^k / ((2k+3)(2k+5))        = 1/15 + w/35 + …
     S3'(w) = dS3/dw    = Σ_k (k+1) w^k / ((2k+5)(2k+7))  = 1/35 + 2w/63 + …
 
-and, for the friction coefficients of a spheroid (EQUATIONS.md §9, y = e),
+and, for the friction coefficients of a spheroid (Eqs. 56–58, y = e),
 
     R(w) = ((1 + y²) atanh y − y)/y³  = Σ_{k≥1} 4k w^(k−1)/(4k² − 1)     = 4/3 + 8w/15 + …
     Q(w) = ((3y² − 1) atanh y + y)/y³ = Σ_{k≥1} 4(k+1) w^(k−1)/(4k² − 1) = 8/3 + 4w/5 + …

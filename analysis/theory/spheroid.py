@@ -1,4 +1,4 @@
-"""Geometry of a prolate spheroid and of its confocal family (EQUATIONS.md §1).
+"""Geometry of a prolate spheroid and of its confocal family (paper Eqs. 1–3).
 
 Body frame: swim axis +z, centre at the origin, surface ρ²/bx² + z²/bz² = 1 with
 ρ² = x² + y² and bz ≥ bx. The half focal length is c = √(bz² − bx²) and e = c/bz.

@@ -1,6 +1,6 @@
 """Swimming speed, far-field strengths and flow field of the spheroidal squirmer.
 
-The lab-frame stream function of Eq. 26 (EQUATIONS.md §3),
+The lab-frame stream function of Eq. 26 (coefficients: Eqs. 21–25 and 29),
 
     Ψ_lab = α2 H2(τ) G2(ζ) + α5 H3(τ) G3(ζ) + α6 ζ(1 − ζ²),
 
@@ -52,8 +52,9 @@ def swim_speed(bz, bx, B1):
 def source_doublet(bz, bx, B1):
     """Source-doublet strength κ = −c α2/6 = (B1/3) c³ τ0 (τ0² − 1) = B1 bz bx²/3 (Eq. 31).
 
-    Sign as in EQUATIONS.md §3 (the paper's final expression has a sign misprint):
-    the far field of the B1 mode is v = κ/r³ (3 (r̂·e_z) r̂ − e_z), κ → B1 R³/3.
+    The sign is the corrected one: the paper's final expressions for κ inherit the sign
+    misprint of its simplified α2 (docs/theory.md, "The paper's misprints"). The far field
+    of the B1 mode is v = κ/r³ (3 (r̂·e_z) r̂ − e_z), κ → B1 R³/3.
     """
     bz, bx = validation.semi_axes(bz, bx)
     B1 = validation.finite(B1, "B1")

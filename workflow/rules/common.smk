@@ -89,8 +89,9 @@ SWEEP = sweep.expand_sweep(config, SCENE_TEMPLATE)
 SWEPT = sweep.swept_parameters(SWEEP)
 RUNS = list(SWEEP.index)
 
-# An engine change reruns every run it made (Snakemake sees a rule's params, not the modules
-# its command imports; see shared NOTES.md).
+# An engine change reruns every run it made. Snakemake's rerun triggers see a rule's own command,
+# script and params, not the modules they import, so the engine's version and source hash go
+# into the params of every rule that uses the engine.
 ENGINE_FINGERPRINT = f"{engine_version()}+{ENGINE_SOURCE_HASH}"
 
 # Runs are shared by every sweep (a run's path is its parameters); the rest is per sweep.

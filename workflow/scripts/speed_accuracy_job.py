@@ -31,7 +31,7 @@ from engine.simulation import Simulation  # noqa: E402
 setting = dict(snakemake.params.setting)  # noqa: F821 - set by Snakemake
 job = snakemake.wildcards.job  # noqa: F821
 threads = int(setting["threads"])
-numba.set_num_threads(threads)  # Snakemake sets OMP_NUM_THREADS, not numba's (shared NOTES.md)
+numba.set_num_threads(threads)  # Snakemake sets OMP_NUM_THREADS, not NUMBA_NUM_THREADS (numba would use every core)
 
 
 def measure_poiseuille():
