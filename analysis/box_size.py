@@ -4,7 +4,7 @@
 
 reads a sweep's `aggregate/fixed_points.csv` (a sweep over `L_factor`, e.g. config/box_size.yaml)
 and the engine logs of its runs, and prints one Markdown row per (beta, Lx/bz): whether a fixed
-point exists, its <cos theta> and speed with their bootstrap intervals, the difference of
+point exists, its <cos theta> and speed with their Student-t intervals, the difference of
 <cos theta> from the largest box's, and the engine's wall time per run.
 """
 
@@ -21,7 +21,7 @@ from analysis.sweep import GRID_PARAMETERS, canonical_point, engine_log_speed, r
 
 def converged_difference(rows: pd.DataFrame) -> pd.DataFrame:
     """Per beta, <cos theta> minus its value in the largest box, and the half-widths of the two
-    bootstrap intervals added in quadrature (an interval for the difference, seeds independent)."""
+    Student-t intervals added in quadrature (an interval for the difference, seeds independent)."""
     out = []
     for _, group in rows.groupby("beta"):
         group = group.sort_values("L_factor")

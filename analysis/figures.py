@@ -91,10 +91,17 @@ def _note(ax, text):
     ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=8, color="0.4", wrap=True)
 
 
-def _band(ax, tau, mean, std, color, linestyle, label, shade=True):
+def _band(ax, tau, mean, std, color, linestyle, label, shade=True, limits=(-np.inf, np.inf)):
+    """The mean over seeds and a band of +- one standard deviation over seeds, clipped to the
+    quantity's range (cos theta in [-1, 1], d_s >= 0)."""
     ax.plot(tau, mean, color=color, linestyle=linestyle, label=label)
     if shade:
-        ax.fill_between(tau, mean - std, mean + std, color=color, alpha=0.18, linewidth=0)
+        low, high = np.clip(mean - std, *limits), np.clip(mean + std, *limits)
+        ax.fill_between(tau, low, high, color=color, alpha=0.18, linewidth=0)
+
+
+COS_LIMITS, DS_LIMITS = (-1.0, 1.0), (0.0, np.inf)
+BAND_NOTE = "lines: mean over seeds; bands: ±1 SD over seeds"
 
 
 def _beta_style(beta, index, count):
@@ -126,14 +133,15 @@ def figure_7(timeseries: xr.Dataset, base: dict):
         color, linestyle = _beta_style(beta, i, len(betas))
         point = data.sel(beta=beta)
         label = _beta_label(beta) + f", {int(point['cos_theta_count'].max())} seeds"
-        _band(top, tau, point["surface_distance_mean"], point["surface_distance_std"], color, linestyle, label)
-        _band(bottom, tau, point["cos_theta_mean"], point["cos_theta_std"], color, linestyle, label)
+        _band(top, tau, point["surface_distance_mean"], point["surface_distance_std"], color, linestyle, label,
+              limits=DS_LIMITS)
+        _band(bottom, tau, point["cos_theta_mean"], point["cos_theta_std"], color, linestyle, label, limits=COS_LIMITS)
     top.set_ylabel(DS_LABEL)
     top.set_ylim(bottom=0)
     bottom.set_ylabel(COS_LABEL)
     bottom.set_xlabel(TAU_LABEL)
     bottom.set_xlim(tau[0], tau[-1])
-    top.legend(loc="upper left")
+    top.legend(loc="upper left", title=BAND_NOTE, title_fontsize=6)
     top.set_title(_base_title(base, exclude=("beta",)))
     return figure
 
@@ -154,14 +162,16 @@ def figure_9(timeseries: xr.Dataset, base: dict):
         color = cmap(i / max(len(angles) - 1, 1))
         sixteenths = angle * 16
         label = rf"$\theta_0 = {sixteenths:g}\pi/16$" if abs(sixteenths - round(sixteenths)) < 1e-9 else rf"$\theta_0 = {angle:g}\pi$"
-        _band(ax, tau, point["cos_theta_mean"], point["cos_theta_std"], color, "-", label, shade=len(angles) <= 3)
+        _band(ax, tau, point["cos_theta_mean"], point["cos_theta_std"], color, "-", label, shade=len(angles) <= 3,
+              limits=COS_LIMITS)
     if len(angles) == 1:
         _note(ax, "one theta0 in this sweep")
     ax.set_xlabel(TAU_LABEL)
     ax.set_ylabel(COS_LABEL)
     ax.set_xlim(tau[0], tau[-1])
     ax.set_ylim(0, 1.02)
-    ax.legend(loc="lower right", ncol=2)
+    ax.legend(loc="lower right", ncol=2, title=BAND_NOTE if len(angles) <= 3 else "lines: mean over seeds",
+              title_fontsize=6)
     ax.set_title(_base_title(base, exclude=("theta0_over_pi",)))
     return figure
 
@@ -176,12 +186,15 @@ def phase_diagram(table: pd.DataFrame, base: dict, y: str):
         _note(ax, "the base point is not in this sweep")
         return figure
     rows["Ly_over_bz"] = rows["Ly"] / rows["bz"]
-    found = rows[rows["fixed_point"]]
-    missing = rows[~rows["fixed_point"]]
+    found = rows[rows["verdict"] == "yes"]
+    missing = rows[rows["verdict"] == "no"]
+    undecided = rows[rows["verdict"] == "undecided"]
     scatter = ax.scatter(
         found["beta"], found[y], c=found["cos_theta"], cmap="viridis", vmin=0.5, vmax=1.0, marker="s", s=150, edgecolors="k", linewidths=0.5
     )
     ax.scatter(missing["beta"], missing[y], marker="x", s=60, color="0.35", label="no fixed point")
+    ax.scatter(undecided["beta"], undecided[y], marker="o", s=60, facecolors="none", edgecolors="0.35",
+               label="undecided (too few seeds or spread too wide)")
     for _, row in found.iterrows():
         ax.annotate(f"{row['cos_theta']:.2f}", (row["beta"], row[y]), xytext=(0, 9), textcoords="offset points", ha="center", fontsize=6.5)
     figure.colorbar(scatter, ax=ax, label=r"fixed-point $\langle\cos\theta\rangle$")
@@ -245,8 +258,8 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
 
 def box_size(table: pd.DataFrame, base: dict):
     """Fixed-point <cos theta> (top) and cooperative speed / U0 (bottom) against Lx/bz, for
-    every beta at the base point: bootstrap intervals over the captured seeds; an open
-    marker at the late-window mean over all seeds where no fixed point exists."""
+    every beta at the base point: Student-t intervals over the captured seeds; an open
+    marker at the late-window mean over all seeds where no fixed point is established."""
     use_style()
     figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 5.0))
     rows = rows_around_base(table, base, ("beta", "L_factor"))
@@ -257,14 +270,14 @@ def box_size(table: pd.DataFrame, base: dict):
     for i, beta in enumerate(betas):
         color, _ = _beta_style(beta, i, len(betas))
         r = rows[np.isclose(rows["beta"], beta)].sort_values("L_factor")
-        found = r[r["fixed_point"]]
+        found = r[r["verdict"] == "yes"]
         for ax, name in ((top, "cos_theta"), (bottom, "speed")):
             err = np.vstack([found[name] - found[f"{name}_low"], found[f"{name}_high"] - found[name]])
             ax.errorbar(found["L_factor"], found[name], yerr=err, color=color, marker="o", capsize=3,
                         label=_beta_label(beta))
-        missing = r[~r["fixed_point"]]
+        missing = r[r["verdict"] != "yes"]
         top.scatter(missing["L_factor"], missing["cos_theta_all_seeds"], facecolors="none", edgecolors=color,
-                    marker="o", label=f"{_beta_label(beta)}, no fixed point" if len(missing) else None)
+                    marker="o", label=f"{_beta_label(beta)}, no or undecided fixed point" if len(missing) else None)
     values = np.unique(rows["L_factor"])
     top.set_ylabel(r"fixed-point $\langle\cos\theta\rangle$")
     bottom.set_ylabel(r"cooperative speed / $U_0$")

@@ -2,25 +2,28 @@
 
 The criterion (docs/pipeline.md), applied to the per-seed series of the aggregate on the common
 axis tau = t U0/sigma. The *late window* is the last ``late_fraction`` of the time the point
-was simulated.
+was simulated. Every verdict is "yes", "no" or "undecided": a "yes" or a "no" needs evidence
+at ``confidence``, and lack of data gives "undecided", never a "yes".
 
 1. A seed is *captured* if its surface distance d_s stays below ``capture_distance_over_bx * bx``
    throughout the late window: the two swimmers are still in contact. (Diverging pairs, as
    for neutral squirmers after the collision, drift apart by several cells; Fig. 7.)
-2. *Most seeds captured*: more than ``min_captured_fraction`` of the seeds with data, and at
-   least two (the next test needs a spread).
-3. *Stationary*: for the captured seeds, <cos theta> does not drift within the late window: the
-   per-seed change from the first half of the window to the second (difference of the two
-   half-window means) is zero on average within its uncertainty, i.e. |mean| <= t * standard
-   error over seeds, t the two-sided Student-t quantile at ``stationarity_confidence`` for
-   seeds - 1 degrees of freedom (a paired t-test: a noise-only point fails it with probability
-   1 - confidence). The same for <d_s>.
+2. *Capture*: the fraction of captured seeds, with its Wilson interval at ``confidence``:
+   "yes" if the interval lies above ``min_captured_fraction``, "no" if below, else undecided.
+3. *Stationary*: for the captured seeds, the per-seed drift of <cos theta> (mean over the
+   second half of the late window minus the mean over the first) is zero within
+   ``drift_margin_cos_theta``, shown by an equivalence test (TOST at 1 - confidence: the
+   t-interval of the mean drift at 1 - 2 (1 - confidence) lies inside the margin): "yes";
+   "no" if that interval lies wholly outside the margin; else undecided. The same for <d_s>
+   with ``drift_margin_over_bx * bx``.
 
-A stable cooperative state (fixed point) exists if 1-3 hold. Its <cos theta> is the mean over
-the captured seeds of their late-window mean, with a percentile bootstrap confidence interval
-over those seeds; its swimming speed the same for e.U/U0 averaged over both bodies. Both are
-reported whether or not a fixed point exists (NaN without captured seeds), so a table shows how
-close a point came.
+A point is a fixed point ("yes") if 2 and 3 are "yes"; "no" if any is "no"; otherwise, and
+whenever fewer than ``min_seeds`` seeds have data, "undecided". Its <cos theta> is the mean
+over the captured seeds of their late-window mean, with a Student-t interval over those seeds
+(clipped to [-1, 1]; a t-interval rather than a bootstrap, which has too few distinct
+resamples at a handful of seeds); its swimming speed the same for e.U/U0 averaged over both
+bodies. Both are reported whatever the verdict (NaN without two captured seeds for the
+intervals), so a table shows how close a point came.
 """
 
 from __future__ import annotations
@@ -35,25 +38,28 @@ from scipy import stats
 
 from analysis.sweep import BOOLEAN_PARAMETERS, GRID_PARAMETERS
 
+YES, NO, UNDECIDED = "yes", "no", "undecided"
+
 
 @dataclass(frozen=True)
 class Criterion:
     late_fraction: float = 0.34
     capture_distance_over_bx: float = 0.5
     min_captured_fraction: float = 0.5
-    stationarity_confidence: float = 0.99
-    bootstrap_resamples: int = 2000
+    min_seeds: int = 5
+    drift_margin_cos_theta: float = 0.05
+    drift_margin_over_bx: float = 0.1
     confidence: float = 0.95
-    bootstrap_seed: int = 20160707
 
     def __post_init__(self):
         checks = {
             "late_fraction": 0.0 < self.late_fraction <= 1.0,
             "capture_distance_over_bx": self.capture_distance_over_bx > 0.0,
-            "min_captured_fraction": 0.0 <= self.min_captured_fraction <= 1.0,
-            "stationarity_confidence": 0.0 < self.stationarity_confidence < 1.0,
-            "bootstrap_resamples": self.bootstrap_resamples >= 100,
-            "confidence": 0.0 < self.confidence < 1.0,
+            "min_captured_fraction": 0.0 <= self.min_captured_fraction < 1.0,
+            "min_seeds": isinstance(self.min_seeds, int) and self.min_seeds >= 2,
+            "drift_margin_cos_theta": self.drift_margin_cos_theta > 0.0,
+            "drift_margin_over_bx": self.drift_margin_over_bx > 0.0,
+            "confidence": 0.5 < self.confidence < 1.0,
         }
         for name, ok in checks.items():
             if not ok:
@@ -66,10 +72,16 @@ class FixedPoint:
 
     seeds: int
     captured: int
+    captured_fraction_low: float  # Wilson interval of the captured fraction
+    captured_fraction_high: float
     late_start: float  # tau where the late window starts
-    stationary_cos_theta: bool
-    stationary_surface_distance: bool
-    fixed_point: bool
+    capture: str  # "yes", "no", "undecided"
+    stationary_cos_theta: str
+    stationary_surface_distance: str
+    verdict: str  # the fixed point: "yes", "no", "undecided"
+    fixed_point: bool  # verdict == "yes"
+    cos_theta_drift: float  # mean over captured seeds of the late window's second half minus its first
+    surface_distance_drift: float
     cos_theta: float
     cos_theta_low: float
     cos_theta_high: float
@@ -80,29 +92,50 @@ class FixedPoint:
     cos_theta_all_seeds: float  # late-window mean over every seed, captured or not
 
 
-def bootstrap_interval(values, resamples: int, confidence: float, rng: np.random.Generator) -> tuple[float, float]:
-    """Percentile bootstrap interval of the mean of `values` (resampling seeds)."""
+def t_interval(values, confidence: float, bounds=(-np.inf, np.inf)) -> tuple[float, float]:
+    """Student-t interval of the mean of `values` at `confidence`, clipped to `bounds`;
+    (NaN, NaN) with fewer than two finite values (no spread to judge by)."""
     values = np.asarray(values, dtype=float)
-    if values.size == 0:
+    values = values[np.isfinite(values)]
+    if values.size < 2:
         return np.nan, np.nan
-    if values.size == 1:
-        return float(values[0]), float(values[0])
-    means = rng.choice(values, size=(resamples, values.size), replace=True).mean(axis=1)
-    tail = 100.0 * (1.0 - confidence) / 2.0
-    low, high = np.percentile(means, [tail, 100.0 - tail])
-    return float(low), float(high)
+    half = stats.t.ppf(0.5 + confidence / 2.0, df=values.size - 1) * values.std(ddof=1) / np.sqrt(values.size)
+    mean = values.mean()
+    return float(max(mean - half, bounds[0])), float(min(mean + half, bounds[1]))
 
 
-def no_drift(first, second, confidence: float) -> bool:
-    """Paired t-test of the per-seed half-window means: is mean(second - first) zero within
-    t_(n-1) standard errors? False with fewer than two seeds (no spread to judge by)."""
+def capture_verdict(captured: int, seeds: int, min_fraction: float, confidence: float) -> tuple[str, float, float]:
+    """(verdict, low, high): the captured fraction's Wilson interval against min_fraction."""
+    if seeds == 0:
+        return UNDECIDED, np.nan, np.nan
+    interval = stats.binomtest(captured, seeds).proportion_ci(confidence_level=confidence, method="wilson")
+    low, high = float(interval.low), float(interval.high)
+    verdict = YES if low > min_fraction else NO if high < min_fraction else UNDECIDED
+    return verdict, low, high
+
+
+def drift_verdict(first, second, margin: float, confidence: float) -> tuple[str, float]:
+    """(verdict, mean drift) of the per-seed change second - first: "yes" (stationary) if an
+    equivalence test (TOST at 1 - confidence) puts the mean drift inside (-margin, margin),
+    "no" if the same interval lies wholly outside it, else "undecided" (also below two seeds)."""
     change = np.asarray(second, float) - np.asarray(first, float)
     change = change[np.isfinite(change)]
     if change.size < 2:
-        return False
-    standard_error = change.std(ddof=1) / np.sqrt(change.size)
-    t = stats.t.ppf(0.5 + confidence / 2.0, df=change.size - 1)
-    return bool(abs(change.mean()) <= t * standard_error)
+        return UNDECIDED, float(change.mean()) if change.size else np.nan
+    # TOST at level alpha: both one-sided tests reject <=> the (1 - 2 alpha) interval is inside
+    low, high = t_interval(change, 1.0 - 2.0 * (1.0 - confidence))
+    mean = float(change.mean())
+    if -margin < low and high < margin:
+        return YES, mean
+    if low >= margin or high <= -margin:
+        return NO, mean
+    return UNDECIDED, mean
+
+
+def combined_verdict(*verdicts: str) -> str:
+    if NO in verdicts:
+        return NO
+    return YES if all(v == YES for v in verdicts) else UNDECIDED
 
 
 def classify(tau, cos_theta, surface_distance, speed, bx: float, criterion: Criterion) -> FixedPoint:
@@ -115,7 +148,8 @@ def classify(tau, cos_theta, surface_distance, speed, bx: float, criterion: Crit
     seeds = int(has_data.sum())
     nan = float("nan")
     if seeds == 0:
-        return FixedPoint(0, 0, nan, False, False, False, nan, nan, nan, nan, nan, nan, nan, nan)
+        return FixedPoint(0, 0, nan, nan, nan, UNDECIDED, UNDECIDED, UNDECIDED, UNDECIDED, False,
+                          nan, nan, nan, nan, nan, nan, nan, nan, nan, nan)
 
     end = tau[np.isfinite(cos_theta).any(axis=0)].max()
     late_start = end * (1.0 - criterion.late_fraction)
@@ -136,21 +170,30 @@ def classify(tau, cos_theta, surface_distance, speed, bx: float, criterion: Crit
         }
 
     n_captured = int(captured.sum())
-    most = n_captured >= 2 and n_captured > criterion.min_captured_fraction * seeds
-    stationary_cos = no_drift(*halves["cos"], criterion.stationarity_confidence)
-    stationary_d = no_drift(*halves["d"], criterion.stationarity_confidence)
-    rng = np.random.default_rng(criterion.bootstrap_seed)
+    capture, capture_low, capture_high = capture_verdict(n_captured, seeds, criterion.min_captured_fraction,
+                                                         criterion.confidence)
+    stationary_cos, drift_cos = drift_verdict(*halves["cos"], criterion.drift_margin_cos_theta, criterion.confidence)
+    stationary_d, drift_d = drift_verdict(*halves["d"], criterion.drift_margin_over_bx * bx, criterion.confidence)
+    verdict = combined_verdict(capture, stationary_cos, stationary_d)
+    if seeds < criterion.min_seeds:
+        verdict = UNDECIDED
     cos_c, speed_c = cos_late[captured], speed_late[captured]
     speed_c = speed_c[np.isfinite(speed_c)]
-    cos_low, cos_high = bootstrap_interval(cos_c, criterion.bootstrap_resamples, criterion.confidence, rng)
-    speed_low, speed_high = bootstrap_interval(speed_c, criterion.bootstrap_resamples, criterion.confidence, rng)
+    cos_low, cos_high = t_interval(cos_c, criterion.confidence, bounds=(-1.0, 1.0))
+    speed_low, speed_high = t_interval(speed_c, criterion.confidence)
     return FixedPoint(
         seeds=seeds,
         captured=n_captured,
+        captured_fraction_low=capture_low,
+        captured_fraction_high=capture_high,
         late_start=float(late_start),
+        capture=capture,
         stationary_cos_theta=stationary_cos,
         stationary_surface_distance=stationary_d,
-        fixed_point=bool(most and stationary_cos and stationary_d),
+        verdict=verdict,
+        fixed_point=verdict == YES,
+        cos_theta_drift=drift_cos,
+        surface_distance_drift=drift_d,
         cos_theta=float(cos_c.mean()) if n_captured else nan,
         cos_theta_low=cos_low,
         cos_theta_high=cos_high,
@@ -187,13 +230,23 @@ def fixed_point_table(timeseries: xr.Dataset, criterion: Criterion) -> pd.DataFr
     return table
 
 
+VERDICT_CODES = {UNDECIDED: -1, NO: 0, YES: 1}
+VERDICT_COLUMNS = ("capture", "stationary_cos_theta", "stationary_surface_distance", "verdict")
+
+
 def table_to_dataset(table: pd.DataFrame, criterion: Criterion) -> xr.Dataset:
-    """The fixed-point table with the grid parameters as dimensions (NaN where no run)."""
+    """The fixed-point table with the grid parameters as dimensions (NaN where no run); the
+    verdicts as CF flags (-1 undecided, 0 no, 1 yes)."""
     values = table.drop(columns=["bz"]).set_index(list(GRID_PARAMETERS))
     for column in values.columns:
         if values[column].dtype == bool:
             values[column] = values[column].astype(np.int8)  # netCDF has no booleans
+        elif column in VERDICT_COLUMNS:
+            values[column] = values[column].map(VERDICT_CODES).astype(np.int8)
     dataset = values.to_xarray()
+    for column in VERDICT_COLUMNS:
+        dataset[column].attrs = {"flag_values": np.array(list(VERDICT_CODES.values()), dtype=np.int8),
+                                 "flag_meanings": " ".join(VERDICT_CODES)}
     dataset.attrs = {"title": "two squirmers in a slit: stable cooperative states per grid point"}
     dataset.attrs |= {f"criterion_{k}": v for k, v in asdict(criterion).items()}
     return dataset
@@ -201,21 +254,23 @@ def table_to_dataset(table: pd.DataFrame, criterion: Criterion) -> xr.Dataset:
 
 def critical_beta(table: pd.DataFrame, select: dict) -> tuple[float, float]:
     """(beta below, beta above) bracketing the critical puller strength among the points that
-    match `select`: beta above is the smallest beta from which every larger beta has a fixed
-    point, beta below the next smaller beta sampled (NaN if none). (NaN, NaN) if the largest
-    beta has no fixed point."""
+    match `select`: beta above is the smallest beta from which every larger beta has the
+    verdict "yes", beta below the largest smaller beta with the verdict "no" (undecided points
+    between them widen the bracket; NaN if there is none). (NaN, NaN) if the largest beta is
+    not a "yes"."""
     rows = matching_rows(table, select).sort_values("beta")
-    betas, has = rows["beta"].to_numpy(float), rows["fixed_point"].to_numpy(bool)
-    if betas.size == 0 or not has[-1]:
+    betas, verdicts = rows["beta"].to_numpy(float), rows["verdict"].to_numpy(str)
+    if betas.size == 0 or verdicts[-1] != YES:
         return float("nan"), float("nan")
     first = betas.size - 1
-    while first > 0 and has[first - 1]:
+    while first > 0 and verdicts[first - 1] == YES:
         first -= 1
-    return (float(betas[first - 1]) if first > 0 else float("nan")), float(betas[first])
+    below = [b for b, v in zip(betas[:first], verdicts[:first]) if v == NO]
+    return (float(below[-1]) if below else float("nan")), float(betas[first])
 
 
 # --------------------------------------------------------------------------------------------
-# The paper's numbers (Theers et al. 2016, Sec. VI; EQUATIONS.md section 10) beside ours
+# The paper's numbers (Theers et al. 2016, Sec. VI and Figs. 7-11) beside ours
 
 PAPER_COS_THETA = {2.0: 0.77, 3.0: 0.84, 4.0: 0.88}  # fixed point at beta = 4, by bz/bx
 PAPER_CRITICAL_BETA = {2.0: 3.7, 3.0: 3.6, 4.0: 3.4}  # by bz/bx
@@ -239,10 +294,18 @@ def matching_rows(table: pd.DataFrame, point: dict) -> pd.DataFrame:
     return table[mask]
 
 
+VERDICT_TEXT = {YES: "fixed point", NO: "none", UNDECIDED: "undecided"}
+
+
 def _exists_text(rows: pd.DataFrame) -> str:
-    return ", ".join(
-        f"{'fixed point' if r.fixed_point else 'none'} ({r.captured}/{r.seeds} seeds captured)" for r in rows.itertuples()
-    )
+    return ", ".join(f"{VERDICT_TEXT[r.verdict]} ({r.captured}/{r.seeds} seeds captured)" for r in rows.itertuples())
+
+
+def _existence_agrees(verdict: str, expected_fixed_point: bool) -> str:
+    """'yes' / 'no' where the verdict is decided, '' where it is undecided."""
+    if verdict == UNDECIDED:
+        return ""
+    return "yes" if (verdict == YES) == expected_fixed_point else "no"
 
 
 def paper_comparison(table: pd.DataFrame, base: dict) -> list[Comparison]:
@@ -263,12 +326,13 @@ def paper_comparison(table: pd.DataFrame, base: dict) -> list[Comparison]:
             out.append(Comparison(f"fixed-point <cos theta>, beta = 4, bz/bx = {aspect:g}", f"{paper}", missing, ""))
             continue
         r = rows.iloc[0]
-        if r["fixed_point"]:
+        if r["verdict"] == YES:
             text = f"{r['cos_theta']:.3f} [{r['cos_theta_low']:.3f}, {r['cos_theta_high']:.3f}] ({r['captured']}/{r['seeds']} seeds)"
             agrees = "yes" if r["cos_theta_low"] <= paper <= r["cos_theta_high"] else "no"
         else:
-            text = f"no fixed point ({r['captured']}/{r['seeds']} seeds captured; late <cos theta> {r['cos_theta_all_seeds']:.3f})"
-            agrees = "no"
+            what = "no fixed point" if r["verdict"] == NO else "undecided"
+            text = f"{what} ({r['captured']}/{r['seeds']} seeds captured; late <cos theta> {r['cos_theta_all_seeds']:.3f})"
+            agrees = "no" if r["verdict"] == NO else ""
         out.append(Comparison(f"fixed-point <cos theta>, beta = 4, bz/bx = {aspect:g}", f"{paper}", text, agrees))
 
     for aspect, paper in PAPER_CRITICAL_BETA.items():
@@ -280,7 +344,9 @@ def paper_comparison(table: pd.DataFrame, base: dict) -> list[Comparison]:
             continue
         below, above = critical_beta(table, select)
         if np.isnan(above):
-            text, agrees = f"no fixed point up to beta = {rows['beta'].max():g}", "no"
+            top = rows.sort_values("beta").iloc[-1]["verdict"]
+            text = f"no established fixed point up to beta = {rows['beta'].max():g} (largest: {top})"
+            agrees = "no" if top == NO else ""
         elif np.isnan(below):
             text, agrees = f"<= {above:g} (fixed point at every beta sampled)", "yes" if paper >= above else "no"
         else:
@@ -293,8 +359,10 @@ def paper_comparison(table: pd.DataFrame, base: dict) -> list[Comparison]:
         out.append(Comparison(quantity, f"{PAPER_SPEED}", missing, ""))
     else:
         r = rows.iloc[0]
-        text = f"{r['speed']:.3f} [{r['speed_low']:.3f}, {r['speed_high']:.3f}]" + ("" if r["fixed_point"] else " (no fixed point)")
-        agrees = "yes" if r["fixed_point"] and abs(r["speed"] - PAPER_SPEED) <= 0.1 else ("no" if r["fixed_point"] else "")
+        found = r["verdict"] == YES
+        text = f"{r['speed']:.3f} [{r['speed_low']:.3f}, {r['speed_high']:.3f}]" + (
+            "" if found else f" ({VERDICT_TEXT[r['verdict']]})")
+        agrees = ("yes" if abs(r["speed"] - PAPER_SPEED) <= 0.1 else "no") if found else ""
         out.append(Comparison(quantity, f"{PAPER_SPEED}", text, agrees))
 
     for quantity, expected, rows in (
@@ -307,8 +375,7 @@ def paper_comparison(table: pd.DataFrame, base: dict) -> list[Comparison]:
         if rows.empty:
             out.append(Comparison(quantity, expected, missing, ""))
             continue
-        has = bool(rows.iloc[0]["fixed_point"])
-        agrees = "yes" if has == expected.startswith("fixed point") else "no"
+        agrees = _existence_agrees(rows.iloc[0]["verdict"], expected.startswith("fixed point"))
         out.append(Comparison(quantity, expected, _exists_text(rows), agrees))
 
     wide = table[(table["Ly"] >= 2.0 * table["bz"] - 1e-9) & np.isclose(table["beta"], 4.0)]
@@ -316,16 +383,23 @@ def paper_comparison(table: pd.DataFrame, base: dict) -> list[Comparison]:
     if wide.empty:
         out.append(Comparison(quantity, "none", missing, ""))
     else:
-        text = "; ".join(f"bz/bx = {r.aspect:g}, Ly = {r.Ly}: {'fixed point' if r.fixed_point else 'none'}" for r in wide.itertuples())
-        out.append(Comparison(quantity, "none", text, "yes" if not wide["fixed_point"].any() else "no"))
+        text = "; ".join(f"bz/bx = {r.aspect:g}, Ly = {r.Ly}: {VERDICT_TEXT[r.verdict]}" for r in wide.itertuples())
+        verdicts = set(wide["verdict"])
+        agrees = "no" if YES in verdicts else ("yes" if verdicts == {NO} else "")
+        out.append(Comparison(quantity, "none", text, agrees))
 
     angles = matching_rows(table, {k: v for k, v in base.items() if k != "theta0_over_pi"})
     quantity = "initial angles theta0 in (0, pi/2), beta = 4"
     if angles["theta0_over_pi"].nunique() < 2:
         out.append(Comparison(quantity, "fixed point for all but theta0 = pi/8", "one theta0 only", ""))
     else:
-        without = [f"{a * 16:g}pi/16" for a, f in zip(angles["theta0_over_pi"], angles["fixed_point"]) if not f]
-        text = "fixed point for all" if not without else "no fixed point for " + ", ".join(without)
-        agrees = "yes" if without in ([], ["2pi/16"]) else "no"
+        named = {v: [f"{a * 16:g}pi/16" for a, w in zip(angles["theta0_over_pi"], angles["verdict"]) if w == v]
+                 for v in (NO, UNDECIDED)}
+        text = "; ".join(f"{'no fixed point' if v == NO else 'undecided'} for {', '.join(a)}"
+                         for v, a in named.items() if a) or "fixed point for all"
+        if named[UNDECIDED]:
+            agrees = ""
+        else:
+            agrees = "yes" if named[NO] in ([], ["2pi/16"]) else "no"
         out.append(Comparison(quantity, "fixed point for all but theta0 = pi/8", text, agrees))
     return out

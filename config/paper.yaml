@@ -68,4 +68,6 @@ fixed_points:
   late_fraction: 0.34
   capture_distance_over_bx: 0.5
   min_captured_fraction: 0.5
-  stationarity_confidence: 0.99
+  min_seeds: 5
+  drift_margin_cos_theta: 0.05
+  drift_margin_over_bx: 0.1

@@ -12,85 +12,131 @@ TAU = np.round(np.arange(0, 121) / 20, 10)  # 0 ... 6 in steps of 1/20
 BX = 3.0
 
 
-def series(rng, seeds, final_cos, final_ds, noise=0.02, collide=1.0, drift=0.0, diverge=()):
+def series(rng, seeds, final_cos, final_ds, noise=0.02, collide=1.0, drift=0.0, diverge=(), separate_at=None,
+           seed_spread=0.01):
     """Per-seed (cos theta, d_s, speed): approach, collide at tau = `collide`, then settle at
-    (final_cos, final_ds) with thermal noise; seeds in `diverge` separate after the collision;
-    `drift` adds a late linear trend to cos theta."""
+    (final_cos, final_ds) with thermal noise and a per-seed offset (`seed_spread`); seeds in
+    `diverge` separate after the collision, or from tau = `separate_at` if given; `drift` adds
+    a late linear trend (per sigma/U0, from tau = 3) to cos theta."""
     cos = np.empty((seeds, TAU.size))
     ds = np.empty((seeds, TAU.size))
     for s in range(seeds):
         settle = np.clip(TAU / collide, 0, 1)
-        cos[s] = 0.38 + (final_cos - 0.38) * settle + drift * np.clip(TAU - 3, 0, None)
+        offset = rng.normal(0, seed_spread)
+        cos[s] = 0.38 + (final_cos + offset - 0.38) * settle + drift * np.clip(TAU - 3, 0, None)
         ds[s] = 6 * (1 - settle) + final_ds * settle
         if s in diverge:
-            ds[s] += 1.5 * np.clip(TAU - collide, 0, None)
+            ds[s] += 1.5 * np.clip(TAU - (collide if separate_at is None else separate_at), 0, None)
         cos[s] += rng.normal(0, noise, TAU.size)
         ds[s] += np.abs(rng.normal(0, noise, TAU.size))
     speed = 0.8 + rng.normal(0, 0.02, (seeds, TAU.size))
     return cos, ds, speed
 
 
-def test_a_stable_cooperative_state_is_found_with_its_cos_theta():
-    rng = np.random.default_rng(7)
-    cos, ds, speed = series(rng, 8, final_cos=0.77, final_ds=0.4)
-    result = fp.classify(TAU, cos, ds, speed, bx=BX, criterion=CRITERION)
-    assert result.fixed_point and result.captured == 8 and result.seeds == 8
+def verdict_of(rng, seeds, **kw):
+    return fp.classify(TAU, *series(rng, seeds, **kw), bx=BX, criterion=CRITERION)
+
+
+def test_a_stationary_aligned_pair_is_a_fixed_point_with_its_cos_theta():
+    result = verdict_of(np.random.default_rng(7), 10, final_cos=0.77, final_ds=0.4)
+    assert result.verdict == "yes" and result.fixed_point and result.captured == 10 and result.seeds == 10
+    assert result.capture == result.stationary_cos_theta == result.stationary_surface_distance == "yes"
     assert result.late_start == pytest.approx(6 * (1 - CRITERION.late_fraction))
     assert result.cos_theta == pytest.approx(0.77, abs=0.01)
     assert result.cos_theta_low < result.cos_theta < result.cos_theta_high
-    assert result.cos_theta_high - result.cos_theta_low < 0.02  # noise 0.02 per sample, many samples
+    assert result.cos_theta_high - result.cos_theta_low < 0.03  # 10 seeds spread by 0.01
     assert result.speed == pytest.approx(0.8, abs=0.01)
 
 
-def test_diverging_swimmers_have_no_fixed_point():
+def test_two_seeds_are_undecided_where_ten_decide():
+    """Lack of data is not evidence: the same stationary pair with 2 seeds is undecided (the
+    Wilson interval of 2/2 reaches below one half, and 2 < min_seeds)."""
     rng = np.random.default_rng(8)
-    cos, ds, speed = series(rng, 5, final_cos=0.9, final_ds=0.4, diverge=range(5))
-    result = fp.classify(TAU, cos, ds, speed, bx=BX, criterion=CRITERION)
-    assert not result.fixed_point and result.captured == 0
-    assert np.isnan(result.cos_theta) and np.isfinite(result.cos_theta_all_seeds)
+    few = verdict_of(rng, 2, final_cos=0.77, final_ds=0.4)
+    assert few.captured == 2 and few.verdict == "undecided" and few.capture == "undecided" and not few.fixed_point
+    assert few.captured_fraction_low < CRITERION.min_captured_fraction < few.captured_fraction_high
+    assert np.isfinite(few.cos_theta)  # still reported, to show how close it came
+    assert verdict_of(rng, 10, final_cos=0.77, final_ds=0.4).verdict == "yes"
+    # and separating pairs: 2 seeds undecided, 10 seeds a clear no
+    assert verdict_of(rng, 2, final_cos=0.9, final_ds=0.4, diverge=range(2)).verdict == "undecided"
+    apart = verdict_of(rng, 10, final_cos=0.9, final_ds=0.4, diverge=range(10))
+    assert apart.verdict == "no" and apart.capture == "no" and apart.captured == 0
+    assert np.isnan(apart.cos_theta) and np.isfinite(apart.cos_theta_all_seeds)
 
 
-def test_most_seeds_must_be_captured():
-    rng = np.random.default_rng(9)
-    cos, ds, speed = series(rng, 5, final_cos=0.77, final_ds=0.4, diverge=(0, 1, 2))
-    assert not fp.classify(TAU, cos, ds, speed, bx=BX, criterion=CRITERION).fixed_point  # 2 of 5
-    cos, ds, speed = series(rng, 5, final_cos=0.77, final_ds=0.4, diverge=(0, 1))
-    result = fp.classify(TAU, cos, ds, speed, bx=BX, criterion=CRITERION)
-    assert result.fixed_point and result.captured == 3  # 3 of 5: most
-
-
-def test_a_drifting_alignment_is_not_stationary():
+def test_a_slowly_drifting_pair_is_not_stationary():
     rng = np.random.default_rng(10)
-    cos, ds, speed = series(rng, 6, final_cos=0.6, final_ds=0.4, drift=0.1)  # 0.1 per sigma/U0
-    result = fp.classify(TAU, cos, ds, speed, bx=BX, criterion=CRITERION)
-    assert result.captured == 6 and not result.stationary_cos_theta and not result.fixed_point
+    result = verdict_of(rng, 8, final_cos=0.6, final_ds=0.4, drift=0.1)  # 0.1 per sigma/U0
+    # the halves of the late window (tau 3.96-6) are about 1 sigma/U0 apart: drift ~ 0.1
+    assert result.captured == 8 and result.stationary_cos_theta == "no" and result.verdict == "no"
+    assert result.cos_theta_drift == pytest.approx(0.1, abs=0.02)
+    # a drift of the size of the margin can be neither shown absent nor present
+    result = verdict_of(rng, 8, final_cos=0.6, final_ds=0.4, drift=CRITERION.drift_margin_cos_theta)
+    assert result.stationary_cos_theta == "undecided" and result.verdict == "undecided"
+
+
+def test_a_pair_that_separates_late_is_not_captured():
+    rng = np.random.default_rng(11)
+    result = verdict_of(rng, 10, final_cos=0.8, final_ds=0.4, diverge=range(10), separate_at=5.0)
+    assert result.captured == 0 and result.verdict == "no"
+    # 3 of 10 captured: the Wilson interval [0.11, 0.60] is not wholly below one half
+    mostly = verdict_of(rng, 10, final_cos=0.8, final_ds=0.4, diverge=range(7), separate_at=5.0)
+    assert mostly.captured == 3 and mostly.capture == "undecided" and mostly.verdict == "undecided"
+    assert mostly.captured_fraction_low == pytest.approx(0.1078, abs=1e-3)
 
 
 def test_missing_seeds_and_a_single_seed():
-    rng = np.random.default_rng(11)
+    rng = np.random.default_rng(12)
     cos, ds, speed = series(rng, 4, final_cos=0.77, final_ds=0.4)
     cos[1:] = ds[1:] = np.nan  # three runs missing: one seed is no spread
     result = fp.classify(TAU, cos, ds, speed, bx=BX, criterion=CRITERION)
-    assert result.seeds == 1 and not result.fixed_point
+    assert result.seeds == 1 and result.verdict == "undecided" and np.isnan(result.cos_theta_low)
     empty = fp.classify(TAU, np.full((3, TAU.size), np.nan), np.full((3, TAU.size), np.nan), np.full((3, TAU.size), np.nan), BX, CRITERION)
-    assert empty.seeds == 0 and not empty.fixed_point
+    assert empty.seeds == 0 and empty.verdict == "undecided" and not empty.fixed_point
 
 
-def test_bootstrap_interval_covers_the_mean_at_its_confidence():
-    rng = np.random.default_rng(12)
-    covered = 0
-    trials = 400
+def test_capture_verdict_needs_the_wilson_interval_clear_of_the_threshold():
+    assert fp.capture_verdict(5, 5, 0.5, 0.95)[0] == "yes"  # Wilson [0.57, 1]
+    assert fp.capture_verdict(2, 2, 0.5, 0.95)[0] == "undecided"  # [0.34, 1]
+    assert fp.capture_verdict(0, 5, 0.5, 0.95)[0] == "no"
+    assert fp.capture_verdict(3, 5, 0.5, 0.95)[0] == "undecided"
+    verdict, low, high = fp.capture_verdict(7, 10, 0.5, 0.95)
+    assert verdict == "undecided" and low == pytest.approx(0.3968, abs=1e-3) and high == pytest.approx(0.8922, abs=1e-3)
+
+
+def test_t_interval_covers_the_mean_at_its_confidence_and_stays_in_bounds():
+    rng = np.random.default_rng(13)
+    trials, covered = 4000, 0
     for _ in range(trials):
-        values = rng.normal(0.77, 0.05, 10)
-        low, high = fp.bootstrap_interval(values, 1000, 0.9, rng)
+        low, high = fp.t_interval(rng.normal(0.77, 0.05, 5), 0.9)
         covered += low <= 0.77 <= high
-    # the percentile bootstrap undercovers a little at n = 10 (about 0.86 for a nominal 0.9)
-    assert 0.80 < covered / trials < 0.95
+    assert abs(covered / trials - 0.9) < 4 * np.sqrt(0.9 * 0.1 / trials)  # exact for normal data
+    low, high = fp.t_interval([0.99, 0.2, 0.98], 0.95, bounds=(-1.0, 1.0))
+    assert -1.0 <= low and high == 1.0
+    assert np.isnan(fp.t_interval([0.5], 0.95)).all()
+
+
+def test_the_equivalence_test_claims_stationarity_falsely_at_most_at_its_level():
+    """TOST at 1 - confidence: with a true drift exactly at the margin, "yes" (stationary)
+    comes in at most 5 % of trials; with no drift and 10 seeds it comes nearly always."""
+    rng = np.random.default_rng(14)
+    trials, margin = 4000, 0.05
+    first = rng.normal(0.77, 0.02, (trials, 10))
+    at_margin = first + margin + rng.normal(0, 0.02, (trials, 10))
+    false_yes = sum(fp.drift_verdict(a, b, margin, 0.95)[0] == "yes" for a, b in zip(first, at_margin))
+    assert false_yes / trials <= 0.05 + 4 * np.sqrt(0.05 * 0.95 / trials)
+    flat = first + rng.normal(0, 0.02, (trials, 10))
+    yes = sum(fp.drift_verdict(a, b, margin, 0.95)[0] == "yes" for a, b in zip(first[:400], flat[:400]))
+    assert yes / 400 > 0.95
+    # and a drift of twice the margin is found
+    assert fp.drift_verdict(first[0], first[0] + 2 * margin + rng.normal(0, 0.01, 10), margin, 0.95)[0] == "no"
 
 
 def test_criterion_rejects_out_of_range_settings():
     with pytest.raises(ValueError, match="late_fraction = 1.5"):
         fp.Criterion(late_fraction=1.5)
+    with pytest.raises(ValueError, match="min_seeds = 1"):
+        fp.Criterion(min_seeds=1)
 
 
 BASE = canonical_point(
@@ -102,9 +148,10 @@ BASE = canonical_point(
 def table_of(rows):
     records = []
     for changes, has, cos in rows:
+        verdict = {True: "yes", False: "no"}.get(has, has)  # or "undecided"
         records.append(
-            {**BASE, **changes, "fixed_point": has, "cos_theta": cos, "cos_theta_low": cos - 0.02, "cos_theta_high": cos + 0.02,
-             "seeds": 5, "captured": 5 if has else 0, "speed": 0.8, "speed_low": 0.78, "speed_high": 0.82, "cos_theta_all_seeds": cos}
+            {**BASE, **changes, "verdict": verdict, "fixed_point": verdict == "yes", "cos_theta": cos, "cos_theta_low": cos - 0.02, "cos_theta_high": cos + 0.02,
+             "seeds": 5, "captured": 5 if has is True else 0, "speed": 0.8, "speed_low": 0.78, "speed_high": 0.82, "cos_theta_all_seeds": cos}
         )  # fmt: skip
     table = pd.DataFrame(records)
     table["bz"] = table["aspect"] * table["bx"]
@@ -119,6 +166,13 @@ def test_critical_beta_brackets_the_onset():
     assert fp.critical_beta(table, select) == (3.5, 3.75)
     none = table_of([({"beta": b}, False, 0.5) for b in (3, 4)])
     assert np.isnan(fp.critical_beta(none, select)[1])
+    # undecided points below the onset widen the bracket down to the last "no"
+    rows = [({"beta": b}, True if b >= 4 else ("undecided" if b >= 3 else False), 0.77) for b in (2, 3, 3.5, 4, 5)]
+    assert fp.critical_beta(table_of(rows), select) == (2.0, 4.0)
+    rows = [({"beta": b}, True if b >= 4 else "undecided", 0.77) for b in (3, 4)]
+    below, above = fp.critical_beta(table_of(rows), select)
+    assert np.isnan(below) and above == 4.0
+    assert np.isnan(fp.critical_beta(table_of([({"beta": 4}, "undecided", 0.77)]), select)).all()
 
 
 def test_paper_comparison_reads_the_table_at_the_base_point():
@@ -136,6 +190,13 @@ def test_paper_comparison_reads_the_table_at_the_base_point():
     assert comparison["neutral squirmers (beta = 0)"].agrees == "yes"
     assert comparison["pushers (beta = -4)"].reproduced == "not in this sweep"
     assert comparison["initial angles theta0 in (0, pi/2), beta = 4"].reproduced == "one theta0 only"
+    # an undecided point agrees with nothing and disagrees with nothing
+    rows = [({"beta": 4}, "undecided", 0.77), ({"beta": 0}, "undecided", 0.3)]
+    comparison = {c.quantity: c for c in fp.paper_comparison(table_of(rows), BASE)}
+    for quantity in ("fixed-point <cos theta>, beta = 4, bz/bx = 2", "neutral squirmers (beta = 0)",
+                     "pullers (beta = 4) at the base point", "cooperative speed / U0, pullers (beta = 4)"):
+        assert comparison[quantity].agrees == "", quantity
+    assert "undecided" in comparison["neutral squirmers (beta = 0)"].reproduced
 
 
 def test_fixed_point_table_and_dataset_from_an_aggregate(tmp_path):
@@ -148,9 +209,9 @@ def test_fixed_point_table_and_dataset_from_an_aggregate(tmp_path):
     runs = []
     for beta, final_ds in ((4, 0.4), (0, None)):
         p = {**BASE, "beta": float(beta)}
-        diverge = range(4) if final_ds is None else ()
-        cos, ds, speed = series(rng, 4, final_cos=0.8, final_ds=0.4, diverge=diverge)
-        for s in range(4):
+        diverge = range(6) if final_ds is None else ()
+        cos, ds, speed = series(rng, 6, final_cos=0.8, final_ds=0.4, diverge=diverge)
+        for s in range(6):
             runs.append(
                 xr.Dataset(
                     {"cos_theta": ("tau", cos[s]), "surface_distance": ("tau", ds[s]),
@@ -171,15 +232,6 @@ def test_fixed_point_table_and_dataset_from_an_aggregate(tmp_path):
     aggregate.write_netcdf(dataset, tmp_path / "fixed_points.nc")
     back = xr.open_dataset(tmp_path / "fixed_points.nc")
     assert int(back["fixed_point"].sel(beta=4.0).squeeze()) == 1
+    assert int(back["verdict"].sel(beta=4.0).squeeze()) == 1 and int(back["verdict"].sel(beta=0.0).squeeze()) == 0
+    assert back["verdict"].attrs["flag_meanings"] == "undecided no yes"
     assert back.attrs["criterion_late_fraction"] == CRITERION.late_fraction
-
-
-def test_the_drift_test_rejects_a_stationary_point_at_one_minus_its_confidence():
-    rng = np.random.default_rng(14)
-    trials = 4000
-    first = rng.normal(0.77, 0.01, (trials, 5))
-    second = rng.normal(0.77, 0.01, (trials, 5))
-    rejected = sum(not fp.no_drift(a, b, 0.99) for a, b in zip(first, second))
-    assert abs(rejected / trials - 0.01) < 4 * np.sqrt(0.01 * 0.99 / trials)  # 4 binomial sigma
-    # a drift of five per-seed standard deviations is found
-    assert not fp.no_drift(first[0], first[0] + 0.05 + rng.normal(0, 0.01, 5), 0.99)

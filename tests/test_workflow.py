@@ -272,11 +272,14 @@ def test_the_engine_job_execs_the_engine_and_keeps_the_log_of_every_attempt(repo
 def test_the_whole_pipeline_and_its_report(repo_copy):
     pytest.importorskip("analysis.observables")
     run = lambda *args, **kw: snakemake(*args, workdir=repo_copy, **kw)  # noqa: E731
-    config = write_config(repo_copy / "small.yaml", {**SMALL, "seeds": 3})
+    config = write_config(repo_copy / "small.yaml", {**SMALL, "seeds": 5})
     run("--cores", "2", "--configfile", config)
     results = repo_copy / "results"
     table = pd.read_csv(results / "aggregate/fixed_points.csv").set_index("beta")
-    assert table.loc[4.0, "fixed_point"] and not table.loc[-4.0, "fixed_point"]
+    assert table.loc[4.0, "verdict"] == "yes" and table.loc[-4.0, "verdict"] == "no"
+    from analysis.aggregate import open_timeseries
+    timeseries = open_timeseries(results / "aggregate/timeseries.nc")
+    assert (timeseries["cos_theta_count"].isel(tau=-1) == 5).any()  # every run reaches the axis' end
     assert table.loc[4.0, "cos_theta"] == pytest.approx(1.0, abs=1e-6)  # the stand-in's pullers end parallel
     assert table.loc[4.0, "speed"] == pytest.approx(0.8, abs=1e-6)
     for name in ("fig7_squirmer_types", "fig9_initial_angle", "phase_beta_aspect", "phase_beta_slit_width", "walls_vs_periodic", "spheres_vs_spheroids", "box_size"):
@@ -314,7 +317,7 @@ def synthetic_aggregate():
     for changes in points:
         p = {**base, **changes}
         pull = p["beta"] > 0 and p["walls"] == "slit" and p["aspect"] > 1
-        for s in range(3):
+        for s in range(5):  # the fewest seeds that can decide (Criterion.min_seeds)
             cos = np.where(tau < 1, 0.38 + 0.4 * tau, 0.78) + rng.normal(0, 0.01, tau.size)
             ds = np.where(tau < 1, 4 * (1 - tau), 0.3) + (0 if pull else 2 * np.clip(tau - 1, 0, None))
             runs.append(
@@ -353,12 +356,28 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
     box_top = made["box_size"].axes[0]
     drawn = [list(c.lines[0].get_xdata()) for c in box_top.containers]  # one errorbar per beta
     assert drawn == [[], [], [8, 12]]  # beta = -4, 0: none; beta = 4: fixed points at L_factor 8 and 12
-    pushers = [c for c in box_top.collections if "-4" in str(c.get_label()) and "no fixed point" in str(c.get_label())]
+    pushers = [c for c in box_top.collections if "-4" in str(c.get_label()) and "no or undecided fixed point" in str(c.get_label())]
     assert len(pushers) == 1 and len(pushers[0].get_offsets()) == 2  # open markers at 8, 12
     for name, figure in made.items():
         paths = figures.save(figure, tmp_path / name)
         assert all(p.stat().st_size > 5_000 for p in paths)
     assert os.path.getsize(tmp_path / "fig7.pdf") > 5_000
+
+
+def test_bands_stay_inside_the_range_of_their_quantity():
+    """A ±SD band of <cos theta> near 1 is clipped at 1 (and d_s at 0), not drawn beyond."""
+    import matplotlib.pyplot as plt
+
+    from analysis import figures
+
+    figure, ax = plt.subplots()
+    tau = np.linspace(0, 3, 31)
+    figures._band(ax, tau, np.full(31, 0.95), np.full(31, 0.2), "k", "-", "x", limits=figures.COS_LIMITS)
+    figures._band(ax, tau, np.full(31, 0.1), np.full(31, 0.3), "k", "-", "y", limits=figures.DS_LIMITS)
+    cos_band, ds_band = (c.get_paths()[0].vertices[:, 1] for c in ax.collections)
+    assert cos_band.max() == 1.0 and cos_band.min() == pytest.approx(0.75)
+    assert ds_band.min() == 0.0 and ds_band.max() == pytest.approx(0.4)
+    plt.close(figure)
 
 
 # --- one real, tiny end-to-end run of the engine -------------------------------------------------------

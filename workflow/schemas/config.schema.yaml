@@ -126,32 +126,36 @@ properties:
         exclusiveMinimum: 0
         default: 0.5
       min_captured_fraction:
-        description: A fixed point needs more than this fraction of the seeds captured.
+        description: >
+          A fixed point needs the captured fraction of the seeds above this, with confidence
+          (its Wilson interval wholly above); wholly below is "no".
         type: number
         minimum: 0
-        maximum: 1
-        default: 0.5
-      stationarity_confidence:
-        description: >
-          Paired t-test of the late-window halves of <cos theta> and <d_s> over the captured
-          seeds; a point without drift fails it with probability 1 - confidence.
-        type: number
-        exclusiveMinimum: 0
         exclusiveMaximum: 1
-        default: 0.99
-      bootstrap_resamples:
+        default: 0.5
+      min_seeds:
+        description: With fewer seeds with data the verdict is "undecided".
         type: integer
-        minimum: 100
-        default: 2000
-      confidence:
+        minimum: 2
+        default: 5
+      drift_margin_cos_theta:
+        description: >
+          Stationary: the captured seeds' mean drift of <cos theta> between the halves of the
+          late window lies within +- this margin (an equivalence test, TOST at 1 - confidence).
         type: number
         exclusiveMinimum: 0
+        default: 0.05
+      drift_margin_over_bx:
+        description: The same for <d_s>, with the margin this times bx.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.1
+      confidence:
+        description: Confidence of every interval and test of the criterion.
+        type: number
+        exclusiveMinimum: 0.5
         exclusiveMaximum: 1
         default: 0.95
-      bootstrap_seed:
-        type: integer
-        minimum: 0
-        default: 20160707
 $defs:
   aspect:
     description: bz/bx (1 = sphere).

@@ -1,8 +1,10 @@
 """Snakemake script: results/summary.md, the reproduced numbers beside the paper's."""
 
+from dataclasses import asdict
+
 import pandas as pd
 
-from analysis.fixed_points import paper_comparison
+from analysis.fixed_points import Criterion, paper_comparison
 from analysis.sweep import GRID_PARAMETERS
 
 p = snakemake.params  # noqa: F821 - set by Snakemake
@@ -26,21 +28,23 @@ lines += [
 for row in paper_comparison(table, p.base):
     lines.append(f"| {row.quantity} | {row.paper} | {row.reproduced} | {row.agrees} |")
 
-criterion = p.criterion
+criterion = asdict(Criterion(**p.criterion))  # the config's, with the defaults it omits
 lines += [
     "",
     "Fixed-point criterion (docs/pipeline.md): late window = last "
     f"{criterion['late_fraction']:g} of the run; a seed is captured if d_s < "
-    f"{criterion['capture_distance_over_bx']:g} bx throughout it; a fixed point needs more than "
-    f"{criterion['min_captured_fraction']:g} of the seeds (and at least 2) captured and no drift of <cos theta> "
-    f"and <d_s> between the halves of the late window (paired t-test at {criterion['stationarity_confidence']:g}). Intervals: "
-    f"{criterion['confidence']:g} bootstrap over the captured seeds.",
+    f"{criterion['capture_distance_over_bx']:g} bx throughout it. A fixed point (yes) needs the captured fraction "
+    f"above {criterion['min_captured_fraction']:g} (Wilson interval), no drift of <cos theta> beyond "
+    f"+-{criterion['drift_margin_cos_theta']:g} and of <d_s> beyond +-{criterion['drift_margin_over_bx']:g} bx "
+    "between the halves of the late window (equivalence tests), and at least "
+    f"{criterion['min_seeds']} seeds; each at confidence {criterion['confidence']:g}. Lack of evidence either way "
+    "is undecided. Intervals: Student-t over the captured seeds.",
     "",
     "## Every grid point",
     "",
 ]
 varied = [name for name in GRID_PARAMETERS if table[name].nunique() > 1] or ["beta"]
-columns = [*varied, "seeds", "captured", "fixed_point", "cos_theta", "cos_theta_low", "cos_theta_high", "surface_distance", "speed"]
+columns = [*varied, "seeds", "captured", "verdict", "cos_theta", "cos_theta_low", "cos_theta_high", "surface_distance", "speed"]
 shown = table[columns].sort_values(varied)
 lines.append("| " + " | ".join(columns) + " |")
 lines.append("|" + "---|" * len(columns))
