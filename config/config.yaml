@@ -2,17 +2,18 @@
 # pullers colliding in a slit) meant to run in 15 minutes or less on an idle 2-core machine (measured: README).
 # Reduced against the paper (config/paper.yaml): bodies bx = 2, bz = 4 instead of 3, 6; box
 # Lx = Lz = 6 bz = 24 instead of 15 bz = 90, slit Ly = 5 instead of 7; run to t U0/sigma = 3
-# instead of 6; 3 seeds instead of >= 5; only beta in {-4, 0, 4} at theta0 = 3 pi/8.
+# instead of 6; 5 seeds (the fewest with which the fixed-point criterion can say yes or no);
+# only beta in {-4, 0, 4} at theta0 = 3 pi/8.
 name: default (reduced)
 reduced: >
   Reduced sweep: bx = 2, bz = 4 (paper 3, 6), Lx = Lz = 6 bz = 24 (paper 15 bz = 90), Ly = 5
-  (paper 7), run to tU0/sigma = 3 (paper 6), 3 seeds (paper >= 5), beta in {-4, 0, 4} at
+  (paper 7), run to tU0/sigma = 3 (paper 6), 5 seeds (as the paper), beta in {-4, 0, 4} at
   theta0 = 3pi/8 only; 28 800 fluid particles per run (paper 567 000).
 scene_template: config/scenes/pair_slit.yaml
-seeds: 3
+seeds: 5
 engine:
   threads: 1                      # two one-thread runs at a time on 2 cores
-  cost_ns_per_particle_step: 130  # wall time per particle-step of a run, two at a time on 2 cores: median 128 over the 9 runs, 2026-12-17 11:53-12:04 (results/reference/README.md)
+  cost_ns_per_particle_step: 130  # wall time per particle-step of a run, two at a time on 2 cores: median 128 over the 9 runs of 2026-12-17 11:53-12:04 and 94 over the 15 of 2026-12-18 19:43-19:54 (another VM; results/reference/README.md): the slower is kept
   parallel_efficiency: 0.8
   checkpoint_every: 0
 sampling:

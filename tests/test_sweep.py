@@ -143,7 +143,7 @@ def test_the_template_is_the_papers_base_scene(template):
 
 def test_default_sweep_table(default_config, template):
     table = sweep.expand_sweep(default_config, template)
-    assert len(table) == 9 and table["point"].nunique() == 3
+    assert len(table) == 15 and table["point"].nunique() == 3
     assert sorted(table["beta"].unique()) == [-4, 0, 4]
     assert sweep.swept_parameters(table) == ["beta"]
     row = table.iloc[0]
@@ -151,9 +151,9 @@ def test_default_sweep_table(default_config, template):
     ns = default_config["engine"]["cost_ns_per_particle_step"]
     assert row["core_hours"] == pytest.approx(row["steps"] * row["particles"] * ns / 3.6e12)
     text = sweep.describe(table)
-    assert "9 runs (3 grid points x 3 seeds)" in text and "core-hours" in text
+    assert "15 runs (3 grid points x 5 seeds)" in text and "core-hours" in text
     done = sweep.describe(table, existing=table.index[:4])
-    assert "4 made by this engine already, 5 to make" in done
+    assert "4 made by this engine already, 11 to make" in done
     on_two = sweep.describe(table, existing=table.index[:4], cores=2)
     left = sweep.wall_minutes(table["core_hours"].iloc[4:], 2, 1)
     assert f"about {left:.0f} min of runs on 2 cores" in on_two

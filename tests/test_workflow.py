@@ -145,10 +145,10 @@ def repo_copy(tmp_path):
 
 def test_default_sweep_prints_its_size_and_cost(repo_copy):
     _, output = snakemake("-n", "--cores", "2", workdir=repo_copy)
-    assert re.search(r"\[default \(reduced\)\] Sweep: 9 runs \(3 grid points x 3 seeds\), estimated [0-9.]+ core-hours", output)
+    assert re.search(r"\[default \(reduced\)\] Sweep: 15 runs \(3 grid points x 5 seeds\), estimated [0-9.]+ core-hours", output)
     assert re.search(r"\[default \(reduced\)\] Runs to make on --cores 2: 2 runs at a time, 1 thread each, [0-9.]+ core-hours, about \d+ min of wall time", output)
     counts = job_counts(output)
-    assert counts["run_engine"] == 9 and counts["observables"] == 9 and counts["aggregate"] == 1
+    assert counts["run_engine"] == 15 and counts["observables"] == 15 and counts["aggregate"] == 1
     assert counts["summary"] == 1 and sum(v for k, v in counts.items() if k.startswith("figure_")) == 7
 
 
