@@ -35,7 +35,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from analysis.fixed_points import PAPER_CRITICAL_BETA, matching_rows  # noqa: E402
+from analysis.fixed_points import PAPER_CRITICAL_BETA, critical_betas, matching_rows  # noqa: E402
 from analysis.sweep import GRID_PARAMETERS, canonical_point  # noqa: E402
 
 STYLE = Path(__file__).with_name("style.mplstyle")
@@ -198,6 +198,7 @@ def phase_diagram(table: pd.DataFrame, base: dict, y: str):
     for _, row in found.iterrows():
         ax.annotate(f"{row['cos_theta']:.2f}", (row["beta"], row[y]), xytext=(0, 9), textcoords="offset points", ha="center", fontsize=6.5)
     figure.colorbar(scatter, ax=ax, label=r"fixed-point $\langle\cos\theta\rangle$")
+    _critical_beta_marks(ax, table, base, y, rows)
     if y == "aspect":
         for aspect, beta_c in PAPER_CRITICAL_BETA.items():
             if not np.isclose(rows["aspect"], aspect).any():
@@ -218,6 +219,26 @@ def phase_diagram(table: pd.DataFrame, base: dict, y: str):
     else:
         ax.set_title(_base_title(base, exclude=free))
     return figure
+
+
+def _critical_beta_marks(ax, table, base, y, rows):
+    """This sweep's critical beta per row of the diagram: the logistic fit's estimate and its
+    95 % interval (analysis.critical_beta), an open side drawn to the edge of the scan."""
+    by = "aspect" if y == "aspect" else "Ly"
+    bz = rows["bz"].iloc[0]
+    lo_edge, hi_edge = rows["beta"].min(), rows["beta"].max()
+    label = r"critical $\beta$, this sweep (95 % interval)"
+    for value, fit in critical_betas(table, base, by).items():
+        row = value if y == "aspect" else value / bz
+        low, high = max(fit.low, lo_edge), min(fit.high, hi_edge)
+        ax.errorbar(fit.estimate, row - 0.12 * _row_step(rows[y]), xerr=[[fit.estimate - low], [high - fit.estimate]],
+                    fmt="D", markersize=3.5, color="k", capsize=2.5, linewidth=1.0, label=label)
+        label = None
+
+
+def _row_step(values):
+    values = np.unique(values)
+    return float(np.min(np.diff(values))) if values.size > 1 else 1.0
 
 
 def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labels: tuple[str, str]):

@@ -36,6 +36,7 @@ import pandas as pd
 import xarray as xr
 from scipy import stats
 
+from analysis.critical_beta import CriticalBeta, fit_critical_beta
 from analysis.sweep import BOOLEAN_PARAMETERS, GRID_PARAMETERS
 
 YES, NO, UNDECIDED = "yes", "no", "undecided"
@@ -252,21 +253,28 @@ def table_to_dataset(table: pd.DataFrame, criterion: Criterion) -> xr.Dataset:
     return dataset
 
 
-def critical_beta(table: pd.DataFrame, select: dict) -> tuple[float, float]:
-    """(beta below, beta above) bracketing the critical puller strength among the points that
-    match `select`: beta above is the smallest beta from which every larger beta has the
-    verdict "yes", beta below the largest smaller beta with the verdict "no" (undecided points
-    between them widen the bracket; NaN if there is none). (NaN, NaN) if the largest beta is
-    not a "yes"."""
-    rows = matching_rows(table, select).sort_values("beta")
-    betas, verdicts = rows["beta"].to_numpy(float), rows["verdict"].to_numpy(str)
-    if betas.size == 0 or verdicts[-1] != YES:
-        return float("nan"), float("nan")
-    first = betas.size - 1
-    while first > 0 and verdicts[first - 1] == YES:
-        first -= 1
-    below = [b for b, v in zip(betas[:first], verdicts[:first]) if v == NO]
-    return (float(below[-1]) if below else float("nan")), float(betas[first])
+def critical_beta(table: pd.DataFrame, select: dict, criterion: Criterion = Criterion()) -> CriticalBeta:
+    """beta_c with its interval (analysis.critical_beta) from the points that match `select`
+    and have beta >= 0 (the pullers' scan, with the neutral squirmers as its lower end:
+    pushers part late, after the collision, which is another transition), at the capture
+    fraction min_captured_fraction."""
+    rows = matching_rows(table, select)
+    rows = rows[rows["beta"] >= 0.0]
+    return fit_critical_beta(rows["beta"], rows["captured"], rows["seeds"], level=criterion.min_captured_fraction,
+                             confidence=criterion.confidence)
+
+
+def critical_betas(table: pd.DataFrame, base: dict, by: str, criterion: Criterion = Criterion()) -> dict:
+    """{value of `by` (e.g. "aspect", "Ly"): CriticalBeta} at the base point, the scan in beta
+    per value; values with fewer than two beta >= 0 have none."""
+    select = {k: v for k, v in base.items() if k not in ("beta", by)}
+    rows = matching_rows(table, select)
+    out = {}
+    for value in np.unique(rows[by]):
+        fit = critical_beta(rows, {by: value}, criterion)
+        if np.isfinite(fit.estimate):
+            out[float(value)] = fit
+    return out
 
 
 # --------------------------------------------------------------------------------------------
@@ -308,7 +316,7 @@ def _existence_agrees(verdict: str, expected_fixed_point: bool) -> str:
     return "yes" if (verdict == YES) == expected_fixed_point else "no"
 
 
-def paper_comparison(table: pd.DataFrame, base: dict) -> list[Comparison]:
+def paper_comparison(table: pd.DataFrame, base: dict, criterion: Criterion = Criterion()) -> list[Comparison]:
     """The paper's results of Sec. VI against the fixed-point table of a sweep, each at the
     sweep's base point with one parameter changed (as in the paper)."""
     from analysis.sweep import canonical_point
@@ -339,19 +347,12 @@ def paper_comparison(table: pd.DataFrame, base: dict) -> list[Comparison]:
         select = {k: v for k, v in base.items() if k != "beta"} | {"aspect": aspect}
         rows = matching_rows(table, select)
         quantity = f"critical beta, bz/bx = {aspect:g}"
-        if rows["beta"].nunique() < 2:
-            out.append(Comparison(quantity, f"{paper}", missing if rows.empty else "one beta only", ""))
+        if rows[rows["beta"] >= 0]["beta"].nunique() < 2:
+            out.append(Comparison(quantity, f"{paper}", missing if rows.empty else "fewer than two beta >= 0", ""))
             continue
-        below, above = critical_beta(table, select)
-        if np.isnan(above):
-            top = rows.sort_values("beta").iloc[-1]["verdict"]
-            text = f"no established fixed point up to beta = {rows['beta'].max():g} (largest: {top})"
-            agrees = "no" if top == NO else ""
-        elif np.isnan(below):
-            text, agrees = f"<= {above:g} (fixed point at every beta sampled)", "yes" if paper >= above else "no"
-        else:
-            text, agrees = f"in ({below:g}, {above:g}]", "yes" if below < paper <= above else "no"
-        out.append(Comparison(quantity, f"{paper}", text, agrees))
+        fit = critical_beta(table, select, criterion)
+        agrees = ("yes" if fit.contains(paper) else "no") if np.isfinite(fit.low) and np.isfinite(fit.high) else ""
+        out.append(Comparison(quantity, f"{paper}", fit.text(), agrees))
 
     rows = at(beta=4.0)
     quantity = "cooperative speed / U0, pullers (beta = 4)"

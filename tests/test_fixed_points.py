@@ -158,21 +158,35 @@ def table_of(rows):
     return table
 
 
-def test_critical_beta_brackets_the_onset():
+def test_critical_beta_of_a_scan_with_seeds_that_separate_cleanly():
+    """None captured up to beta = 3.5, all from 3.75: beta_c lies in the gap, and the
+    interval is the gap (0 of 5 at 3.5 excludes a capture probability of 1/2 there)."""
     rows = [({"beta": b}, b >= 3.75, 0.77) for b in (-4, 0, 2, 3, 3.5, 3.75, 4, 5, 6)]
-    rows += [({"beta": 3.25}, True, 0.7)]  # an isolated fixed point below the onset does not count
     table = table_of(rows)
     select = {k: v for k, v in BASE.items() if k != "beta"}
-    assert fp.critical_beta(table, select) == (3.5, 3.75)
-    none = table_of([({"beta": b}, False, 0.5) for b in (3, 4)])
-    assert np.isnan(fp.critical_beta(none, select)[1])
-    # undecided points below the onset widen the bracket down to the last "no"
-    rows = [({"beta": b}, True if b >= 4 else ("undecided" if b >= 3 else False), 0.77) for b in (2, 3, 3.5, 4, 5)]
-    assert fp.critical_beta(table_of(rows), select) == (2.0, 4.0)
-    rows = [({"beta": b}, True if b >= 4 else "undecided", 0.77) for b in (3, 4)]
-    below, above = fp.critical_beta(table_of(rows), select)
-    assert np.isnan(below) and above == 4.0
-    assert np.isnan(fp.critical_beta(table_of([({"beta": 4}, "undecided", 0.77)]), select)).all()
+    fit = fp.critical_beta(table, select)
+    assert fit.estimate == pytest.approx(3.625, abs=0.01) and fit.betas == 8  # beta = -4 left out
+    assert fit.low == pytest.approx(3.5, abs=0.01) and fit.high == pytest.approx(3.75, abs=0.01)
+    assert fit.contains(3.7) and not fit.contains(3.4)
+    none = fp.critical_beta(table_of([({"beta": b}, False, 0.5) for b in (3, 4)]), select)
+    assert np.isposinf(none.high)  # no capture up to beta = 4: not bounded above
+    assert np.isnan(fp.critical_beta(table_of([({"beta": 4}, True, 0.77)]), select).estimate)  # one beta: no scan
+    assert set(fp.critical_betas(table, BASE, "aspect")) == {2.0}
+
+
+def test_critical_beta_interval_covers_the_truth_at_its_confidence():
+    """Scans drawn from a known logistic capture curve (beta_c = 3.6, width 0.3, 10 seeds at
+    beta = 2 ... 5): the 95 % profile-likelihood interval covers 3.6 in 95 +- 4 % of 150 scans
+    (measured 95.5 % over 400 scans), and its estimate is unbiased to 0.05."""
+    from analysis.critical_beta import fit_critical_beta
+
+    rng = np.random.default_rng(15)
+    beta = np.arange(2.0, 5.01, 0.25)
+    p = 1.0 / (1.0 + np.exp(-(beta - 3.6) / 0.3))
+    fits = [fit_critical_beta(beta, rng.binomial(10, p), np.full(beta.size, 10), grid_points=201) for _ in range(150)]
+    coverage = np.mean([f.contains(3.6) for f in fits])
+    assert 0.95 - 4 * np.sqrt(0.05 * 0.95 / 150) < coverage
+    assert np.mean([f.estimate for f in fits]) == pytest.approx(3.6, abs=0.05)
 
 
 def test_paper_comparison_reads_the_table_at_the_base_point():
@@ -183,7 +197,7 @@ def test_paper_comparison_reads_the_table_at_the_base_point():
     comparison = {c.quantity: c for c in fp.paper_comparison(table, BASE)}
     assert comparison["fixed-point <cos theta>, beta = 4, bz/bx = 2"].agrees == "yes"
     assert comparison["fixed-point <cos theta>, beta = 4, bz/bx = 3"].agrees == "no"  # 0.9 +- 0.02 vs 0.84
-    assert comparison["critical beta, bz/bx = 2"].reproduced == "in (3.5, 4]"
+    assert comparison["critical beta, bz/bx = 2"].reproduced.startswith("3.75 [3.50, 4.00] (logistic fit")
     assert comparison["critical beta, bz/bx = 2"].agrees == "yes"
     assert comparison["periodic y, wall potential kept, beta = 4"].agrees == "yes"
     assert comparison["spheres (bz = bx), beta = 4"].agrees == "no"

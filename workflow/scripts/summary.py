@@ -4,7 +4,7 @@ from dataclasses import asdict
 
 import pandas as pd
 
-from analysis.fixed_points import Criterion, paper_comparison
+from analysis.fixed_points import PAPER_CRITICAL_BETA, Criterion, critical_betas, paper_comparison
 from analysis.sweep import GRID_PARAMETERS
 
 p = snakemake.params  # noqa: F821 - set by Snakemake
@@ -25,7 +25,7 @@ lines += [
     "| quantity | paper | this sweep | agrees |",
     "|---|---|---|---|",
 ]
-for row in paper_comparison(table, p.base):
+for row in paper_comparison(table, p.base, Criterion(**p.criterion)):
     lines.append(f"| {row.quantity} | {row.paper} | {row.reproduced} | {row.agrees} |")
 
 criterion = asdict(Criterion(**p.criterion))  # the config's, with the defaults it omits
@@ -39,6 +39,21 @@ lines += [
     "between the halves of the late window (equivalence tests), and at least "
     f"{criterion['min_seeds']} seeds; each at confidence {criterion['confidence']:g}. Lack of evidence either way "
     "is undecided. Intervals: Student-t over the captured seeds.",
+    "",
+    "## Critical beta",
+    "",
+    "Per aspect ratio and per slit width at the base point: where the capture probability of a pair crosses "
+    f"{criterion['min_captured_fraction']:g}, from a logistic fit over the seeds of every beta >= 0, with its "
+    f"{criterion['confidence']:g} profile-likelihood interval (analysis/critical_beta.py; inf: not bounded by the scan).",
+    "",
+    "| scan at | critical beta | paper |",
+    "|---|---|---|",
+]
+for by, name in (("aspect", "bz/bx"), ("Ly", "Ly")):
+    for value, fit in critical_betas(table, p.base, by, Criterion(**p.criterion)).items():
+        paper = PAPER_CRITICAL_BETA.get(value, "") if by == "aspect" else ""
+        lines.append(f"| {name} = {value:g} | {fit.text()} | {paper} |")
+lines += [
     "",
     "## Every grid point",
     "",
