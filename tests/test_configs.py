@@ -13,8 +13,9 @@ from analysis import sweep
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
-# speed_accuracy.yaml has its own schema (workflow/schemas/speed_accuracy.schema.yaml)
-SWEEP_CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml") if p.name != "speed_accuracy.yaml")
+# speed_accuracy*.yaml (grids files, the config key speed_accuracy_config) have their own schema
+# (workflow/schemas/speed_accuracy.schema.yaml)
+SWEEP_CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml") if not p.name.startswith("speed_accuracy"))
 
 
 def test_the_sweep_configs_are_found():
@@ -30,3 +31,13 @@ def test_sweep_config_validates_and_every_grid_point_is_an_engine_scene(name):
     points = table["point"].unique()
     assert len(table) == len(points) * config["seeds"]
     assert (table["steps"] > 0).all() and (table["core_hours"] > 0).all()
+
+
+@pytest.mark.parametrize("name", SWEEP_CONFIGS)
+def test_the_keys_of_the_speed_accuracy_and_stability_targets_default_when_left_out(name):
+    config = yaml.safe_load((REPO / "config" / name).read_text())
+    for key in ("speed_accuracy_config", "stability_full"):
+        config.pop(key, None)
+    validate(config, str(SCHEMA))
+    assert config["speed_accuracy_config"] == "config/speed_accuracy.yaml" and config["stability_full"] is False
+    assert (REPO / config["speed_accuracy_config"]).is_file()

@@ -245,21 +245,33 @@ def test_job_names_say_the_knobs():
 # --- the workflow target -----------------------------------------------------------------------------
 
 
-def test_the_target_resolves_to_one_job_per_setting_and_is_not_in_rule_all(tmp_path):
-    copy = tmp_path / "repo"
+@pytest.fixture(scope="module")
+def repo_copy(tmp_path_factory):
+    copy = tmp_path_factory.mktemp("speed_accuracy") / "repo"
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "results", ".snakemake")
     for name in ("workflow", "config", "analysis", "engine"):
         shutil.copytree(REPO / name, copy / name, ignore=ignore)
     shutil.copy(REPO / "Snakefile", copy / "Snakefile")
-    command = [sys.executable, "-m", "snakemake", "-s", str(copy / "Snakefile"), "--directory", str(copy), "-n",
-               "speed_accuracy", "speed_accuracy_large"]
+    return copy
+
+
+def dry_run(copy, *args):
+    command = [sys.executable, "-m", "snakemake", "-s", str(copy / "Snakefile"), "--directory", str(copy), "-n", *args]
     result = subprocess.run(command, capture_output=True, text=True, timeout=300)
-    output = result.stdout + result.stderr
-    assert result.returncode == 0, output[-3000:]
+    return result.returncode, result.stdout + result.stderr
+
+
+def job_stats(output):
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", output.split("Job stats:")[-1], re.MULTILINE)}
+
+
+def test_the_target_resolves_to_one_job_per_setting_and_is_not_in_rule_all(repo_copy):
+    code, output = dry_run(repo_copy, "speed_accuracy", "speed_accuracy_large")
+    assert code == 0, output[-3000:]
     jobs = set(re.findall(r"wildcards: job=(\S+)", output))
     expected = set(sa.expand_grid(CONFIG, "quick")) | set(sa.expand_grid(CONFIG, "large"))
     assert jobs == expected
-    stats = {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", output.split("Job stats:")[-1], re.MULTILINE)}
+    stats = job_stats(output)
     assert stats["speed_accuracy_job"] == len(expected)
     for rule in ("table", "pareto", "recommendations"):
         assert stats[f"speed_accuracy_{rule}_quick"] == 1 and stats[f"speed_accuracy_{rule}_large"] == 1
@@ -270,3 +282,29 @@ def test_the_target_resolves_to_one_job_per_setting_and_is_not_in_rule_all(tmp_p
     rule_all = snakefile[snakefile.index("rule all:"):]
     assert "speed_accuracy" not in rule_all
     assert 'include: "workflow/rules/speed_accuracy.smk"' in snakefile
+
+
+def test_the_config_key_speed_accuracy_config_selects_another_grids_file(repo_copy, tmp_path):
+    # a file whose quick grid holds the default quick grid's swimmers only (and no other grid),
+    # given relative to the repository or absolute
+    other = {key: value for key, value in CONFIG.items() if key != "grids"}
+    other["grids"] = {"quick": {key: value for key, value in CONFIG["grids"]["quick"].items() if key in ("fluid", "swim")}}
+    expected = set(sa.expand_grid(other, "quick"))
+    assert expected and expected < set(sa.expand_grid(CONFIG, "quick"))
+    (repo_copy / "config" / "speed_accuracy_other.yaml").write_text(yaml.safe_dump(other))
+    (tmp_path / "other.yaml").write_text(yaml.safe_dump(other))
+    for path in ("config/speed_accuracy_other.yaml", str(tmp_path / "other.yaml")):
+        code, output = dry_run(repo_copy, "speed_accuracy", "--config", f"speed_accuracy_config={path}")
+        assert code == 0, output[-3000:]
+        assert set(re.findall(r"wildcards: job=(\S+)", output)) == expected
+        assert job_stats(output)["speed_accuracy_job"] == len(expected)
+    # the default file's other grids are gone with it
+    code, output = dry_run(repo_copy, "speed_accuracy_large", "--config", "speed_accuracy_config=config/speed_accuracy_other.yaml")
+    assert code != 0 and "Job stats" not in output
+
+
+def test_a_missing_grids_file_is_one_line_naming_the_key(repo_copy):
+    code, output = dry_run(repo_copy, "speed_accuracy", "--config", "speed_accuracy_config=config/nothing.yaml")
+    assert code != 0 and "Job stats" not in output
+    assert "Invalid config (config/config.yaml + --config): speed_accuracy_config = 'config/nothing.yaml': no such file" in output
+    assert "Traceback" not in output

@@ -2,10 +2,10 @@
 
 Dry runs in a copy of the repository (results, engine and analysis as they are, the stored
 CSVs of the long sweeps included): the default target `stability` runs the cheap scripts and
-only re-plots the long sweeps; STABILITY_FULL=1 adds the sweeps; `rule all` does not reach it.
+only re-plots the long sweeps; `--config stability_full=true` adds the sweeps; `rule all` does not
+reach it.
 """
 
-import os
 import re
 import shutil
 import subprocess
@@ -32,14 +32,19 @@ def repo_copy(tmp_path_factory):
     return copy
 
 
-def dry_run(copy, *args, snakefile=RULES, full=False):
-    env = {**os.environ, "STABILITY_FULL": "1" if full else "0"}
+def snakemake(copy, *args, snakefile=RULES):
     # --forceall: every job of the target is scheduled, whatever the stored files' times
     command = [sys.executable, "-m", "snakemake", "-s", str(copy / snakefile), "--directory", str(copy), "-n",
                "--forceall", *args]
-    result = subprocess.run(command, capture_output=True, text=True, timeout=300, env=env)
-    output = result.stdout + result.stderr
-    assert result.returncode == 0, output[-4000:]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    return result.returncode, result.stdout + result.stderr
+
+
+def dry_run(copy, *args, snakefile=RULES, full=None):
+    """Job counts; full=None leaves stability_full out of the config (its default: false)."""
+    config = [] if full is None else ["--config", f"stability_full={full}"]
+    code, output = snakemake(copy, *args, *config, snakefile=snakefile)
+    assert code == 0, output[-4000:]
     table = output.split("Job stats:")[-1]
     return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", table, re.MULTILINE)}
 
@@ -50,9 +55,21 @@ def test_stability_target_runs_the_cheap_scripts_and_replots_the_sweeps(repo_cop
     assert all(jobs[rule] == 1 for rule in CHEAP)
 
 
-def test_full_flag_adds_the_long_sweeps(repo_copy):
-    jobs = dry_run(repo_copy, "stability", full=True)
+@pytest.mark.parametrize("value", ["true", "True"])  # --config hands true on as a string, True as a boolean
+def test_the_full_key_adds_the_long_sweeps(repo_copy, value):
+    jobs = dry_run(repo_copy, "stability", full=value)
     assert set(jobs) - {"total"} == CHEAP | SWEEPS
+    assert set(dry_run(repo_copy, "stability", full="false")) - {"total"} == CHEAP
+
+
+@pytest.mark.parametrize("snakefile", [RULES, "Snakefile"])
+def test_a_bad_full_value_is_one_line_naming_it(repo_copy, snakefile):
+    if snakefile == "Snakefile" and not _included():
+        pytest.skip("Snakefile lacks the stability rules")
+    code, output = snakemake(repo_copy, "stability", "--config", "stability_full=yes", snakefile=snakefile)
+    assert code != 0 and "Job stats" not in output
+    assert "stability_full = 'yes': 'yes' is not of type 'boolean'" in output
+    assert "Failed validating" not in output and "Traceback" not in output
 
 
 def test_every_figure_has_a_caption_file():
@@ -70,5 +87,6 @@ def _included():
 @pytest.mark.skipif(not _included(), reason='Snakefile lacks include: "workflow/rules/stability.smk" (the lead adds it)')
 def test_stability_through_the_top_level_snakefile_and_not_in_rule_all(repo_copy):
     assert set(dry_run(repo_copy, "stability", snakefile="Snakefile")) - {"total"} == CHEAP
+    assert set(dry_run(repo_copy, "stability", snakefile="Snakefile", full="true")) - {"total"} == CHEAP | SWEEPS
     default = dry_run(repo_copy, snakefile="Snakefile")
     assert not any(rule.startswith("stability") for rule in default)

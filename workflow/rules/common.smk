@@ -78,11 +78,27 @@ def validate_config(data, schema, label):
         raise WorkflowError(config_error(error, label) + more) from None
 
 
+def config_booleans(data, overrides, schema):
+    """--config KEY=true hands the string 'true' on (Snakemake parses a value with YAML's base
+    loader, which turns only True and False into booleans): a top-level boolean key set by
+    --config takes true and false as the booleans they mean."""
+    properties = yaml.safe_load(Path(schema).read_text())["properties"]
+    for key, value in overrides.items():
+        if properties.get(key, {}).get("type") == "boolean" and value in ("true", "false"):
+            data[key] = value == "true"
+
+
 # The config is the Snakefile's default (config/config.yaml) or what --configfile gave, with --config on top.
+# Every key the workflow reads is in it, the speed-accuracy and stability targets' included
+# (speed_accuracy_config, stability_full): the schema fills in the defaults of those left out.
+CONFIG_SCHEMA = str(REPO / "workflow/schemas/config.schema.yaml")
+CONFIG_OVERRIDES = getattr(getattr(workflow, "config_settings", None), "config", None) or {}
 CONFIG_SOURCES = [str(f) for f in workflow.overwrite_configfiles] or ["config/config.yaml"]
-if getattr(getattr(workflow, "config_settings", None), "config", None):
+if CONFIG_OVERRIDES:
     CONFIG_SOURCES.append("--config")
-validate_config(config, str(REPO / "workflow/schemas/config.schema.yaml"), f"Invalid config ({' + '.join(CONFIG_SOURCES)})")
+CONFIG_LABEL = f"Invalid config ({' + '.join(CONFIG_SOURCES)})"
+config_booleans(config, CONFIG_OVERRIDES, CONFIG_SCHEMA)
+validate_config(config, CONFIG_SCHEMA, CONFIG_LABEL)
 
 SCENE_TEMPLATE = yaml.safe_load(repo_path(config["scene_template"]).read_text())
 SWEEP = sweep.expand_sweep(config, SCENE_TEMPLATE)

@@ -1,9 +1,11 @@
 # The speed-accuracy study: what each resolution choice costs and what it buys (docs/speed_accuracy.md).
 #   python -m snakemake --cores 2 speed_accuracy          quick grid  -> results/speed_accuracy/
 #   python -m snakemake --cores 2 speed_accuracy_large    large grid  -> results/speed_accuracy/large/
-# Not part of `rule all`. The grids live in config/speed_accuracy.yaml (SPEED_ACCURACY_CONFIG=FILE
-# selects another file). Not through --configfile: that replaces the sweep's config, which
-# common.smk validates against the sweep schema.
+#   python -m snakemake --cores 2 speed_accuracy --config speed_accuracy_config=FILE   another grids file
+# Not part of `rule all`. The grids live in config/speed_accuracy.yaml (the default of the config
+# key speed_accuracy_config, workflow/schemas/config.schema.yaml), validated against
+# workflow/schemas/speed_accuracy.schema.yaml. Not through --configfile: that replaces the sweep's
+# config, which common.smk validates against the sweep schema.
 #
 #   results/speed_accuracy/jobs/<kind>/<setting>.csv    one job per setting, shared by all grids
 #   results/speed_accuracy[/<grid>]/table.csv           one row per job and observable
@@ -15,10 +17,14 @@ import warnings
 from analysis import speed_accuracy as speed_accuracy_lib
 from engine.scene import scene_from_dict
 
-SPEED_ACCURACY_CONFIG_FILE = repo_path(os.environ.get("SPEED_ACCURACY_CONFIG", "config/speed_accuracy.yaml"))
-SPEED_ACCURACY = yaml.safe_load(SPEED_ACCURACY_CONFIG_FILE.read_text())
+# the schema's default when the config leaves the key out (common.smk's validate_config fills it in)
+SPEED_ACCURACY_GRIDS_FILE = repo_path(config["speed_accuracy_config"])
+if not SPEED_ACCURACY_GRIDS_FILE.is_file():
+    raise WorkflowError(f"{CONFIG_LABEL}: speed_accuracy_config = {short_repr(config['speed_accuracy_config'])}: "
+                        f"no such file ({SPEED_ACCURACY_GRIDS_FILE})")
+SPEED_ACCURACY = yaml.safe_load(SPEED_ACCURACY_GRIDS_FILE.read_text())
 validate_config(SPEED_ACCURACY, str(REPO / "workflow/schemas/speed_accuracy.schema.yaml"),
-                f"Invalid speed-accuracy config ({SPEED_ACCURACY_CONFIG_FILE.name})")
+                f"Invalid speed-accuracy config ({SPEED_ACCURACY_GRIDS_FILE.name})")
 SPEED_ACCURACY_DIR = "results/speed_accuracy"
 SPEED_ACCURACY_GRIDS = {name: speed_accuracy_lib.expand_grid(SPEED_ACCURACY, name) for name in SPEED_ACCURACY["grids"]}
 SPEED_ACCURACY_JOBS = {}  # job -> setting, over all grids; a job shared by two grids must agree

@@ -1,19 +1,31 @@
 # The stability map (docs/stability.md): where each method breaks, as figures with captions.
 #   python -m snakemake --cores 1 stability                 cheap scripts + figures from stored CSVs
-#   STABILITY_FULL=1 python -m snakemake --cores 1 stability --forcerun stability_mach_sweep \
+#   python -m snakemake --cores 1 stability --config stability_full=true --forcerun stability_mach_sweep \
 #       stability_timestep_sweep stability_thermostat_sweep    the long sweeps too (~20 min)
 # Not part of `rule all`. Self-contained (runnable alone with -s workflow/rules/stability.smk).
 # By default the Mach, time-step and thermostat sweeps are only re-plotted from their CSVs in
 # results/stability/ (tracked in git); the theory (~1 min) and steric (~10 s) checks run.
-# The full runs are switched on by the environment, not by --configfile: config.schema.yaml
-# (the sweep's) admits no other keys. Each script writes into results/stability/ of the
-# checkout it lives in, i.e. run from the repository root (the default working directory).
+# The full runs are switched on by the config key stability_full (default false), a key of the
+# sweep's config (workflow/schemas/config.schema.yaml, validated by common.smk). Each script
+# writes into results/stability/ of the checkout it lives in, i.e. run from the repository root
+# (the default working directory).
 
-import os
 import sys
 
+from snakemake.exceptions import WorkflowError
+
+
+def stability_full(value):
+    """The stability_full key. Through the Snakefile it is validated (its default filled in) with
+    the sweep's config; run alone this file has no config but --config, and checks it here."""
+    value = {"true": True, "false": False}.get(value, value) if isinstance(value, str) else value
+    if not isinstance(value, bool):
+        raise WorkflowError(f"Invalid config (--config): stability_full = {value!r}: {value!r} is not of type 'boolean'")
+    return value
+
+
 STABILITY_DIR = "results/stability"
-STABILITY_FULL = os.environ.get("STABILITY_FULL", "0") == "1"
+STABILITY_RERUN_SWEEPS = stability_full(config.get("stability_full", False))
 STABILITY_PYTHON = sys.executable
 STABILITY_FIGURES = [f"{STABILITY_DIR}/{name}.png" for name in ("theory", "steric", "thermostat", "mach", "timestep")]
 
@@ -48,7 +60,7 @@ rule stability_steric:
         "NUMBA_NUM_THREADS=1 {STABILITY_PYTHON} {input.script}"
 
 
-# The long sweeps: plotted from the stored CSV, rerun only with STABILITY_FULL=1.
+# The long sweeps: plotted from the stored CSV, rerun only with --config stability_full=true.
 STABILITY_SWEEPS = {
     "mach": ["mach.csv"],
     "timestep": ["timestep.csv"],
@@ -72,7 +84,7 @@ for _name, _tables in STABILITY_SWEEPS.items():
         shell:
             "NUMBA_NUM_THREADS=1 {STABILITY_PYTHON} {input.script} --plot-only {params.extra}"
 
-    if STABILITY_FULL:
+    if STABILITY_RERUN_SWEEPS:
 
         rule:
             name:

@@ -156,6 +156,22 @@ properties:
         exclusiveMinimum: 0.5
         exclusiveMaximum: 1
         default: 0.95
+  speed_accuracy_config:
+    description: >
+      The grids file of the speed-accuracy study (targets speed_accuracy, speed_accuracy_<grid>;
+      docs/speed_accuracy.md), relative to the repository or absolute; its own schema is
+      workflow/schemas/speed_accuracy.schema.yaml. Another file:
+      --config speed_accuracy_config=FILE. The sweep's targets do not read it.
+    type: string
+    minLength: 1
+    default: config/speed_accuracy.yaml
+  stability_full:
+    description: >
+      Whether the stability target (docs/stability.md) reruns its long Mach, time-step and
+      thermostat sweeps (~20 min) instead of redrawing their figures from the stored CSVs in
+      results/stability/: --config stability_full=true. The sweep's targets do not read it.
+    type: boolean
+    default: false
 $defs:
   aspect:
     description: bz/bx (1 = sphere).
