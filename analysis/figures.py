@@ -100,6 +100,13 @@ def _band(ax, tau, mean, std, color, linestyle, label, shade=True, limits=(-np.i
         ax.fill_between(tau, low, high, color=color, alpha=0.18, linewidth=0)
 
 
+def _panel_labels(*axes):
+    """(a), (b), ... in the upper left corner of each panel, outside the data."""
+    for ax, letter in zip(axes, "abcdefgh"):
+        ax.text(-0.14, 1.0, f"({letter})", transform=ax.transAxes, ha="left", va="bottom", fontsize=9,
+                fontweight="bold")
+
+
 COS_LIMITS, DS_LIMITS = (-1.0, 1.0), (0.0, np.inf)
 BAND_NOTE = "lines: mean over seeds; bands: ±1 SD over seeds"
 
@@ -123,6 +130,7 @@ def figure_7(timeseries: xr.Dataset, base: dict):
     """<d_s> (top) and <cos theta> (bottom) for every beta at the base point."""
     use_style()
     figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 5.0))
+    _panel_labels(top, bottom)
     data = around_base(timeseries, base, ("beta",))
     if data is None:
         _note(top, "the base point is not in this sweep")
@@ -246,6 +254,7 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
     beta: <d_s> (top) and <cos theta> (bottom)."""
     use_style()
     figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 5.0))
+    _panel_labels(top, bottom)
     data = around_base(timeseries, base, ("beta", parameter))
     if data is None:
         _note(top, "the base point is not in this sweep")
@@ -283,6 +292,7 @@ def box_size(table: pd.DataFrame, base: dict):
     marker at the late-window mean over all seeds where no fixed point is established."""
     use_style()
     figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 5.0))
+    _panel_labels(top, bottom)
     rows = rows_around_base(table, base, ("beta", "L_factor"))
     if rows.empty:
         _note(top, "the base point is not in this sweep")
@@ -295,7 +305,7 @@ def box_size(table: pd.DataFrame, base: dict):
         for ax, name in ((top, "cos_theta"), (bottom, "speed")):
             err = np.vstack([found[name] - found[f"{name}_low"], found[f"{name}_high"] - found[name]])
             ax.errorbar(found["L_factor"], found[name], yerr=err, color=color, marker="o", capsize=3,
-                        label=_beta_label(beta))
+                        label=_beta_label(beta) if len(found) else None)
         missing = r[r["verdict"] != "yes"]
         top.scatter(missing["L_factor"], missing["cos_theta_all_seeds"], facecolors="none", edgecolors=color,
                     marker="o", label=f"{_beta_label(beta)}, no or undecided fixed point" if len(missing) else None)
@@ -303,8 +313,9 @@ def box_size(table: pd.DataFrame, base: dict):
     top.set_ylabel(r"fixed-point $\langle\cos\theta\rangle$")
     bottom.set_ylabel(r"cooperative speed / $U_0$")
     bottom.set_xlabel(r"box side $L_x/b_z = L_z/b_z$")
-    # the legend goes where the lines leave room (the top panel's pullers and pushers fill it)
-    bottom.legend(*top.get_legend_handles_labels(), loc="center right", bbox_to_anchor=(1.0, 0.42), fontsize=6.5)
+    # the legend goes in the lower panel, where its lines leave room (the upper one is full)
+    bottom.legend(*top.get_legend_handles_labels(), loc="best", fontsize=6.5,
+                  title="bars: 95 % t-interval over the captured seeds", title_fontsize=6)
     title = _base_title(base, exclude=("beta",))
     if values.size == 1:
         title = f"only Lx/bz = {values[0]:g} in this sweep; " + title
@@ -321,6 +332,7 @@ def orientation_correlation(curves: list[dict]):
     optionally `running_until` (the longest t drawn on the right)."""
     use_style()
     figure, (left, right) = plt.subplots(1, 2, figsize=(8.0, 3.4), constrained_layout=True)
+    _panel_labels(left, right)
     for i, curve in enumerate(curves):
         color = f"C{i}"
         t, rate, error = np.asarray(curve["t"]), curve["rate"], curve["rate_error"]
@@ -375,6 +387,7 @@ def body_frame_flow(rho_edges, z_edges, theory, measured, inside, bz, bx, title=
 
     use_style()
     figure, axes = plt.subplots(1, 2, sharey=True, figsize=(6.4, 4.2), constrained_layout=True)
+    _panel_labels(*axes)
     rho = 0.5 * (rho_edges[1:] + rho_edges[:-1])
     z = 0.5 * (z_edges[1:] + z_edges[:-1])
     speeds = [np.where(inside, np.nan, np.hypot(*pair)) for pair in (theory, measured)]
