@@ -9,6 +9,7 @@ tell the Mach number (the same at equal B1) from the Reynolds number (∝ B1 R).
 
     python benchmarks/stability_mach.py                # run the sweep, write CSV + figure
     python benchmarks/stability_mach.py --plot-only    # redo the fit and figure from the CSV
+    python benchmarks/stability_mach.py --plot-only --data results/reference/stability   # from the stored CSV
 
 Writes results/stability/mach.csv and mach.png. One thread (the machine is shared).
 """
@@ -31,6 +32,7 @@ from analysis.bodies_validation import PAPER_VISCOSITY, block_mean, record_body_
 from analysis.theory import reynolds_number, swim_speed  # noqa: E402
 
 OUT = ROOT / "results" / "stability"
+DATA = OUT  # where the CSV is read from (main: --data)
 LEVEL = 0.05  # relative deviation of the swim speed taken as "broken"
 BOX = {2.0: 12, 3.0: 16}  # periodic box side per sphere radius (minimum image needs L > 4.1 R)
 
@@ -98,7 +100,7 @@ def sweep(args):
 
 
 def read_rows():
-    with open(OUT / "mach.csv") as f:
+    with open(DATA / "mach.csv") as f:
         rows = [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
     return sorted(rows, key=lambda r: (-r["radius"], r["B1"]))
 
@@ -150,7 +152,13 @@ def main():
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--append", action="store_true", help="add the rows to an existing mach.csv")
     p.add_argument("--plot-only", action="store_true")
+    p.add_argument("--data", type=pathlib.Path, default=OUT,
+                   help="with --plot-only: the folder the CSVs are read from (default: results/stability, "
+                        "where the sweep writes them; the stored ones: results/reference/stability)")
     args = p.parse_args()
+    global DATA
+    DATA = args.data if args.plot_only else OUT  # the figure always goes to OUT
+    OUT.mkdir(parents=True, exist_ok=True)
     if not args.plot_only:
         sweep(args)
     analyse_and_plot()

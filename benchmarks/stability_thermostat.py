@@ -22,6 +22,7 @@ kinetic temperature after the first DISCARD time units, its error from 8 block s
 
     python benchmarks/stability_thermostat.py                # ~2.5 min (one thread, shared machine)
     python benchmarks/stability_thermostat.py --plot-only
+    python benchmarks/stability_thermostat.py --plot-only --data results/reference/stability   # from the stored CSVs
 
 Writes results/stability/thermostat.csv (rates), thermostat_traces.csv and thermostat.png.
 """
@@ -40,6 +41,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 OUT = ROOT / "results" / "stability"
+DATA = OUT  # where the CSVs are read from (main: --data)
 FLUID = {"density": 10, "collision": "srd+a", "angle": 130, "dt": 0.02, "kT": 1.0, "thermostat": "none"}
 SAMPLE_EVERY = 10
 DISCARD = 2.0  # time units before the fit (the bodies start at rest, the slit flow from zero)
@@ -155,8 +157,8 @@ def plot():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rates = {r["scene"]: r for r in read(OUT / "thermostat.csv")}
-    traces = read(OUT / "thermostat_traces.csv")
+    rates = {r["scene"]: r for r in read(DATA / "thermostat.csv")}
+    traces = read(DATA / "thermostat_traces.csv")
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for name, r in rates.items():
         sel = [row for row in traces if row["scene"] == name]
@@ -179,7 +181,13 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=1000, help="steps per scene (time = 0.02 * steps)")
     p.add_argument("--plot-only", action="store_true")
+    p.add_argument("--data", type=pathlib.Path, default=OUT,
+                   help="with --plot-only: the folder the CSVs are read from (default: results/stability, "
+                        "where the sweep writes them; the stored ones: results/reference/stability)")
     args = p.parse_args()
+    global DATA
+    DATA = args.data if args.plot_only else OUT  # the figure always goes to OUT
+    OUT.mkdir(parents=True, exist_ok=True)
     if not args.plot_only:
         sweep(args.steps)
     plot()

@@ -12,6 +12,7 @@ density 10, α = 130°, with the thermostat, started with a shear wave v_x = A s
 
     python benchmarks/stability_timestep.py                # run, write CSV + figure
     python benchmarks/stability_timestep.py --plot-only
+    python benchmarks/stability_timestep.py --plot-only --data results/reference/stability   # from the stored CSV
 
 Writes results/stability/timestep.csv and timestep.png. One thread (the machine is shared).
 The engine sorts the particles by cell every step; the mean-square displacement follows each
@@ -34,6 +35,7 @@ from analysis import stability  # noqa: E402
 from analysis.theory import srd_self_diffusion, srd_viscosity  # noqa: E402
 
 OUT = ROOT / "results" / "stability"
+DATA = OUT  # where the CSV is read from (main: --data)
 L = 16
 DENSITY = 10.0
 ANGLE = 130.0
@@ -118,7 +120,7 @@ def sweep(args):
 
 
 def read_rows():
-    with open(OUT / "timestep.csv") as f:
+    with open(DATA / "timestep.csv") as f:
         return [{k: (v if k == "collision" else float(v)) for k, v in row.items()} for row in csv.DictReader(f)]
 
 
@@ -180,7 +182,13 @@ def main():
     p.add_argument("--steps", type=int, default=300, help="minimum steps per run")
     p.add_argument("--sc-threshold", type=float, default=5.0, help="drawn on the figure (engine/regimes.py)")
     p.add_argument("--plot-only", action="store_true")
+    p.add_argument("--data", type=pathlib.Path, default=OUT,
+                   help="with --plot-only: the folder the CSVs are read from (default: results/stability, "
+                        "where the sweep writes them; the stored ones: results/reference/stability)")
     args = p.parse_args()
+    global DATA
+    DATA = args.data if args.plot_only else OUT  # the figure always goes to OUT
+    OUT.mkdir(parents=True, exist_ok=True)
     if not args.plot_only:
         sweep(args)
     analyse_and_plot(args.sc_threshold)

@@ -5,6 +5,9 @@
 #   python -m snakemake --cores 2 speed_accuracy_swim_box the swimmer's periodic-box knob -> results/speed_accuracy/swim_box/
 #   python -m snakemake --cores 2 speed_accuracy_large    the large grid -> results/speed_accuracy/large/ (not run)
 # A setting that appears in both grids is one job (results/speed_accuracy/jobs/), run once.
+# Outputs go to the ignored results/speed_accuracy/; the stored jobs and figures are in
+# results/reference/speed_accuracy/, which a table reads for each job not run here
+# (workflow/rules/speed_accuracy.smk, header).
 # Runs are sized from a target statistical error (analysis.speed_accuracy.*_sizing), not by hand.
 # Units: MPC units (a = m = kT = 1).
 

@@ -308,3 +308,67 @@ def test_a_missing_grids_file_is_one_line_naming_the_key(repo_copy):
     assert code != 0 and "Job stats" not in output
     assert "Invalid config (config/config.yaml + --config): speed_accuracy_config = 'config/nothing.yaml': no such file" in output
     assert "Traceback" not in output
+
+
+# --- stored jobs in results/reference/speed_accuracy/ ---------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def repo_with_reference(tmp_path_factory):
+    copy = tmp_path_factory.mktemp("speed_accuracy_reference") / "repo"
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "results", ".snakemake")
+    for name in ("workflow", "config", "analysis", "engine"):
+        shutil.copytree(REPO / name, copy / name, ignore=ignore)
+    shutil.copy(REPO / "Snakefile", copy / "Snakefile")
+    shutil.copytree(REPO / "results" / "reference" / "speed_accuracy", copy / "results" / "reference" / "speed_accuracy")
+    return copy
+
+
+def dry_run_files(output, field):
+    return {path for line in re.findall(rf"^\s+{field}: (.+)$", output, re.MULTILINE) for path in line.split(", ")}
+
+
+def test_the_default_targets_read_the_stored_jobs_and_write_the_ignored_folder(repo_with_reference):
+    targets = ("speed_accuracy", "speed_accuracy_medium", "speed_accuracy_swim_box")
+    code, output = dry_run(repo_with_reference, *targets)
+    assert code == 0, output[-3000:]
+    assert "speed_accuracy_job" not in job_stats(output)  # nothing to simulate: redrawn from the stored jobs
+    inputs, outputs = dry_run_files(output, "input"), dry_run_files(output, "output")
+    jobs = set(sa.expand_grid(CONFIG, "quick")) | set(sa.expand_grid(CONFIG, "medium")) | set(sa.expand_grid(CONFIG, "swim_box"))
+    assert {path for path in inputs if "/jobs/" in path} == {f"results/reference/speed_accuracy/jobs/{job}.csv" for job in jobs}
+    assert outputs and all(path.startswith("results/speed_accuracy/") for path in outputs)
+    for grid in ("", "medium/", "swim_box/"):
+        assert f"results/speed_accuracy/{grid}table.csv" in outputs
+        assert f"results/speed_accuracy/{grid}recommendations.md" in outputs
+    assert "results/speed_accuracy/pareto_swim_speed.pdf" in outputs
+
+
+def test_a_forced_or_fresh_job_is_the_job_rules_output(repo_with_reference):
+    quick = set(sa.expand_grid(CONFIG, "quick"))
+    code, output = dry_run(repo_with_reference, "speed_accuracy", "--forcerun", "speed_accuracy_job")
+    assert code == 0, output[-3000:]
+    assert job_stats(output)["speed_accuracy_job"] == len(quick)
+    assert not any(path.startswith("results/reference/") for path in dry_run_files(output, "input"))
+    # one job forced by its file, or one whose fresh CSV exists: that one job only
+    job = sorted(quick)[0]
+    fresh = f"results/speed_accuracy/jobs/{job}.csv"
+    code, output = dry_run(repo_with_reference, "speed_accuracy", "--forcerun", fresh)
+    assert code == 0, output[-3000:]
+    assert job_stats(output)["speed_accuracy_job"] == 1 and fresh in dry_run_files(output, "output")
+    path = repo_with_reference / fresh
+    path.parent.mkdir(parents=True)
+    shutil.copy(repo_with_reference / "results" / "reference" / "speed_accuracy" / "jobs" / f"{job}.csv", path)
+    try:
+        code, output = dry_run(repo_with_reference, "speed_accuracy")
+        assert code == 0, output[-3000:]
+        inputs = dry_run_files(output, "input")
+        assert fresh in inputs and f"results/reference/speed_accuracy/jobs/{job}.csv" not in inputs
+    finally:
+        shutil.rmtree(repo_with_reference / "results" / "speed_accuracy")
+
+
+def test_the_reference_rule_declares_no_outputs(repo_with_reference):
+    code, output = dry_run(repo_with_reference, "speed_accuracy_reference")
+    assert code == 0, output[-3000:]
+    assert job_stats(output)["speed_accuracy_reference"] == 1 and "speed_accuracy_job" not in job_stats(output)
+    assert not any(path.startswith("results/reference/") for path in dry_run_files(output, "output"))

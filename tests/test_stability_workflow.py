@@ -1,9 +1,10 @@
 """The `stability` target (workflow/rules/stability.smk), through Snakemake's command line.
 
-Dry runs in a copy of the repository (results, engine and analysis as they are, the stored
-CSVs of the long sweeps included): the default target `stability` runs the cheap scripts and
-only re-plots the long sweeps; `--config stability_full=true` adds the sweeps; `rule all` does not
-reach it.
+Dry runs in a copy of the repository (results, engine and analysis as they are, the reference
+in results/reference/stability/ with the stored CSVs of the long sweeps included): the default
+target `stability` runs the cheap scripts and only re-plots the long sweeps from the reference
+into the ignored results/stability/; `--config stability_full=true` adds the sweeps, whose fresh
+CSVs the plots then read; `rule all` does not reach it.
 """
 
 import re
@@ -27,7 +28,7 @@ def repo_copy(tmp_path_factory):
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".snakemake")
     for name in ("workflow", "config", "analysis", "engine", "benchmarks", "tests"):
         shutil.copytree(REPO / name, copy / name, ignore=ignore)
-    shutil.copytree(REPO / "results" / "stability", copy / "results" / "stability")
+    shutil.copytree(REPO / "results" / "reference" / "stability", copy / "results" / "reference" / "stability")
     shutil.copy(REPO / "Snakefile", copy / "Snakefile")
     return copy
 
@@ -53,6 +54,53 @@ def test_stability_target_runs_the_cheap_scripts_and_replots_the_sweeps(repo_cop
     jobs = dry_run(repo_copy, "stability")
     assert set(jobs) - {"total"} == CHEAP
     assert all(jobs[rule] == 1 for rule in CHEAP)
+
+
+def files(output, field):
+    """The paths a dry run names on its `input:` or `output:` lines."""
+    return {path for line in re.findall(rf"^\s+{field}: (.+)$", output, re.MULTILINE) for path in line.split(", ")}
+
+
+PLOTTED = {"mach.csv", "timestep.csv", "thermostat.csv", "thermostat_traces.csv"}
+
+
+def test_the_default_target_reads_the_reference_and_writes_the_ignored_folder(repo_copy):
+    code, output = snakemake(repo_copy, "stability", "--printshellcmds")
+    assert code == 0, output[-4000:]
+    inputs, outputs = files(output, "input"), files(output, "output")
+    assert output.count("--plot-only --data results/reference/stability") == 3
+    assert {f"results/reference/stability/{name}" for name in PLOTTED} <= inputs
+    assert not {path for path in inputs if path.startswith("results/stability/") and not path.endswith(".png")}
+    assert outputs and all(path.startswith("results/stability/") for path in outputs)
+    assert {f"results/stability/{name}.png" for name in ("theory", "steric", "thermostat", "mach", "timestep")} <= outputs
+    # with the long sweeps rerun, the plots read their fresh CSVs and nothing from the reference
+    code, output = snakemake(repo_copy, "stability", "--config", "stability_full=true")
+    assert code == 0, output[-4000:]
+    inputs, outputs = files(output, "input"), files(output, "output")
+    assert {f"results/stability/{name}" for name in PLOTTED} <= inputs and {f"results/stability/{name}" for name in PLOTTED} <= outputs
+    assert not any(path.startswith("results/reference/") for path in inputs | outputs)
+
+
+def test_fresh_csvs_in_the_ignored_folder_replace_the_reference(tmp_path):
+    copy = tmp_path / "repo"
+    for name in ("workflow", "benchmarks", "analysis", "engine"):
+        shutil.copytree(REPO / name, copy / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    shutil.copytree(REPO / "results" / "reference" / "stability", copy / "results" / "reference" / "stability")
+    (copy / "results" / "stability").mkdir()
+    shutil.copy(REPO / "results" / "reference" / "stability" / "mach.csv", copy / "results" / "stability" / "mach.csv")
+    code, output = snakemake(copy, "stability")
+    assert code == 0, output[-4000:]
+    inputs = files(output, "input")
+    assert "results/stability/mach.csv" in inputs and "results/reference/stability/mach.csv" not in inputs
+    assert "results/reference/stability/timestep.csv" in inputs
+
+
+def test_the_reference_rule_copies_fresh_files_only(repo_copy):
+    code, output = snakemake(repo_copy, "stability_reference")  # no fresh sweep CSVs: refused
+    assert code != 0 and "results/stability/mach.csv" in output
+    code, output = snakemake(repo_copy, "stability_reference", "--config", "stability_full=true")
+    assert code == 0, output[-4000:]
+    assert not any(path.startswith("results/reference/") for path in files(output, "output"))
 
 
 @pytest.mark.parametrize("value", ["true", "True"])  # --config hands true on as a string, True as a boolean

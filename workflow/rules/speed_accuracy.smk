@@ -2,16 +2,36 @@
 #   python -m snakemake --cores 2 speed_accuracy          quick grid  -> results/speed_accuracy/
 #   python -m snakemake --cores 2 speed_accuracy_large    large grid  -> results/speed_accuracy/large/
 #   python -m snakemake --cores 2 speed_accuracy --config speed_accuracy_config=FILE   another grids file
+#   python -m snakemake --cores 2 speed_accuracy --forcerun speed_accuracy_job         rerun the grid's jobs
+#   python -m snakemake --cores 1 speed_accuracy_reference    copy fresh jobs + figures into the reference
 # Not part of `rule all`. The grids live in config/speed_accuracy.yaml (the default of the config
 # key speed_accuracy_config, workflow/schemas/config.schema.yaml), validated against
 # workflow/schemas/speed_accuracy.schema.yaml. Not through --configfile: that replaces the sweep's
 # config, which common.smk validates against the sweep schema.
 #
-#   results/speed_accuracy/jobs/<kind>/<setting>.csv    one job per setting, shared by all grids
+#   results/speed_accuracy/jobs/<kind>/<setting>.csv    one job per setting, shared by all grids (+ .log)
 #   results/speed_accuracy[/<grid>]/table.csv           one row per job and observable
 #   results/speed_accuracy[/<grid>]/pareto_<observable>.{png,pdf}, recommendations.md
+#   results/reference/speed_accuracy/...                (in git) the same layout, PNGs only: the stored
+#                                                       jobs and what the committed grids made of them
+# results/speed_accuracy/ is ignored by git; results/reference/speed_accuracy/ holds the reference
+# (README.md there: the command, the date and the machine).
+#
+# Which job CSV a grid's table reads: one function decides per job (speed_accuracy_job_csv):
+#   1. results/speed_accuracy/jobs/<job>.csv, the job rule's output, when the job is forced
+#      (--forcerun speed_accuracy_job, --forcerun that file, or --forceall), when that file exists
+#      (a job run here, kept and used from then on; the rule reruns it when its code or the engine
+#      changed, as before), or when the reference has no such job (a new setting: it runs);
+#   2. else results/reference/speed_accuracy/jobs/<job>.csv, the stored job (no rule makes it).
+# So `snakemake speed_accuracy` on a fresh clone redraws the tables, figures and recommendations
+# from the stored jobs in seconds, into results/speed_accuracy/; a job rerun (forced, or its file
+# targeted: snakemake results/speed_accuracy/jobs/<job>.csv) replaces the stored one from then on.
+# speed_accuracy_reference copies the fresh jobs and the grids' outputs back into the reference; it
+# declares no outputs, so it is never the producer of a table's input.
 
 import math
+import os
+import shutil
 import warnings
 
 from analysis import speed_accuracy as speed_accuracy_lib
@@ -25,7 +45,8 @@ if not SPEED_ACCURACY_GRIDS_FILE.is_file():
 SPEED_ACCURACY = yaml.safe_load(SPEED_ACCURACY_GRIDS_FILE.read_text())
 validate_config(SPEED_ACCURACY, str(REPO / "workflow/schemas/speed_accuracy.schema.yaml"),
                 f"Invalid speed-accuracy config ({SPEED_ACCURACY_GRIDS_FILE.name})")
-SPEED_ACCURACY_DIR = "results/speed_accuracy"
+SPEED_ACCURACY_DIR = "results/speed_accuracy"  # outputs (ignored by git)
+SPEED_ACCURACY_REFERENCE_DIR = "results/reference/speed_accuracy"  # the stored reference (in git)
 SPEED_ACCURACY_GRIDS = {name: speed_accuracy_lib.expand_grid(SPEED_ACCURACY, name) for name in SPEED_ACCURACY["grids"]}
 SPEED_ACCURACY_JOBS = {}  # job -> setting, over all grids; a job shared by two grids must agree
 for _grid, _jobs in SPEED_ACCURACY_GRIDS.items():
@@ -46,6 +67,24 @@ for _job, _setting in SPEED_ACCURACY_JOBS.items():
 
 def speed_accuracy_dir(grid):
     return SPEED_ACCURACY_DIR if grid == "quick" else f"{SPEED_ACCURACY_DIR}/{grid}"
+
+
+def speed_accuracy_job_forced(fresh):
+    """Whether the command line forces the job whose output is `fresh` (the header)."""
+    settings = workflow.dag_settings  # set once the command line is read: asked from an input function
+    if settings is None:
+        return False
+    forcerun = {str(target) for target in (settings.forcerun or ())}
+    return bool(settings.forceall) or "speed_accuracy_job" in forcerun or fresh in forcerun
+
+
+def speed_accuracy_job_csv(job):
+    """The CSV a table reads for one job: fresh (the job rule's output) or stored (the header)."""
+    fresh = f"{SPEED_ACCURACY_DIR}/jobs/{job}.csv"
+    stored = f"{SPEED_ACCURACY_REFERENCE_DIR}/jobs/{job}.csv"
+    if speed_accuracy_job_forced(fresh) or os.path.exists(fresh) or not os.path.exists(stored):
+        return fresh
+    return stored
 
 
 def speed_accuracy_runtime(wildcards, attempt):
@@ -84,7 +123,8 @@ for _grid, _jobs in SPEED_ACCURACY_GRIDS.items():
             f"speed_accuracy_table_{_grid}"
         localrule: True
         input:
-            [f"{SPEED_ACCURACY_DIR}/jobs/{job}.csv" for job in _jobs],
+            # a function, so that it is asked when the DAG is built (the command line known)
+            lambda wildcards, jobs=tuple(_jobs): [speed_accuracy_job_csv(job) for job in jobs],
         output:
             report(f"{_dir}/table.csv", caption="../report/speed_accuracy_table.rst", category="Speed and accuracy",
                    labels={"grid": _grid, "item": "table"}),
@@ -135,3 +175,30 @@ for _grid, _jobs in SPEED_ACCURACY_GRIDS.items():
             f"{_dir}/table.csv",
             f"{_dir}/recommendations.md",
             [f"{_dir}/pareto_{name}.{ext}" for name in _observables for ext in ("png", "pdf")],
+
+
+# The fresh jobs and the grids' outputs -> the reference in git (results/reference/speed_accuracy/):
+#   python -m snakemake --cores 1 speed_accuracy_reference
+# It rebuilds the outputs of every grid that has a table in the reference (from fresh jobs where
+# there are, stored ones elsewhere), then copies those outputs (PNGs, no PDFs) and every job CSV in
+# results/speed_accuracy/jobs/ over the reference's. No outputs declared: it runs whenever asked.
+# The date and machine in the reference's README.md are edited by hand.
+SPEED_ACCURACY_REFERENCE_GRIDS = [grid for grid in SPEED_ACCURACY_GRIDS
+                                  if os.path.exists(speed_accuracy_dir(grid).replace(SPEED_ACCURACY_DIR, SPEED_ACCURACY_REFERENCE_DIR, 1)
+                                                    + "/table.csv")]
+
+
+rule speed_accuracy_reference:
+    input:
+        [f"{speed_accuracy_dir(grid)}/{name}" for grid in SPEED_ACCURACY_REFERENCE_GRIDS
+         for name in ("table.csv", "recommendations.md",
+                      *(f"pareto_{observable}.png"
+                        for observable in speed_accuracy_lib.grid_observables(SPEED_ACCURACY_GRIDS[grid])))],
+    localrule: True
+    run:
+        fresh_jobs = [f"{SPEED_ACCURACY_DIR}/jobs/{job}.csv" for job in SPEED_ACCURACY_JOBS]
+        for path in list(input) + [path for path in fresh_jobs if os.path.exists(path)]:
+            target = SPEED_ACCURACY_REFERENCE_DIR + path[len(SPEED_ACCURACY_DIR):]
+            os.makedirs(os.path.dirname(target), exist_ok=True)
+            shutil.copy2(path, target)
+            print(f"copied {path} -> {target}")
