@@ -410,7 +410,8 @@ def test_a_real_engine_run_end_to_end(tmp_path):
 
     assert seed in {engine_seed(canonical_point(SMALL["base"] | {"duration": 0.2}), i) for i in range(2)}
     with xr.open_dataset(runs[0].with_name("observables.nc")) as obs:
-        assert np.isfinite(obs["cos_theta"]).all() and obs["tau"].values[-1] == pytest.approx(0.2, abs=0.06)
+        # the run ends with the first sample at or past tU0/sigma = 0.2 (samples 0.1 apart)
+        assert np.isfinite(obs["cos_theta"]).all() and 0.2 <= obs["tau"].values[-1] < 0.2 + 0.1
         assert obs["cos_theta"].values[0] == pytest.approx(np.cos(0.375 * np.pi), abs=1e-9)
     assert len(pd.read_csv(tmp_path / "results/aggregate/fixed_points.csv")) == 1
     assert "test sweep" in (tmp_path / "results/summary.md").read_text()
