@@ -58,6 +58,11 @@ def main():
           f"{'wall' if args.wall else 'CPU'} ns per particle-step, mean over {args.steps} steps (median in brackets)")
     for k, (name, _) in enumerate(phases):
         print(f"  {name:40s} {per_particle[:, k].mean():8.2f}  ({np.median(per_particle[:, k]):.2f})")
+    if sim.bodies is not None:
+        listed = sim._body_cells_now.n
+        body = cpu[:, 0].mean() * 1e9 / max(listed, 1)
+        print(f"  body cells listed per step: {listed} ({100.0 * listed / sim.geometry.ncells:.1f} % of the cells), "
+              f"{body:.0f} ns per listed cell (kernel and the bodies' bookkeeping)")
     print(f"  {'total':40s} {per_particle.sum(axis=1).mean():8.2f}")
 
 
