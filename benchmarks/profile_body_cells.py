@@ -1,0 +1,96 @@
+"""Where a body cell's collision time goes: the kernel with parts of it switched off.
+
+    python benchmarks/profile_body_cells.py SCENE [--repeats 30]
+
+One thread, the same listed cells of the same state each time (restored before each call).
+Variants of `engine.coupling.collide_body_cells`, made from its source text with one part
+switched off (the script stops if that text has changed):
+
+    full                        the kernel as the engine runs it
+    no body-ghost candidates    no candidate drawn (cell sums, wall ghosts, rule, collided)
+    no rule                     the sums and every ghost drawn, then stop (no rule, no collision)
+
+A benchmark, not a run: the variants give wrong physics by design.
+"""
+
+import argparse
+import importlib.util
+import inspect
+import sys
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+import numba
+import numpy as np
+
+
+def _variant_module():
+    """engine/coupling.py with a `mode` argument threaded into the body-cell kernel."""
+    from engine import coupling
+
+    src = inspect.getsource(coupling)
+    edits = [
+        ("def _collide_body_cell(k, c, p, cell_start, geom, fluid, step, s0, s1, s2,\n"
+         "                       wall_exp, pack, transfer, heat, sums, rule, ghost, owner, cap):",
+         "def _collide_body_cell(k, c, p, cell_start, geom, fluid, step, s0, s1, s2,\n"
+         "                       wall_exp, pack, transfer, heat, sums, rule, ghost, owner, cap, mode):"),
+        ("        ncand, draw = rng.poisson(fluid.density, seed, rng.BODY_GHOSTS, step, c, base)\n",
+         "        ncand, draw = rng.poisson(fluid.density, seed, rng.BODY_GHOSTS, step, c, base)\n"
+         "        if mode == 1:\n            ncand = 0\n"),
+        ("    cell_rule_exact(sums, rule, 0, 1, c, step, fluid)\n",
+         "    if mode == 2:\n        return\n    cell_rule_exact(sums, rule, 0, 1, c, step, fluid)\n"),
+        ("def collide_body_cells(p, cell_start, geom, fluid, step, s0, s1, s2, wall_exp,\n",
+         "def collide_body_cells(p, cell_start, geom, fluid, step, s0, s1, s2, wall_exp, mode,\n"),
+        ("s0, s1, s2, wall_exp, pack, transfer, heat, sums, rule, ghost, owner, cap)",
+         "s0, s1, s2, wall_exp, pack, transfer, heat, sums, rule, ghost, owner, cap, mode)"),
+        ("from . import", "from engine import"), ("from .", "from engine."), ("cache=True", "cache=False"),
+    ]
+    for old, new in edits:
+        if old not in src:
+            sys.exit(f"profile_body_cells: engine/coupling.py no longer contains {old!r}; update the script")
+        src = src.replace(old, new)
+    path = Path(tempfile.mkdtemp()) / "coupling_variant.py"
+    path.write_text(src)
+    spec = importlib.util.spec_from_file_location("coupling_variant", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scene")
+    p.add_argument("--repeats", type=int, default=30)
+    args = p.parse_args()
+    numba.set_num_threads(1)
+    warnings.simplefilter("ignore")
+    from engine.scene import load_scene
+    from engine.simulation import Simulation
+
+    variant = _variant_module()
+    sim = Simulation(load_scene(args.scene))
+    for _ in range(5):
+        sim.do_step()
+    now = sim._body_cells_now
+    sim.bodies.fill_pack(sim._pack)
+    state = sim.state.copy()
+    modes = {0: "full", 1: "no body-ghost candidates", 2: "no rule"}
+    times = {m: [] for m in modes}
+    for _ in range(args.repeats):
+        for m in modes:
+            sim.state[:] = state
+            t0 = time.perf_counter()
+            variant.collide_body_cells(sim.state, sim.cell_start, sim.geometry, sim.params, sim.step, *sim._shift,
+                                       sim._wall_exp(), m, now.cells, now.n, sim._pack, now.transfer, now.heat)
+            times[m].append(time.perf_counter() - t0)
+    counts = np.diff(sim.cell_start)[now.cells[:now.n]]
+    print(f"{args.scene}: {now.n} listed body cells, {counts.sum()} fluid particles in them; "
+          f"1 thread, median of {args.repeats}, ns per listed cell")
+    for m, name in modes.items():
+        print(f"  {name:28s} {np.median(times[m]) * 1e9 / now.n:8.1f}")
+
+
+if __name__ == "__main__":
+    main()
