@@ -10,6 +10,8 @@ switched off (the script stops if that text has changed):
     no body-ghost candidates    no candidate drawn (cell sums, wall ghosts, rule, collided)
     no rule                     the sums and every ghost drawn, then stop (no rule, no collision)
 
+and the bodies' Python-side calls of a step around the kernels, timed alone.
+
 A benchmark, not a run: the variants give wrong physics by design.
 """
 
@@ -19,6 +21,7 @@ import inspect
 import sys
 import tempfile
 import time
+import timeit
 import warnings
 from pathlib import Path
 
@@ -66,6 +69,7 @@ def main():
     args = p.parse_args()
     numba.set_num_threads(1)
     warnings.simplefilter("ignore")
+    from engine import coupling
     from engine.scene import load_scene
     from engine.simulation import Simulation
 
@@ -90,6 +94,15 @@ def main():
           f"1 thread, median of {args.repeats}, ns per listed cell")
     for m, name in modes.items():
         print(f"  {name:28s} {np.median(times[m]) * 1e9 / now.n:8.1f}")
+    # the Python-side calls of a step around the kernels, microseconds each
+    b = sim.bodies
+    calls = {"fill_pack": lambda: b.fill_pack(sim._pack), "sum_rows": lambda: coupling.sum_rows(now.transfer, now.n),
+             "receive": lambda: b.receive(np.zeros((b.n, 6))), "wrap": b.wrap, "end_step": b.end_step,
+             "advance_free (bodies: free flight + steric)": lambda: b.advance_free(0.0),
+             "list the next grid's body cells": lambda: sim._list_body_cells(sim._body_cells_next, sim.step + 1)}
+    print("the bodies' calls per step, microseconds each (median of 7 x 200):")
+    for name, call in calls.items():
+        print(f"  {name:44s} {np.median(timeit.repeat(call, number=200, repeat=7)) / 200 * 1e6:8.2f}")
 
 
 if __name__ == "__main__":
