@@ -1,18 +1,19 @@
 # The box-size knob for the pair scene: the default sweep's pullers (beta = 4, which have
 # a fixed point) and pushers (beta = -4, which should not) in boxes of side Lx = Lz = 6, 8, 12
-# and 15 bz (the paper's), 3 seeds each, so that the fixed-point <cos theta> and whether a fixed point exists can
+# and 15 bz (the paper's), 5 seeds each (the fewest the fixed-point verdicts can decide with), so that the fixed-point <cos theta> and whether a fixed point exists can
 # be compared with the largest box.
 #   python -m snakemake --cores 2 --configfile config/box_size.yaml
 # Outputs go to results/box_size/ (aggregate, figures, summary); the runs are shared with the
-# default sweep in results/runs/ (its Lx = 6 bz runs are the same runs). About 2.5
-# core-hours at the engine's measured speed (75 min on 2 cores; the 15 bz boxes alone 1.1).
+# default sweep in results/runs/ (its Lx = 6 bz runs are the same runs). The dry run
+# (-n --cores 2) prints 4.92 core-hours, about 2.3 h on 2 cores, at the config's 160 ns per
+# particle-step (3 seeds took 75 min on 2 cores on 2026-12-15).
 name: box size (reduced pair scene)
 reduced: >
   Reduced pair scene: bx = 2, bz = 4 (paper 3, 6), Lx = Lz = 6, 8, 12, 15 bz (paper 15 bz), Ly = 5
-  (paper 7), run to tU0/sigma = 3 (paper 6), 3 seeds (paper >= 5), pullers and pushers
+  (paper 7), run to tU0/sigma = 3 (paper 6), 5 seeds (as the paper), pullers and pushers
   (beta = 4, -4) at theta0 = 3pi/8 only; 28 800 to 180 000 fluid particles per run (paper 567 000).
 scene_template: config/scenes/pair_slit.yaml
-seeds: 3
+seeds: 5
 engine:
   threads: 1                      # two one-thread runs at a time on 2 cores
   cost_ns_per_particle_step: 160  # as config/config.yaml
