@@ -49,10 +49,12 @@ lines += [
     "| scan at | critical beta | paper |",
     "|---|---|---|",
 ]
-for by, name in (("aspect", "bz/bx"), ("Ly", "Ly")):
-    for value, fit in critical_betas(table, p.base, by, Criterion(**p.criterion)).items():
-        paper = PAPER_CRITICAL_BETA.get(value, "") if by == "aspect" else ""
-        lines.append(f"| {name} = {value:g} | {fit.text()} | {paper} |")
+scans = [(name, value, fit, PAPER_CRITICAL_BETA.get(value, "") if by == "aspect" else "")
+         for by, name in (("aspect", "bz/bx"), ("Ly", "Ly"))
+         for value, fit in critical_betas(table, p.base, by, Criterion(**p.criterion)).items()]
+lines += [f"| {name} = {value:g} | {fit.text()} | {paper} |" for name, value, fit, paper in scans]
+if not scans:
+    lines += ["| (none: this sweep has no scan of two or more beta >= 0 at the base point) | | |"]
 lines += [
     "",
     "## Every grid point",
