@@ -54,14 +54,16 @@ def _log_likelihood(beta, captured, seeds, beta_c, log_width, offset):
 def fit_critical_beta(beta, captured, seeds, level: float = 0.5, confidence: float = 0.95,
                       grid_points: int = 801) -> CriticalBeta:
     """beta_c with its profile-likelihood interval from per-beta counts (captured of seeds)."""
+    if not 0.0 < level < 1.0 or not 0.0 < confidence < 1.0:
+        raise ValueError(f"level = {level}, confidence = {confidence}: both must lie in (0, 1)")
     beta, captured, seeds = (np.asarray(a, dtype=float) for a in (beta, captured, seeds))
+    if np.any(captured < 0) or np.any(captured > seeds):
+        raise ValueError(f"captured = {captured}, seeds = {seeds}: need 0 <= captured <= seeds")
     keep = seeds > 0
     beta, captured, seeds = beta[keep], captured[keep], seeds[keep]
     nan = float("nan")
     if np.unique(beta).size < 2:
         return CriticalBeta(nan, nan, nan, int(np.unique(beta).size), int(seeds.sum()))
-    if not 0.0 < level < 1.0 or not 0.0 < confidence < 1.0:
-        raise ValueError(f"level = {level}, confidence = {confidence}: both must lie in (0, 1)")
     offset = special.logit(level)
     span = float(np.ptp(beta))
     gaps = np.diff(np.unique(beta))

@@ -187,6 +187,10 @@ def test_critical_beta_interval_covers_the_truth_at_its_confidence():
     coverage = np.mean([f.contains(3.6) for f in fits])
     assert 0.95 - 4 * np.sqrt(0.05 * 0.95 / 150) < coverage
     assert np.mean([f.estimate for f in fits]) == pytest.approx(3.6, abs=0.05)
+    with pytest.raises(ValueError, match="level = 1.5"):
+        fit_critical_beta(beta, np.zeros(beta.size), np.full(beta.size, 10), level=1.5)
+    with pytest.raises(ValueError, match="need 0 <= captured <= seeds"):
+        fit_critical_beta([1, 2], [3, 0], [2, 2])
 
 
 def test_paper_comparison_reads_the_table_at_the_base_point():
