@@ -1,18 +1,19 @@
 # The run length of the pair scene: do the default sweep's pushers (beta = -4) separate after
 # tU0/sigma = 3, as the paper's do? The default sweep stops at 3 (paper: 6) and finds 2 of 3
 # pusher pairs still together. Pushers and pullers (beta = 4) in the default 6 bz box, run to
-# tU0/sigma = 6, 5 seeds each (the fewest the fixed-point verdicts can decide with).
+# tU0/sigma = 6, 8 seeds each: enough for the verdict to say no when 1 pair of 8 stays together
+# (the Wilson interval of 1/8 ends at 0.47; of 1/5 at 0.62).
 #   python -m snakemake --cores 2 --configfile config/run_length.yaml
 # Outputs go to results/run_length/; the runs are new (duration is part of a run's name). The
-# dry run (-n --cores 2) prints 0.75 core-hours, about 22 min on 2 cores (3 seeds took 7.7 min
-# on 2026-12-15).
+# dry run (-n --cores 2) prints 1.2 core-hours, about 36 min on 2 cores from no runs (5 seeds took
+# 12.5 min on 2026-12-18).
 name: run length (reduced pair scene)
 reduced: >
   Reduced pair scene: bx = 2, bz = 4 (paper 3, 6), Lx = Lz = 6 bz (paper 15 bz), Ly = 5 (paper 7),
-  run to tU0/sigma = 6 (as the paper), 5 seeds (as the paper), pullers and pushers (beta = 4, -4)
+  run to tU0/sigma = 6 (as the paper), 8 seeds (paper >= 5), pullers and pushers (beta = 4, -4)
   at theta0 = 3pi/8 only; 28 800 fluid particles per run (paper 567 000).
 scene_template: config/scenes/pair_slit.yaml
-seeds: 5
+seeds: 8
 engine:
   threads: 1                      # two one-thread runs at a time on 2 cores
   cost_ns_per_particle_step: 160  # as config/config.yaml
