@@ -1,0 +1,44 @@
+# The paper's bz/bx = 2 beta scan on one 2-core machine overnight: the paper's bodies (bx = 3,
+# bz = 6), slit Ly = 7 and run length tU0/sigma = 6, in a box of Lx = Lz = 8 bz (the smallest
+# the box-size study trusts for <cos theta> within 0.02; the paper's is 15 bz), beta from -4
+# to 5 around the critical 3.7, 5 seeds (config/paper_local.yaml: all the paper's studies).
+#   python -m snakemake -n --cores 2 --configfile config/paper_local_beta_scan.yaml   # its cost
+#   python -m snakemake --cores 2 --configfile config/paper_local_beta_scan.yaml
+name: paper beta scan (local, 8 bz box)
+reduced: >
+  The paper's bodies, slit and run length in a box of Lx = Lz = 8 bz instead of 15 bz
+  (docs/speed_accuracy.md: <cos theta> within 0.02 of the 15 bz box for the reduced pullers).
+scene_template: config/scenes/pair_slit.yaml
+outputs: results/paper_local_beta_scan
+seeds: 5
+engine:
+  threads: 1                      # two one-thread runs at a time on 2 cores
+  cost_ns_per_particle_step: 130  # as config/config.yaml: two one-thread runs at a time, the slower of the VMs measured
+  parallel_efficiency: 0.8
+  checkpoint_every: 20000
+sampling:
+  samples_per_time_unit: 20
+base:
+  aspect: 2
+  bx: 3
+  beta: 4
+  B1: 0.05
+  Ly: 7
+  walls: slit
+  wall_potential: true
+  L_factor: 8
+  theta0_over_pi: 0.375
+  dcm_over_bz: 3
+  duration: 6
+studies:
+  critical_beta:
+    description: The beta scan of bz/bx = 2 around the paper's critical beta 3.7 (Figs. 10-11), with pushers and neutral squirmers (Fig. 7)
+    product:
+      beta: [-4, 0, 2, 3, 3.25, 3.5, 3.75, 4, 5]
+fixed_points:
+  late_fraction: 0.34
+  capture_distance_over_bx: 0.5
+  min_captured_fraction: 0.5
+  min_seeds: 5
+  drift_margin_cos_theta: 0.05
+  drift_margin_over_bx: 0.1
