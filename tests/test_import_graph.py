@@ -1,0 +1,46 @@
+"""The layers import downwards only: the engine knows nothing of the analysis or the
+workflow, and the analysis nothing of Snakemake (checked on the sources' syntax trees, so
+imports inside functions count too)."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def imported_packages(source: str, package: str) -> set[str]:
+    """Top-level names of every module `source` imports; a relative import is `package`'s."""
+    names = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            names |= {alias.name.split(".")[0] for alias in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            names.add(package if node.level else node.module.split(".")[0])
+    return names
+
+
+def sources(package: str) -> list[Path]:
+    return sorted((REPO / package).rglob("*.py"))
+
+
+def _forbidden(path: Path, names: set[str]) -> set[str]:
+    return imported_packages(path.read_text(), path.relative_to(REPO).parts[0]) & names
+
+
+@pytest.mark.parametrize("path", sources("engine"), ids=lambda p: str(p.relative_to(REPO)))
+def test_the_engine_imports_neither_the_analysis_nor_the_workflow(path):
+    forbidden = _forbidden(path, {"analysis", "workflow", "snakemake", "matplotlib", "benchmarks"})
+    assert not forbidden, f"{path.relative_to(REPO)} imports {sorted(forbidden)}"
+
+
+@pytest.mark.parametrize("path", sources("analysis"), ids=lambda p: str(p.relative_to(REPO)))
+def test_the_analysis_does_not_import_snakemake_or_the_workflow(path):
+    forbidden = _forbidden(path, {"workflow", "snakemake", "benchmarks"})
+    assert not forbidden, f"{path.relative_to(REPO)} imports {sorted(forbidden)}"
+
+
+def test_the_check_sees_imports_inside_functions_and_relative_ones():
+    source = "import numpy as np\ndef f():\n    from analysis.theory import swim_speed\n    from . import rng\n"
+    assert imported_packages(source, "engine") == {"numpy", "analysis", "engine"}
