@@ -29,6 +29,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from engine import scene as scene_module  # noqa: E402
+from engine import scene_checks  # noqa: E402
 from engine.coupling import MAX_BODIES  # noqa: E402
 from engine.scene import SceneError, scene_from_dict  # noqa: E402
 
@@ -88,7 +89,7 @@ def every_pair(scene) -> list[tuple[int, int]]:
     """The check of every pair (what the candidates replace)."""
     bodies = scene.bodies
     return [(i, j) for i in range(len(bodies)) for j in range(i + 1, len(bodies))
-            if scene_module._contact_function(scene, bodies[i], bodies[j]) < 1.0]
+            if scene_checks._contact_function(scene, bodies[i], bodies[j]) < 1.0]
 
 
 def main() -> None:
@@ -98,7 +99,7 @@ def main() -> None:
     warnings.simplefilter("error", scene_module.MPCWarning)  # the scenes must not warn
     print(f"python {platform.python_version()}, {platform.machine()}, {platform.node()}")
 
-    data = lattice_scene(scene_module._TREE_FROM_BODIES)
+    data = lattice_scene(scene_checks._TREE_FROM_BODIES)
     start = time.perf_counter()
     scene_from_dict(data)  # the first call with this many bodies imports scipy.spatial
     print(f"first call ({len(data['bodies'])} bodies, imports scipy.spatial): {time.perf_counter() - start:.3f} s")
@@ -121,13 +122,13 @@ def main() -> None:
     data = dense_spheroids(1000)
     seconds, scene = best_of(args.repeat, lambda: scene_from_dict(data))
     print(f"\nscene_from_dict, {len(scene.bodies)} densely packed spheroids (valid): {seconds:.3f} s, "
-          f"{len(scene_module._candidate_pairs(scene))} candidate pairs")
+          f"{len(scene_checks._candidate_pairs(scene))} candidate pairs")
 
     print("\noverlap search alone (candidates + exact check), dilute spheres:")
     print(f"{'bodies':>8} {'seconds':>9}")
     for n in (MAX_BODIES, 10_000, 100_000):
         scene = scene_past_the_cap(n)
-        seconds, problems = best_of(args.repeat, lambda: scene_module._overlap_problems(scene))
+        seconds, problems = best_of(args.repeat, lambda: scene_checks._overlap_problems(scene))
         assert problems == []
         print(f"{n:>8} {seconds:>9.3f}")
 

@@ -1,6 +1,6 @@
 """Run output: one CF-style netCDF file per run, written atomically and reproducibly.
 
-The file holds the sampled time series and, as global attributes, the scene (``Scene.attrs()``,
+The file holds the sampled time series and, as global attributes, the scene (`scene_attrs`,
 including the full normalised YAML) and the engine's provenance. The first sample is the
 initial state at t = 0; each later one ends a sampling interval. Values a t = 0 sample cannot
 have (a mean over the interval before it, the temperature measured in a collision) are
@@ -40,6 +40,7 @@ __all__ = [
     "write_run",
     "read_run",
     "scene_of_run",
+    "scene_attrs",
 ]
 
 # The MPC unit of each quantity, in words. Every number in a run file is a multiple of its
@@ -214,6 +215,40 @@ def _body_variables(scene: Scene) -> dict[str, xr.Variable]:
     return out
 
 
+def scene_attrs(scene: Scene) -> dict[str, Any]:
+    """A scene as flat, netCDF-safe global attributes of its run file (str, int, float, 1-D
+    numeric arrays).
+
+    Booleans become 0/1 (netCDF has no boolean attribute). The bodies' parameters are not
+    attributes but variables on the `body` dimension (engine.io.BODY_VARIABLES).
+    ``scene_yaml`` holds the full normalised scene, so a run can be re-created from its
+    output file.
+    """
+    f = scene.fluid
+    return {
+        "box": np.array(scene.box, dtype=np.int64),
+        "walls": scene.walls,
+        "fluid_density": float(f.density),
+        "fluid_collision": f.collision,
+        "fluid_angle": float(f.angle),
+        "fluid_dt": float(f.dt),
+        "fluid_kT": float(f.kT),
+        "fluid_thermostat": f.thermostat,
+        "fluid_force": np.array(f.force, dtype=float),
+        # amplitude 0 and mode 0 when there is no Kolmogorov forcing (the keys are always there)
+        "fluid_kolmogorov_amplitude": float(f.kolmogorov.amplitude) if f.kolmogorov else 0.0,
+        "fluid_kolmogorov_mode": int(f.kolmogorov.mode) if f.kolmogorov else 0,
+        "run_steps": int(scene.run.steps),
+        "run_seed": int(scene.run.seed),
+        "run_sample_every": int(scene.run.sample_every),
+        "n_bodies": len(scene.bodies),
+        "steric_safety_distance": float(scene.steric.safety_distance),
+        "steric_walls": int(scene.steric.walls),
+        "scene_sha256": scene.fingerprint(),
+        "scene_yaml": scene.to_yaml(),
+    }
+
+
 def _netcdf_attr(key: str, value) -> Any:
     """str, int, float or a 1-D numeric array; booleans become 0/1."""
     if isinstance(value, (bool, np.bool_)):
@@ -262,7 +297,7 @@ def _dataset(scene, arrays, engine_version, git_revision, source_hash, extra_att
     }
     if source_hash:
         attrs["engine_source_hash"] = str(source_hash)
-    attrs |= scene.attrs()
+    attrs |= scene_attrs(scene)
     for key, value in (extra_attrs or {}).items():
         if key in attrs:
             raise ValueError(f"extra_attrs[{key!r}] would override a scene or provenance attribute")

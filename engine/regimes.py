@@ -1,7 +1,8 @@
 """Known-bad regimes: the scenes a method handles poorly, and the warnings that say why.
 
 Each check takes a validated Scene and returns messages that name the offending number;
-`engine.scene` issues them as MPCWarning before any work starts. Thresholds come from
+`engine.scene_loading` issues them (with `scene_warnings`, at the end of this file) as
+MPCWarning before any work starts. Thresholds come from
 measurements (docs/stability.md, benchmarks/stability_*.py), not from taste; each is covered
 by a test just below and just above it (tests/test_regimes.py).
 
@@ -12,6 +13,8 @@ analysis package. Units: MPC units, m = a = 1.
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 
 # Surface Mach number max|u_sq|/c above which the measured swim speed of a neutral spherical
@@ -134,7 +137,7 @@ def _schmidt_number(scene) -> list[str]:
     # Ripoll et al., PRE 72, 016701 (2005)), hydrodynamic interactions are not established
     # before the particles carrying them have moved away.
     if scene.fluid.mean_free_path > 1.0:
-        return []  # scene.py already warns about the mean free path, the stronger cause
+        return []  # scene_warnings already warns about the mean free path, the stronger cause
     sc = schmidt_number(scene.fluid)
     if sc < SCHMIDT_MIN:
         rough = " (rough estimate for srd+a)" if scene.fluid.collision == "srd+a" else ""
@@ -188,3 +191,98 @@ def _periodic_box_slows_swimmers(scene) -> list[str]:
             f"of the largest swimmer (bz = {bz:g}): its swimming speed is low, measured 5.6 % below U0 "
             "(Eq. 29) in a cube of 4.125 bz and 2.7 % in one of 6 bz (backflow and periodic images; "
             "docs/speed_accuracy.md)"]
+
+
+# --------------------------------------------------------------------------------------------
+# Warnings: rough estimates, only to tell the user that a scene is outside the paper's regime.
+# The analysis package has the real theory; these private helpers must not be used for physics.
+# --------------------------------------------------------------------------------------------
+
+_SRDA_DENSITY_MIN = 3.0
+_REYNOLDS_MAX = 0.5
+_BX_MIN_CELLS = 3.0
+# Ratio of the paper's SRD+a viscosity (17.8) to the plain-SRD formula (41.17) at the paper's
+# parameters (density 10, 130 degrees, h = 0.02). SRD+a has no verified closed form; scaling the
+# SRD formula by this ratio elsewhere is a rough estimate, used only to decide on a warning.
+_SRDA_OVER_SRD_VISCOSITY = 17.8 / 41.17
+
+
+def _rough_viscosity(fluid) -> float:
+    eta = srd_viscosity(fluid)
+    return eta * _SRDA_OVER_SRD_VISCOSITY if fluid.collision == "srd+a" else eta
+
+
+def _swim_speed_per_B1(e: float) -> float:
+    """Keller-Wu U0/B1 = tau0 (tau0 - (tau0^2 - 1) coth^-1 tau0), tau0 = 1/e.
+
+    The closed form cancels catastrophically as e -> 0; below e = 0.3 use the series
+    U0/B1 = sum_k 2 e^(2k-2)/(4k^2 - 1) (-> 2/3 for a sphere; 40 terms reach 1e-16 there).
+    """
+    if e < 0.3:
+        return sum(2.0 * e ** (2 * k - 2) / (4 * k * k - 1) for k in range(1, 40))
+    if e >= 1.0:
+        return 1.0
+    tau0 = 1.0 / e
+    return tau0 * (tau0 - (tau0**2 - 1.0) * math.atanh(e))  # coth^-1(1/e) = atanh(e)
+
+
+def _reynolds(scene, body) -> float:
+    """Re = rho U0 bz / eta with rho = density (m = 1) and the rough viscosity."""
+    u0 = abs(body.B1) * _swim_speed_per_B1(body.eccentricity)
+    return scene.fluid.density * u0 * body.bz / _rough_viscosity(scene.fluid)
+
+
+def scene_warnings(scene) -> list[str]:
+    """Every warning of a validated scene: the rough-estimate ones below, then regime_warnings."""
+    fluid = scene.fluid
+    out = []
+    if fluid.collision == "srd+a" and fluid.density < _SRDA_DENSITY_MIN:
+        out.append(
+            f"fluid.density = {fluid.density} < {_SRDA_DENSITY_MIN:g} with collision srd+a: "
+            "angular-momentum correction ill-conditioned: cell inertia tensors near singular "
+            "(many cells hold one to three particles)"
+        )
+    if fluid.mean_free_path > 1.0:
+        out.append(
+            f"mean free path dt*sqrt(kT) = {fluid.mean_free_path:.3g} > 1 cell: particles cross "
+            "several cells per step, so collisions no longer exchange momentum locally and walls "
+            "and bodies are crossed within a single step"
+        )
+    if any(fluid.force):
+        if not scene.has_walls:
+            out.append(
+                f"fluid.force = {list(fluid.force)} with walls: none: nothing balances the force, "
+                "so the whole fluid accelerates without bound"
+            )
+        if fluid.thermostat == "none":
+            out.append(
+                f"fluid.force = {list(fluid.force)} with thermostat none: viscous heating raises "
+                "the temperature throughout the run"
+            )
+    if fluid.kolmogorov is not None and fluid.thermostat == "none":
+        out.append(
+            f"fluid.kolmogorov = {json.dumps(dataclasses.asdict(fluid.kolmogorov))} with thermostat none: "
+            "viscous heating raises the temperature throughout the run"
+        )
+    if scene.has_bodies and fluid.thermostat == "none":
+        out.append(
+            f"thermostat none with {len(scene.bodies)} bodies: the body coupling (bounce-back, ghost "
+            "particles, squirming) feeds energy into the fluid, which heats up without a thermostat"
+        )
+    if scene.has_bodies and scene.has_walls and not scene.steric.walls:
+        out.append("walls: slit with steric.walls: false: nothing keeps the bodies from entering the walls")
+    for i, body in enumerate(scene.bodies):
+        if body.bx < _BX_MIN_CELLS:
+            out.append(
+                f"bodies[{i}].bx = {body.bx} < {_BX_MIN_CELLS:g} cells: the body is resolved by too "
+                "few cells (equipartition and friction errors grow; the paper uses bx >= 2-4)"
+            )
+        if body.is_squirmer:
+            re_number = _reynolds(scene, body)
+            if re_number > _REYNOLDS_MAX:
+                out.append(
+                    f"bodies[{i}]: Reynolds number rho U0 bz / eta = {re_number:.3g} > {_REYNOLDS_MAX:g} "
+                    "(rough estimate of eta): inertia is no longer negligible, the squirmer leaves the "
+                    "Stokes regime of the theory (the paper keeps Re <~ 0.1)"
+                )
+    return out + regime_warnings(scene)

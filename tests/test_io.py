@@ -137,7 +137,7 @@ def test_global_attributes_provenance_and_scene(tmp_path):
     assert a["Conventions"] == "CF-1.10" and a["title"]
     assert a["source"] == "squirmer-mpc engine 0.1.0" and a["engine_version"] == "0.1.0"
     assert a["git_revision"] == "abc1234"
-    for key, value in SLIT_PAIR.attrs().items():
+    for key, value in io.scene_attrs(SLIT_PAIR).items():
         assert np.array_equal(a[key], value), key
     assert (a["threads"], a["note"], a["flag"]) == (2, "test", 1)
     assert "python -m engine run" in a["history"] and not any("date" in k.lower() for k in a)

@@ -28,6 +28,7 @@ from analysis.viscosity import (
     kolmogorov_viscosity,
     shear_mode_relaxation_time,
 )
+from engine.io import scene_attrs
 from engine.runner import Runner
 from engine.scene import SceneError, scene_from_dict
 from engine.simulation import Simulation
@@ -57,7 +58,7 @@ class TestScene:
         assert plain.fluid.kolmogorov is None and empty == plain
         # scenes without the key keep their normalised form, hence their fingerprints
         assert "kolmogorov" not in plain.to_dict()["fluid"]
-        assert plain.attrs()["fluid_kolmogorov_amplitude"] == 0.0 and plain.attrs()["fluid_kolmogorov_mode"] == 0
+        assert scene_attrs(plain)["fluid_kolmogorov_amplitude"] == 0.0 and scene_attrs(plain)["fluid_kolmogorov_mode"] == 0
 
     def test_round_trip_and_attributes(self):
         import yaml
@@ -66,7 +67,7 @@ class TestScene:
         assert s.to_dict()["fluid"]["kolmogorov"] == {"amplitude": 0.01, "mode": 2}
         assert scene_from_dict(yaml.safe_load(s.to_yaml())) == s
         assert s.fingerprint() != kolmogorov_scene(fluid={"kolmogorov": {"amplitude": 0.01, "mode": 1}}).fingerprint()
-        attrs = s.attrs()
+        attrs = scene_attrs(s)
         assert attrs["fluid_kolmogorov_amplitude"] == 0.01 and attrs["fluid_kolmogorov_mode"] == 2
 
     def test_may_be_combined_with_a_constant_force(self):

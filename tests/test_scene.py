@@ -14,7 +14,9 @@ import numpy as np
 import pytest
 import yaml
 
+from engine import regimes, scene_checks, scene_loading
 from engine import scene as scene_module
+from engine.io import scene_attrs
 from engine.scene import MPCWarning, SceneError, load_scene, scene_from_dict, scene_schema
 
 REPO = Path(__file__).resolve().parents[1]
@@ -117,8 +119,8 @@ def test_normalising_twice_changes_no_bit():
     rng = np.random.default_rng(7)
     for _ in range(2000):
         v = rng.standard_normal(3) * 10 ** rng.uniform(-8, 8)
-        once = scene_module._unit_vector(v)
-        assert scene_module._unit_vector(once) == once
+        once = scene_loading._unit_vector(v)
+        assert scene_loading._unit_vector(once) == once
         assert abs(np.linalg.norm(once) - 1.0) <= 4e-16
 
 
@@ -196,7 +198,7 @@ def test_fingerprint_is_stable_and_sees_every_change():
 
 def test_attrs_are_netcdf_safe_and_complete():
     s = quiet(PAPER_PAIR)
-    attrs = s.attrs()
+    attrs = scene_attrs(s)
     for key, value in attrs.items():
         ok = isinstance(value, (str, int, float)) and not isinstance(value, bool)
         ok = ok or (isinstance(value, np.ndarray) and value.ndim == 1 and value.dtype.kind in "if")
@@ -210,8 +212,8 @@ def test_attrs_are_netcdf_safe_and_complete():
 
 
 def test_attrs_without_bodies_keep_the_keys():
-    assert quiet(MINIMAL).attrs().keys() == quiet(PAPER_PAIR).attrs().keys()
-    assert quiet(MINIMAL).attrs()["n_bodies"] == 0
+    assert scene_attrs(quiet(MINIMAL)).keys() == scene_attrs(quiet(PAPER_PAIR)).keys()
+    assert scene_attrs(quiet(MINIMAL))["n_bodies"] == 0
 
 
 # ------------------------------------------------------------------ errors name the key and value
@@ -431,7 +433,7 @@ def random_bodies(n, box, rng):
             position[rng.integers(3)] = 0.0
         bodies.append(scene_module.Body(bz=bz, bx=bz * rng.uniform(0.3, 1.0), B1=0.0, beta=0.0,
                                         position=tuple(float(x) for x in position),
-                                        orientation=scene_module._unit_vector(axis)))
+                                        orientation=scene_loading._unit_vector(axis)))
     return tuple(bodies)
 
 
@@ -440,7 +442,7 @@ def random_bodies(n, box, rng):
 def test_candidate_pairs_give_the_verdicts_of_every_pair(walls, steric_walls, tree, monkeypatch):
     """The candidates are exactly the pairs within bz_i + bz_j + 2 dv (minimum image where
     bodies see images), and the overlaps found are those of the check of every pair."""
-    monkeypatch.setattr(scene_module, "_TREE_FROM_BODIES", 2 if tree else 10**9)
+    monkeypatch.setattr(scene_checks, "_TREE_FROM_BODIES", 2 if tree else 10**9)
     rng = np.random.default_rng(3)
     box = np.array([40, 16, 40])
     base = quiet(with_changes(MINIMAL, box=box.tolist(), walls=walls, **{"steric.walls": steric_walls}))
@@ -457,12 +459,12 @@ def test_candidate_pairs_give_the_verdicts_of_every_pair(walls, steric_walls, tr
     near = [(i, j) for i, j in zip(*np.nonzero(np.triu(within, 1)))]
     overlapping = []
     for i, j in near:
-        contact = scene_module._contact_function(scene, bodies[i], bodies[j])
+        contact = scene_checks._contact_function(scene, bodies[i], bodies[j])
         if contact < 1.0:
             overlapping.append(f"bodies[{i}] and bodies[{j}] overlap: Perram-Wertheim contact function "
                                f"max F = {contact:.6g} < 1")
-    assert scene_module._candidate_pairs(scene).tolist() == [[int(i), int(j)] for i, j in near]
-    found = scene_module._overlap_problems(scene)
+    assert scene_checks._candidate_pairs(scene).tolist() == [[int(i), int(j)] for i, j in near]
+    found = scene_checks._overlap_problems(scene)
     assert [m.split(" for the steric")[0] for m in found] == overlapping
     assert 20 < len(overlapping) < len(near)  # some overlaps, and near pairs that are apart
 
@@ -640,7 +642,7 @@ def test_alias_bound_admits_the_largest_valid_scene():
     largest = quiet(with_changes(PAPER_PAIR, **{"fluid.kolmogorov": {"amplitude": 0.01}, "walls": "none",
                                                 "box": [90, 40, 90]})).to_dict()
     largest["bodies"] = largest["bodies"][:1] * scene_schema()["properties"]["bodies"]["maxItems"]
-    assert values(largest) <= scene_module._max_yaml_values()
+    assert values(largest) <= scene_loading._max_yaml_values()
 
 
 def test_non_utf8_scene_file_names_the_file(tmp_path):
@@ -715,9 +717,9 @@ def test_plain_srd_viscosity_matches_the_quoted_values():
     def fluid(density, dt):
         return quiet(with_changes(MINIMAL, **{"fluid.density": density, "fluid.dt": dt})).fluid
 
-    assert scene_module.srd_viscosity(fluid(10, 0.02)) == pytest.approx(41.17, abs=0.005)
-    assert scene_module.srd_viscosity(fluid(5, 0.1)) == pytest.approx(3.96, abs=0.005)
-    assert scene_module._rough_viscosity(fluid(10, 0.02)) == pytest.approx(17.8, abs=0.005)
+    assert regimes.srd_viscosity(fluid(10, 0.02)) == pytest.approx(41.17, abs=0.005)
+    assert regimes.srd_viscosity(fluid(5, 0.1)) == pytest.approx(3.96, abs=0.005)
+    assert regimes._rough_viscosity(fluid(10, 0.02)) == pytest.approx(17.8, abs=0.005)
 
 
 @pytest.mark.parametrize("e", [0.0, 1e-8, 1e-3, 0.1, 0.2999, 0.3, 0.5, 0.866, 0.99, 0.999999])
@@ -728,14 +730,14 @@ def test_keller_wu_swim_speed_against_high_precision(e):
         with mpmath.workdps(60):
             tau0 = 1 / mpmath.mpf(e)
             exact = tau0 * (tau0 - (tau0**2 - 1) * mpmath.acoth(tau0))
-    assert scene_module._swim_speed_per_B1(e) == pytest.approx(float(exact), rel=1e-12)
+    assert regimes._swim_speed_per_B1(e) == pytest.approx(float(exact), rel=1e-12)
 
 
 def test_keller_wu_limits():
-    assert scene_module._swim_speed_per_B1(0.0) == 2 / 3
-    assert scene_module._swim_speed_per_B1(1.0) == 1.0
+    assert regimes._swim_speed_per_B1(0.0) == 2 / 3
+    assert regimes._swim_speed_per_B1(1.0) == 1.0
     # the paper's bz = 6, bx = 3 squirmer with B1 = 0.05: U0 = 0.0413 (Eq. 29; docs/theory.md, Pe ~ 60)
-    assert 0.05 * scene_module._swim_speed_per_B1(math.sqrt(27) / 6) == pytest.approx(0.0413218, rel=1e-6)
+    assert 0.05 * regimes._swim_speed_per_B1(math.sqrt(27) / 6) == pytest.approx(0.0413218, rel=1e-6)
 
 
 # ------------------------------------------------------------------ the example scenes
@@ -778,7 +780,7 @@ def test_schema_defaults_match_the_docs():
     sections = {"": (), "fluid.": ("fluid",), "run.": ("run",), "steric.": ("steric",), "bodies[i].": ("body",)}
     checked = 0
     for prefix, where in sections.items():
-        properties = scene_module._defaults(*where)
+        properties = scene_loading._defaults(*where)
         for key, default in properties.items():
             if isinstance(default, dict) or (prefix == "" and key == "bodies"):
                 continue  # whole sections
