@@ -40,7 +40,7 @@ from engine.rigid_body import rotation_matrix
 # 17.8; an independent Kolmogorov-flow measurement gave 17.59 ± 0.09 (docs/theory.md).
 PAPER_VISCOSITY = 17.8
 PAPER_VISCOSITY_ERROR = 0.3
-# This engine's own value there, 18.49 ± 0.09 (Poiseuille, six runs; docs/validation_fluid.md):
+# This engine's own value there, 18.49 ± 0.09 (Poiseuille, six runs; docs/records/validation_fluid.md):
 # the theory "with the viscosity the engine measures".
 ENGINE_VISCOSITY = 18.49
 

@@ -1,6 +1,6 @@
 """What each resolution choice costs and what it buys: the pure part of the speed–accuracy study.
 
-The workflow target `speed_accuracy` (workflow/rules/speed_accuracy.smk, docs/speed_accuracy.md)
+The workflow target `speed_accuracy` (workflow/rules/speed_accuracy.smk, docs/records/speed_accuracy.md)
 runs one engine job per *setting* (a point of a grid of resolution knobs) and measures, per job,
 an observable against its theory and the job's cost. This module holds everything that does not
 run the engine:
@@ -113,7 +113,7 @@ def poiseuille_sizing(*, eta_prior, density, ly, volume, dt, v_max, target_error
     The steady peak is v_max = ρ g Ly²/(8η), so g = 8 η v_max/(ρ Ly²). The noise of the
     curvature is dominated by the slowest shear mode (variance 2kT/(ρV) of v_max, relaxation
     time τ₁ = ρ Ly²/(π² η)): after an analysed length T the relative error of η is about
-    noise_factor · sqrt(4 kT τ₁/(ρ V T)) / v_max (docs/validation_fluid.md, "Sizing": measured
+    noise_factor · sqrt(4 kT τ₁/(ρ V T)) / v_max (docs/records/validation_fluid.md, "Sizing": measured
     errors were 10–40 % above the bare estimate, hence noise_factor), and never less than
     MIN_ANALYSED_RELAXATION_TIMES τ₁ (ten blocks of two τ₁ for the block error). The run adds the
     transient the analysis discards (`discard_relaxation_times` τ₁).
@@ -161,7 +161,7 @@ def equipartition_sizing(*, dt, target_error, steps_per_correlation=40, discard_
     """Steps of a passive run that measure ⟨Ω²⟩I/kT to `target_error`.
 
     The square of a Gaussian variable has relative variance 2; the angular velocity relaxes in
-    I/ξ_r ≈ 10–40 steps (docs/validation_bodies.md), so a run of n steps holds about
+    I/ξ_r ≈ 10–40 steps (docs/records/validation_bodies.md), so a run of n steps holds about
     n/(2 · steps_per_correlation) independent samples.
     """
     dt = _positive(dt, "dt")

@@ -1,7 +1,7 @@
 """Where a method breaks: the dimensionless numbers of a regime and the threshold fits.
 
 The sweeps `benchmarks/stability_*.py` measure an error against a control parameter; these
-pure functions turn the measurements into a threshold (docs/stability.md). The engine's
+pure functions turn the measurements into a threshold (docs/records/stability.md). The engine's
 warnings (engine/regimes.py) repeat the few formulas they need: the engine does not import
 the analysis package.
 

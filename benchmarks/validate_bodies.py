@@ -1,5 +1,5 @@
 """Long validations of the engine's spheroids against theory; prints the numbers of
-docs/validation_bodies.md and keeps the raw samples in results/validation_bodies/.
+docs/records/validation_bodies.md and keeps the raw samples in results/validation_bodies/.
 
     python benchmarks/validate_bodies.py equipartition --bx 2 --box 24 --steps 20000
     python benchmarks/validate_bodies.py orientation --bz 2 --bx 1 --box 12 --steps 100000
@@ -277,7 +277,7 @@ def report_combined(names):
 
 def viscosity_of(info):
     """The viscosity the theory takes for a run: the engine's measured SRD+a value, or plain
-    SRD's formula (which this engine meets within 1.4 %, docs/validation_fluid.md)."""
+    SRD's formula (which this engine meets within 1.4 %, docs/records/validation_fluid.md)."""
     return srd_viscosity(10, 130, 0.02) if info.get("collision", "srd+a") == "srd" else bv.ENGINE_VISCOSITY
 
 

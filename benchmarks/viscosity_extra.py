@@ -1,4 +1,4 @@
-"""Extra Poiseuille runs behind docs/validation_fluid.md: the wall slip's dependence on the
+"""Extra Poiseuille runs behind docs/records/validation_fluid.md: the wall slip's dependence on the
 slit width and on the mean free path, and SRD+a's viscosity in a wider slit and with another seed.
 
     python benchmarks/viscosity_extra.py [CASE ...] [--out DIR] [--threads N]

@@ -1,4 +1,4 @@
-"""The particles' kinetic temperature against the thermostat's cell estimator (docs/validation_fluid.md).
+"""The particles' kinetic temperature against the thermostat's cell estimator (docs/records/validation_fluid.md).
 
     python benchmarks/viscosity_kinetic_temperature.py [--snapshots 1000]
 

@@ -9,7 +9,7 @@ amplitude u ≈ 0.05 (0.1 in the linearity check). Two heights, Ly = 16 and 32, 
 wavenumber dependence of η. Each case prints η ± its block-averaging error and the references
 (docs/theory.md): the SRD formula 41.17 and an independent Kolmogorov measurement 40.3 ± 0.2
 for SRD; for SRD+a the independent Kolmogorov 17.59 ± 0.09, the paper's 17.8 and this engine's
-Poiseuille value 18.49 ± 0.09 (docs/validation_fluid.md). With --out, each run is written to
+Poiseuille value 18.49 ± 0.09 (docs/records/validation_fluid.md). With --out, each run is written to
 DIR/NAME.nc (re-analyse with ``kolmogorov_viscosity(engine.io.read_run(path))``).
 
 Run lengths: the noise of u is the thermal fluctuation of the forced mode, variance 2kT/(ρV)

@@ -20,7 +20,7 @@ maximum and the slip length b = v_wall / |v'(wall)|. It also shows the opposite 
 
 Result (M = 24): slip length b = 0.259, 0.246, 0.237 a for Ly = 6, 10, 20, i.e. a wall
 velocity of 14.7 %, 9.0 %, 4.5 % of v_max; the viscosity from the parabola's curvature is
-0.9 %, 0.3 %, 0.05 % off. The engine measures b ≈ 0.2 a (docs/validation_fluid.md).
+0.9 %, 0.3 %, 0.05 % off. The engine measures b ≈ 0.2 a (docs/records/validation_fluid.md).
 """
 
 import sys

@@ -8,7 +8,7 @@ scene_template: config/scenes/pair_slit.yaml
 seeds: 5
 engine:
   threads: 8
-  cost_ns_per_particle_step: 125  # CPU time of one engine thread on this scene, measured 2026-12-14 on the loaded 2-core VM (docs/performance.md)
+  cost_ns_per_particle_step: 125  # CPU time of one engine thread on this scene, measured 2026-12-14 on the loaded 2-core VM (docs/records/performance.md)
   parallel_efficiency: 0.8
   checkpoint_every: 20000
 sampling:

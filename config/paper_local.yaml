@@ -1,7 +1,7 @@
 # The paper's geometry on one 2-core machine (issue: "the paper's geometry overnight"): the
 # paper's bodies (bx = 3; bz = 6, 9, 12), slit Ly = 7, runs to tU0/sigma = 6 and the paper's
 # studies (config/paper.yaml), in the smallest box the box-size study trusts for <cos theta>
-# within 0.02, Lx = Lz = 8 bz (docs/speed_accuracy.md), instead of the paper's 15 bz.
+# within 0.02, Lx = Lz = 8 bz (docs/records/speed_accuracy.md), instead of the paper's 15 bz.
 #   python -m snakemake -n --cores 2 --configfile config/paper_local.yaml    # its cost first
 # Two one-thread runs at a time, as the default sweep. Its dry run prints the core-hours and
 # the wall time on the --cores given: 260 runs, 427 core-hours, about 8.9 days on 2 cores at
@@ -10,7 +10,7 @@
 name: paper (local, 8 bz box)
 reduced: >
   The paper's bodies, slit and run length in a box of Lx = Lz = 8 bz instead of 15 bz
-  (docs/speed_accuracy.md: <cos theta> within 0.02 of the 15 bz box for the reduced pullers).
+  (docs/records/speed_accuracy.md: <cos theta> within 0.02 of the 15 bz box for the reduced pullers).
 scene_template: config/scenes/pair_slit.yaml
 outputs: results/paper_local
 seeds: 5

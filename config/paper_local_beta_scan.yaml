@@ -7,7 +7,7 @@
 name: paper beta scan (local, 8 bz box)
 reduced: >
   The paper's bodies, slit and run length in a box of Lx = Lz = 8 bz instead of 15 bz
-  (docs/speed_accuracy.md: <cos theta> within 0.02 of the 15 bz box for the reduced pullers).
+  (docs/records/speed_accuracy.md: <cos theta> within 0.02 of the 15 bz box for the reduced pullers).
 scene_template: config/scenes/pair_slit.yaml
 outputs: results/paper_local_beta_scan
 seeds: 5

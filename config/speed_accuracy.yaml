@@ -1,4 +1,4 @@
-# The speed-accuracy study (docs/speed_accuracy.md): one engine job per setting, each measuring an
+# The speed-accuracy study (docs/records/speed_accuracy.md): one engine job per setting, each measuring an
 # observable against theory and its own cost.
 #   python -m snakemake --cores 2 speed_accuracy          the quick grid -> results/speed_accuracy/
 #   python -m snakemake --cores 2 speed_accuracy_medium   the large grid's fluid, bodies at 3 % -> results/speed_accuracy/medium/
@@ -55,7 +55,7 @@ grids:
       density: 10
       collision: srd+a
       dt: 0.02
-      eta_prior: 18.5           # SRD+a at density 10, 130 deg, dt 0.02 (docs/validation_fluid.md)
+      eta_prior: 18.5           # SRD+a at density 10, 130 deg, dt 0.02 (docs/records/validation_fluid.md)
       target_error: 0.08        # of U0
       discard_time: 20
       seed: 1

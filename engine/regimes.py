@@ -3,7 +3,7 @@
 Each check takes a validated Scene and returns messages that name the offending number;
 `engine.scene_loading` issues them (with `scene_warnings`, at the end of this file) as
 MPCWarning before any work starts. Thresholds come from
-measurements (docs/stability.md, benchmarks/stability_*.py), not from taste; each is covered
+measurements (docs/records/stability.md, benchmarks/stability_*.py), not from taste; each is covered
 by a test just below and just above it (tests/test_regimes.py).
 
 The few formulas needed here (sound speed, squirming speed, plain-SRD transport
@@ -36,7 +36,7 @@ SRDA_SCHMIDT_FACTOR = 0.43
 THEORY_ONE_MINUS_E_MIN = 3.4e-7
 # Side of a periodic box, in bz of its largest swimmer, below which the swimmer's lab-frame
 # speed is more than a few per cent below Eq. 29: measured 5.6 ± 1.0 % low at L = 4.125 bz for
-# every bx from 2 to 6, and 2.7 ± 1.8 % low at 6 bz (bz/bx = 2, SRD+a; docs/speed_accuracy.md,
+# every bx from 2 to 6, and 2.7 ± 1.8 % low at 6 bz (bz/bx = 2, SRD+a; docs/records/speed_accuracy.md,
 # medium and swim_box grids). Part is the backflow of a box that conserves momentum (the
 # body's volume fraction V/L³, 1.5 % at 4.125 bz), the rest the periodic images.
 SWIMMER_BOX_MIN_OVER_BZ = 6.0
@@ -91,7 +91,7 @@ def max_surface_speed(body) -> float:
 def _surface_mach_number(scene) -> list[str]:
     # The MPC fluid is compressible: its density responds to pressure with c^2 = 5kT/3. The
     # theory is incompressible Stokes flow; the measured swim speed stays within 5 % of its
-    # low-speed value up to MACH_MAX and then rises (docs/stability.md, "Mach number").
+    # low-speed value up to MACH_MAX and then rises (docs/records/stability.md, "Mach number").
     out = []
     c = sound_speed(scene.fluid.kT)
     for i, body in enumerate(scene.bodies):
@@ -102,7 +102,7 @@ def _surface_mach_number(scene) -> list[str]:
                     f"bodies[{i}]: surface Mach number max|u_sq| / sqrt(5kT/3) = {mach:.3g} > {MACH_MAX:g}: "
                     "the squirming surface moves faster than the fluid can relax its density "
                     "(compressible), so the swim speed exceeds the incompressible theory by more "
-                    "than 5 % (measured for a neutral sphere, docs/stability.md)")
+                    "than 5 % (measured for a neutral sphere, docs/records/stability.md)")
     return out
 
 
@@ -144,7 +144,7 @@ def _schmidt_number(scene) -> list[str]:
         return [f"fluid: Schmidt number eta/(rho D) = {sc:.3g}{rough} < {SCHMIDT_MIN:g} (dt = {scene.fluid.dt}, "
                 f"density = {scene.fluid.density}, angle = {scene.fluid.angle}): momentum diffuses hardly "
                 "faster than the particles, the fluid is gas-like rather than liquid-like and "
-                "hydrodynamic interactions are weak; use a smaller dt (docs/stability.md)"]
+                "hydrodynamic interactions are weak; use a smaller dt (docs/records/stability.md)"]
     return []
 
 
@@ -159,7 +159,7 @@ def one_minus_eccentricity(body) -> float:
 
 def _needle_theory_accuracy(scene) -> list[str]:
     # Near the surface of a needle the theory's reduced functions need 1 − w with w ≈ e², and
-    # rounding w costs a relative eps/(1 − e) there (docs/stability.md, "Theory near e -> 0, 1").
+    # rounding w costs a relative eps/(1 − e) there (docs/records/stability.md, "Theory near e -> 0, 1").
     out = []
     for i, body in enumerate(scene.bodies):
         one_minus_e = one_minus_eccentricity(body)
@@ -168,7 +168,7 @@ def _needle_theory_accuracy(scene) -> list[str]:
                 f"bodies[{i}]: 1 - e = {one_minus_e:.3g} < {THEORY_ONE_MINUS_E_MIN:g} (bz/bx = {body.bz / body.bx:.4g}): "
                 "the analytic flow field of analysis.theory (Eq. 26) is accurate only to "
                 f"~{3.4e-17 / one_minus_e:.1g} relative for so slender a needle (rounding near the "
-                "surface, docs/stability.md)")
+                "surface, docs/records/stability.md)")
     return out
 
 
@@ -190,7 +190,7 @@ def _periodic_box_slows_swimmers(scene) -> list[str]:
     return [f"periodic box of (volume)^(1/3) = {side:.4g} = {side / bz:.3g} bz < {SWIMMER_BOX_MIN_OVER_BZ:g} bz "
             f"of the largest swimmer (bz = {bz:g}): its swimming speed is low, measured 5.6 % below U0 "
             "(Eq. 29) in a cube of 4.125 bz and 2.7 % in one of 6 bz (backflow and periodic images; "
-            "docs/speed_accuracy.md)"]
+            "docs/records/speed_accuracy.md)"]
 
 
 # --------------------------------------------------------------------------------------------

@@ -5,7 +5,7 @@ sine fit on synthetic profiles (exact bin averages, noise of known size, an expo
 transient); bad input; a short smoke run of the engine.
 
 Slow tests (``python -m pytest -m slow tests/test_kolmogorov.py``): η of plain SRD and of
-SRD+a at the paper's parameters (density 10, 130°, dt 0.02). Numbers: docs/validation_fluid.md.
+SRD+a at the paper's parameters (density 10, 130°, dt 0.02). Numbers: docs/records/validation_fluid.md.
 
 Sizing a run (MPC units, m = a = kT = 1). The fit projects the profile onto sin(k y), so its
 noise is the thermal fluctuation of that one shear mode: variance 2kT/(ρV) per sample,
@@ -324,7 +324,7 @@ def test_smoke_kolmogorov(smoke_run, tmp_path):
 # of the module docstring: SRD τ_k = 1.6, 0.6 % in 90 000 steps; SRD+a τ_k = 3.6, 0.8 % in
 # 110 000 steps. benchmarks/viscosity_kolmogorov.py has the longer runs and Ly = 32.
 SLOW = {"srd": (0.031742, 90_000), "srd+a": (0.013879, 110_000)}
-POISEUILLE_SRD_A = 18.49  # ± 0.09, this engine's slit runs (docs/validation_fluid.md)
+POISEUILLE_SRD_A = 18.49  # ± 0.09, this engine's slit runs (docs/records/validation_fluid.md)
 INDEPENDENT_KOLMOGOROV = {"srd": 40.3, "srd+a": 17.59}  # docs/theory.md, reference values
 _slow_runs = {}
 

@@ -2,7 +2,7 @@
 
 Fast tests check each measurement on synthetic data with a known answer, and run the
 engine briefly (a small body in a small box) as a smoke test of every measurement.
-The `slow` tests are the physics validations (minutes each; docs/validation_bodies.md):
+The `slow` tests are the physics validations (minutes each; docs/records/validation_bodies.md):
 
     python -m pytest tests/test_squirmer_validation.py -q -m slow
 """

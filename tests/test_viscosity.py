@@ -6,7 +6,7 @@ run of the engine, and the thermostat in a driven slit.
 
 Slow tests (``python -m pytest -m slow tests/test_viscosity.py``): η of plain SRD at three
 parameter sets against the Kikuchi/Tüzel formula, η of SRD+a against the paper's 17.8,
-the no-slip condition, and the temperature. Numbers and run times: docs/validation_fluid.md.
+the no-slip condition, and the temperature. Numbers and run times: docs/records/validation_fluid.md.
 
 Choosing a run (all in MPC units, m = a = kT = 1). The profile's noise is dominated by the
 slowest shear mode of the slit, sin(π y/Ly): its amplitude has variance 2kT/(ρV) (V the box
@@ -360,7 +360,7 @@ def test_srd_viscosity_matches_kikuchi_tuzel(name):
 @pytest.mark.xfail(strict=False, reason=(
     "the engine's SRD+a is 3.9 % more viscous than the paper's 17.8: 18.49 ± 0.09 from six runs "
     "(Ly = 10 and 20, two seeds, two engine revisions); single runs land at +2.9 ... +5.7 %. "
-    "docs/validation_fluid.md"))
+    "docs/records/validation_fluid.md"))
 def test_srd_a_viscosity_matches_paper():
     """17.8 is the paper's number (an independent Kolmogorov measurement: 17.59 ± 0.09; a
     mean-field estimate: 18.5)."""
@@ -374,7 +374,7 @@ def test_srd_a_viscosity_matches_paper():
 
 # The walls slip: bounce-back plus zero-mean ghosts has a slip length b = v_wall / |v'(wall)| of a
 # fraction of a cell (HOOMD-blue's slit shows the same). Measured by this engine for each case
-# (seed 11, 2026-12-17, docs/validation_fluid.md): (b, its standard error), in cells.
+# (seed 11, 2026-12-17, docs/records/validation_fluid.md): (b, its standard error), in cells.
 SLIP_LENGTH = {
     "srd_n10_a130_dt0.02": (0.217, 0.010),
     "srd_n5_a130_dt0.1": (0.149, 0.015),

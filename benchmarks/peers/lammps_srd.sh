@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # LAMMPS `fix srd` on the engine's "components: SRD" case (64^3 cells, density 10, plain SRD,
-# random grid shift, no thermostat), for docs/performance.md's comparison with a peer.
+# random grid shift, no thermostat), for docs/records/performance.md's comparison with a peer.
 #
 #   bash benchmarks/peers/lammps_srd.sh [SIDE=64] [STEPS=50]
 #

@@ -4,7 +4,7 @@
 # SRD+a at the paper's parameters (eta ~ 18.4): A = 0.0139 gives an amplitude of ~0.05 (Mach
 # 0.04); the shear mode relaxes in tau_k = rho / (eta k^2) ~ 3.5 time units (180 steps), so the
 # run's 6000 time units average ~1700 relaxation times: about 0.6 % statistical error on eta
-# (docs/validation_fluid.md, "Kolmogorov flow").
+# (docs/records/validation_fluid.md, "Kolmogorov flow").
 box: [16, 16, 16]
 walls: none
 fluid:

@@ -1,4 +1,4 @@
-# The speed-accuracy study: what each resolution choice costs and what it buys (docs/speed_accuracy.md).
+# The speed-accuracy study: what each resolution choice costs and what it buys (docs/records/speed_accuracy.md).
 #   python -m snakemake --cores 2 speed_accuracy          quick grid  -> results/speed_accuracy/
 #   python -m snakemake --cores 2 speed_accuracy_large    large grid  -> results/speed_accuracy/large/
 #   python -m snakemake --cores 2 speed_accuracy --config speed_accuracy_config=FILE   another grids file

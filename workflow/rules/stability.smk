@@ -1,4 +1,4 @@
-# The stability map (docs/stability.md): where each method breaks, as figures with captions.
+# The stability map (docs/records/stability.md): where each method breaks, as figures with captions.
 #   python -m snakemake --cores 1 stability                 cheap scripts + figures from stored CSVs
 #   python -m snakemake --cores 1 stability --config stability_full=true --forcerun stability_mach_sweep \
 #       stability_timestep_sweep stability_thermostat_sweep    the long sweeps too (~20 min)

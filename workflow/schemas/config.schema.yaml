@@ -159,7 +159,7 @@ properties:
   speed_accuracy_config:
     description: >
       The grids file of the speed-accuracy study (targets speed_accuracy, speed_accuracy_<grid>;
-      docs/speed_accuracy.md), relative to the repository or absolute; its own schema is
+      docs/records/speed_accuracy.md), relative to the repository or absolute; its own schema is
       workflow/schemas/speed_accuracy.schema.yaml. Another file:
       --config speed_accuracy_config=FILE. The sweep's targets do not read it.
     type: string
@@ -167,7 +167,7 @@ properties:
     default: config/speed_accuracy.yaml
   stability_full:
     description: >
-      Whether the stability target (docs/stability.md) reruns its long Mach, time-step and
+      Whether the stability target (docs/records/stability.md) reruns its long Mach, time-step and
       thermostat sweeps (~20 min) into results/stability/ instead of redrawing their figures from
       the stored CSVs in results/reference/stability/ (or from a rerun's CSVs already in
       results/stability/): --config stability_full=true. The sweep's targets do not read it.

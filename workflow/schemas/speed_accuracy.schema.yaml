@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 title: Speed-accuracy study (config/speed_accuracy.yaml)
 description: >
   Grids of resolution knobs; every point is one engine job that measures an observable against
-  theory and its own cost (docs/speed_accuracy.md). MPC units. Runs are sized from target
+  theory and its own cost (docs/records/speed_accuracy.md). MPC units. Runs are sized from target
   statistical errors by analysis.speed_accuracy.
 type: object
 additionalProperties: false
