@@ -1,6 +1,7 @@
-"""The layers import downwards only: the engine knows nothing of the analysis or the
-workflow, and the analysis nothing of Snakemake (checked on the sources' syntax trees, so
-imports inside functions count too)."""
+"""The layers import downwards only: the engine knows nothing of the workflow and of the
+analysis beyond its formulas (analysis.theory, which a warning may share), and the analysis
+nothing of Snakemake (checked on the sources' syntax trees, so imports inside functions count
+too)."""
 
 import ast
 from pathlib import Path
@@ -10,15 +11,20 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 
 
-def imported_packages(source: str, package: str) -> set[str]:
-    """Top-level names of every module `source` imports; a relative import is `package`'s."""
+def imported_modules(source: str, package: str) -> set[str]:
+    """Dotted names of every module `source` imports; a relative import is `package`'s."""
     names = set()
     for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.Import):
-            names |= {alias.name.split(".")[0] for alias in node.names}
+            names |= {alias.name for alias in node.names}
         elif isinstance(node, ast.ImportFrom):
-            names.add(package if node.level else node.module.split(".")[0])
+            names.add(package if node.level else node.module)
     return names
+
+
+def imported_packages(source: str, package: str) -> set[str]:
+    """Top-level names of every module `source` imports."""
+    return {name.split(".")[0] for name in imported_modules(source, package)}
 
 
 def sources(package: str) -> list[Path]:
@@ -30,9 +36,11 @@ def _forbidden(path: Path, names: set[str]) -> set[str]:
 
 
 @pytest.mark.parametrize("path", sources("engine"), ids=lambda p: str(p.relative_to(REPO)))
-def test_the_engine_imports_neither_the_analysis_nor_the_workflow(path):
-    forbidden = _forbidden(path, {"analysis", "workflow", "snakemake", "matplotlib", "benchmarks"})
-    assert not forbidden, f"{path.relative_to(REPO)} imports {sorted(forbidden)}"
+def test_the_engine_imports_neither_the_workflow_nor_the_analysis_beyond_its_formulas(path):
+    forbidden = _forbidden(path, {"workflow", "snakemake", "matplotlib", "benchmarks"})
+    analysis = {name for name in imported_modules(path.read_text(), "engine")
+                if name.split(".")[0] == "analysis" and not name.startswith("analysis.theory")}
+    assert not forbidden | analysis, f"{path.relative_to(REPO)} imports {sorted(forbidden | analysis)}"
 
 
 @pytest.mark.parametrize("path", sources("analysis"), ids=lambda p: str(p.relative_to(REPO)))
@@ -44,3 +52,4 @@ def test_the_analysis_does_not_import_snakemake_or_the_workflow(path):
 def test_the_check_sees_imports_inside_functions_and_relative_ones():
     source = "import numpy as np\ndef f():\n    from analysis.theory import swim_speed\n    from . import rng\n"
     assert imported_packages(source, "engine") == {"numpy", "analysis", "engine"}
+    assert imported_modules(source, "engine") == {"numpy", "analysis.theory", "engine"}
