@@ -1,9 +1,9 @@
 """Where a method breaks: the dimensionless numbers of a regime and the threshold fits.
 
 The sweeps `benchmarks/stability_*.py` measure an error against a control parameter; these
-pure functions turn the measurements into a threshold (docs/records/stability.md). The engine's
-warnings (engine/regimes.py) repeat the few formulas they need: the engine does not import
-the analysis package.
+pure functions turn the measurements into a threshold (docs/records/stability.md). The
+formulas (sound speed, surface speed, transport coefficients) are analysis.theory's, shared
+with the engine's warnings (engine/regimes.py).
 
 Units: MPC units, m = a = kT = 1 unless passed.
 """
@@ -14,31 +14,11 @@ import math
 
 import numpy as np
 
+from analysis.theory import max_surface_speed, sound_speed  # noqa: F401  (re-exported: one copy of each)
+
 
 class StabilityInputError(ValueError):
     """Unusable input to a threshold fit; the message names the parameter and its value."""
-
-
-def sound_speed(kT=1.0, mass=1.0):
-    """Adiabatic sound speed of the MPC ideal gas, c = sqrt(γ kT/m) with γ = 5/3."""
-    if not kT > 0 or not mass > 0:
-        raise StabilityInputError(f"kT = {kT} and mass = {mass} must be > 0")
-    return math.sqrt(5.0 * kT / (3.0 * mass))
-
-
-def max_surface_speed(bz, bx, B1, beta):
-    """max over the surface of |u_sq| = |B1 (1 + β ζ)| (ρ/bx²)/n_m (Eq. 12; engine/squirmer.py).
-
-    On the surface ζ = z/bz, ρ = bx sqrt(1 − ζ²), n_m = sqrt((z/bz²)² + (ρ/bx²)²);
-    the maximum is taken on a fine grid of ζ (the speed is smooth in ζ).
-    """
-    if not (bz >= bx > 0):
-        raise StabilityInputError(f"semi-axes bz = {bz}, bx = {bx}: need bz >= bx > 0")
-    zeta = np.linspace(-1.0, 1.0, 4001)
-    rho = bx * np.sqrt(1.0 - zeta**2)
-    z = bz * zeta
-    normal = np.sqrt((z / bz**2) ** 2 + (rho / bx**2) ** 2)
-    return float(np.max(np.abs(B1 * (1.0 + beta * zeta)) * (rho / bx**2) / normal))
 
 
 def surface_mach_number(bz, bx, B1, beta, kT=1.0, mass=1.0):

@@ -6,9 +6,10 @@ MPCWarning before any work starts. Thresholds come from
 measurements (docs/records/stability.md, benchmarks/stability_*.py), not from taste; each is covered
 by a test just below and just above it (tests/test_regimes.py).
 
-The few formulas needed here (sound speed, squirming speed, plain-SRD transport
-coefficients) are repeated from analysis/ on purpose: the engine does not import the
-analysis package. Units: MPC units, m = a = 1.
+The formulas the checks need (sound speed, surface and swimming speed, plain-SRD transport
+coefficients) are analysis.theory's, the one copy of each, imported on first use (numba
+makes that package slow to import); the engine imports nothing else of the analysis
+(tests/test_import_graph.py). Units: MPC units, m = a = 1.
 """
 
 from __future__ import annotations
@@ -67,25 +68,20 @@ def _plain_srd_with_bodies(scene) -> list[str]:
 # --- Mach number of the squirming surface ------------------------------------------------
 
 
+def _theory():
+    import analysis.theory  # the one copy of each formula (docstring above)
+
+    return analysis.theory
+
+
 def sound_speed(kT: float) -> float:
     """Adiabatic sound speed of the MPC ideal gas, sqrt(5 kT / 3 m), m = 1."""
-    return math.sqrt(5.0 * kT / 3.0)
+    return _theory().sound_speed(kT)
 
 
 def max_surface_speed(body) -> float:
-    """max over the surface of |u_sq| = |B1 (1 + beta zeta)| (rho/bx^2)/n_m (Eq. 12; engine/squirmer.py).
-
-    On the surface zeta = z/bz, rho = bx sqrt(1 - zeta^2), n_m = sqrt((z/bz^2)^2 + (rho/bx^2)^2);
-    sampled on 2001 values of zeta (the speed is smooth; the sampled maximum is within 1e-6).
-    """
-    best = 0.0
-    for i in range(2001):
-        zeta = -1.0 + i / 1000.0
-        rho = body.bx * math.sqrt(max(1.0 - zeta * zeta, 0.0))
-        z = body.bz * zeta
-        normal = math.hypot(z / body.bz**2, rho / body.bx**2)
-        best = max(best, abs(body.B1 * (1.0 + body.beta * zeta)) * (rho / body.bx**2) / normal)
-    return best
+    """max over the surface of |u_sq| (Eq. 12) of a scene's body (analysis.theory)."""
+    return _theory().max_surface_speed(body.bz, body.bx, body.B1, body.beta)
 
 
 def _surface_mach_number(scene) -> list[str]:
@@ -110,19 +106,13 @@ def _surface_mach_number(scene) -> list[str]:
 
 
 def srd_viscosity(fluid) -> float:
-    """Plain-SRD shear viscosity, kinetic + collisional (Kikuchi et al. 2003), m = a = 1."""
-    n, h, alpha = fluid.density, fluid.dt, math.radians(fluid.angle)
-    f = n - 1.0 + math.exp(-n)
-    kinetic = (n * fluid.kT * h / 2.0) * (5.0 * n / (f * (2.0 - math.cos(alpha) - math.cos(2.0 * alpha))) - 1.0)
-    collisional = (1.0 - math.cos(alpha)) * f / (18.0 * h)
-    return kinetic + collisional
+    """Plain-SRD shear viscosity, kinetic + collisional (Kikuchi et al. 2003), of a scene's fluid."""
+    return float(_theory().srd_viscosity(fluid.density, fluid.angle, fluid.dt, fluid.kT))
 
 
 def srd_self_diffusion(fluid) -> float:
-    """Self-diffusion of plain SRD under molecular chaos, (kT h/2)[3n/((1 - cos a) f) - 1]."""
-    n, h, alpha = fluid.density, fluid.dt, math.radians(fluid.angle)
-    f = n - 1.0 + math.exp(-n)
-    return 0.5 * fluid.kT * h * (3.0 * n / ((1.0 - math.cos(alpha)) * f) - 1.0)
+    """Self-diffusion of plain SRD under molecular chaos, of a scene's fluid."""
+    return float(_theory().srd_self_diffusion(fluid.density, fluid.angle, fluid.dt, fluid.kT))
 
 
 def schmidt_number(fluid) -> float:
@@ -212,23 +202,9 @@ def _rough_viscosity(fluid) -> float:
     return eta * _SRDA_OVER_SRD_VISCOSITY if fluid.collision == "srd+a" else eta
 
 
-def _swim_speed_per_B1(e: float) -> float:
-    """Keller-Wu U0/B1 = tau0 (tau0 - (tau0^2 - 1) coth^-1 tau0), tau0 = 1/e.
-
-    The closed form cancels catastrophically as e -> 0; below e = 0.3 use the series
-    U0/B1 = sum_k 2 e^(2k-2)/(4k^2 - 1) (-> 2/3 for a sphere; 40 terms reach 1e-16 there).
-    """
-    if e < 0.3:
-        return sum(2.0 * e ** (2 * k - 2) / (4 * k * k - 1) for k in range(1, 40))
-    if e >= 1.0:
-        return 1.0
-    tau0 = 1.0 / e
-    return tau0 * (tau0 - (tau0**2 - 1.0) * math.atanh(e))  # coth^-1(1/e) = atanh(e)
-
-
 def _reynolds(scene, body) -> float:
     """Re = rho U0 bz / eta with rho = density (m = 1) and the rough viscosity."""
-    u0 = abs(body.B1) * _swim_speed_per_B1(body.eccentricity)
+    u0 = abs(float(_theory().swim_speed(body.bz, body.bx, body.B1)))
     return scene.fluid.density * u0 * body.bz / _rough_viscosity(scene.fluid)
 
 

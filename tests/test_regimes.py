@@ -56,16 +56,6 @@ def test_max_surface_speed_against_closed_forms():
     assert max_surface_speed(body(3, 3, 1.0, 3.0)) == pytest.approx((1 - c * c) ** 0.5 * (1 + 3 * c), rel=1e-6)
 
 
-def test_max_surface_speed_agrees_with_the_analysis_copy():
-    from analysis.stability import max_surface_speed as analysis_speed
-    from engine.regimes import max_surface_speed
-    from engine.scene import Body
-
-    for bz, bx, B1, beta in ((6, 3, 0.05, -4.0), (9, 3, 0.1, 2.0), (4.5, 3, 0.3, 0.5)):
-        b = Body(bz=bz, bx=bx, B1=B1, beta=beta, position=(0, 0, 0), orientation=(0, 0, 1))
-        assert max_surface_speed(b) == pytest.approx(analysis_speed(bz, bx, B1, beta), rel=1e-6)
-
-
 def test_mach_warning_at_its_threshold(squirmer_scene):
     from engine.regimes import MACH_MAX, sound_speed
 

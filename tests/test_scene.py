@@ -723,21 +723,23 @@ def test_plain_srd_viscosity_matches_the_quoted_values():
 
 
 @pytest.mark.parametrize("e", [0.0, 1e-8, 1e-3, 0.1, 0.2999, 0.3, 0.5, 0.866, 0.99, 0.999999])
-def test_keller_wu_swim_speed_against_high_precision(e):
+def test_the_reynolds_warning_uses_keller_wu_to_high_precision(e):
+    """The warning's U0 is analysis.theory's (Eq. 29), against 60 digits of mpmath."""
     if e == 0.0:
         exact = mpmath.mpf(2) / 3
     else:
         with mpmath.workdps(60):
             tau0 = 1 / mpmath.mpf(e)
             exact = tau0 * (tau0 - (tau0**2 - 1) * mpmath.acoth(tau0))
-    assert regimes._swim_speed_per_B1(e) == pytest.approx(float(exact), rel=1e-12)
-
-
-def test_keller_wu_limits():
-    assert regimes._swim_speed_per_B1(0.0) == 2 / 3
-    assert regimes._swim_speed_per_B1(1.0) == 1.0
-    # the paper's bz = 6, bx = 3 squirmer with B1 = 0.05: U0 = 0.0413 (Eq. 29; docs/theory.md, Pe ~ 60)
-    assert 0.05 * regimes._swim_speed_per_B1(math.sqrt(27) / 6) == pytest.approx(0.0413218, rel=1e-6)
+    bz = 6.0
+    bx = bz * math.sqrt(1.0 - e * e)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MPCWarning)  # thin needles warn about their resolution
+        scene = scene_from_dict({"box": [40, 40, 40], "run": {"steps": 10, "sample_every": 10},
+                                 "bodies": [{"bz": bz, "bx": bx, "B1": 0.05, "position": [20, 20, 20]}]})
+    body = scene.bodies[0]
+    expected = scene.fluid.density * abs(body.B1) * float(exact) * bz / regimes._rough_viscosity(scene.fluid)
+    assert regimes._reynolds(scene, body) == pytest.approx(expected, rel=1e-12)
 
 
 # ------------------------------------------------------------------ the example scenes

@@ -7,10 +7,11 @@ SRD fluid with the Reynolds and Péclet numbers (fluid.py). Equations: the paper
 """
 
 from .friction import orientation_correlation, rotational_friction, translational_friction
-from .fluid import peclet_number, reynolds_number, srd_self_diffusion, srd_viscosity
+from .fluid import peclet_number, reynolds_number, sound_speed, srd_self_diffusion, srd_viscosity
 from .squirmer import (
     flow_field,
     force_dipole,
+    max_surface_speed,
     source_doublet,
     stream_function,
     surface_velocity,
@@ -22,10 +23,12 @@ __all__ = [
     "TheoryParameterError",
     "flow_field",
     "force_dipole",
+    "max_surface_speed",
     "orientation_correlation",
     "peclet_number",
     "reynolds_number",
     "rotational_friction",
+    "sound_speed",
     "source_doublet",
     "srd_self_diffusion",
     "srd_viscosity",

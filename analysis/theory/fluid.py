@@ -47,6 +47,13 @@ def srd_self_diffusion(density, angle, dt, kT=1.0, mass=1.0, cell=1.0):
     return 0.5 * kT * dt / mass * (3.0 * per_cell / ((1.0 - np.cos(alpha)) * f) - 1.0)
 
 
+def sound_speed(kT=1.0, mass=1.0):
+    """Adiabatic sound speed of the MPC ideal gas, c = sqrt(γ kT/m) with γ = 5/3."""
+    kT = validation.positive(kT, "kT")
+    mass = validation.positive(mass, "mass")
+    return float(np.sqrt(5.0 * kT / (3.0 * mass)))
+
+
 def reynolds_number(U, bz, eta, density=10.0, mass=1.0):
     """Re = ρ |U| bz / η with mass density ρ = density·mass (the paper's definition)."""
     U = validation.finite(U, "U")

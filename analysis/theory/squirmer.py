@@ -49,6 +49,22 @@ def swim_speed(bz, bx, B1):
     return 2.0 * B1 * reduced_h2(e2)
 
 
+def max_surface_speed(bz, bx, B1, beta):
+    """max over the surface of |u_sq| = |B1 (1 + β ζ)| (ρ/bx²)/n_m (Eq. 12; engine/squirmer.py).
+
+    On the surface ζ = z/bz, ρ = bx sqrt(1 − ζ²), n_m = sqrt((z/bz²)² + (ρ/bx²)²); the
+    maximum is taken on 4001 values of ζ (the speed is smooth in ζ; within 1e-6 of the true one).
+    """
+    bz, bx = validation.semi_axes(bz, bx)
+    B1 = validation.finite(B1, "B1")
+    beta = validation.finite(beta, "beta")
+    zeta = np.linspace(-1.0, 1.0, 4001)
+    rho = bx * np.sqrt(1.0 - zeta**2)
+    z = bz * zeta
+    normal = np.sqrt((z / bz**2) ** 2 + (rho / bx**2) ** 2)
+    return float(np.max(np.abs(B1 * (1.0 + beta * zeta)) * (rho / bx**2) / normal))
+
+
 def source_doublet(bz, bx, B1):
     """Source-doublet strength κ = −c α2/6 = (B1/3) c³ τ0 (τ0² − 1) = B1 bz bx²/3 (Eq. 31).
 
