@@ -2,7 +2,8 @@
 
 Two steps, each a Snakemake rule:
 
-1. ``reduce_run(run, run_path)``: one engine run file -> a small observables dataset: the
+1. ``reduce_run(run, point, seed_index, label)``: one engine run file and the grid point the
+   workflow planned for it -> a small observables dataset: the
    alignment cos theta = e1.e2, the surface-to-surface distance d_s and the swimming speed
    e.U of each body in units of U0, against the reduced time tau = t U0/sigma (sigma = 2 bz,
    U0 the analytic swimming speed, Eq. 29), with the grid point as attributes.
@@ -23,7 +24,7 @@ import numpy as np
 import xarray as xr
 
 from engine.atomic import atomic_path
-from analysis.sweep import BOOLEAN_PARAMETERS, GRID_PARAMETERS, parse_run_path, rounded
+from analysis.sweep import BOOLEAN_PARAMETERS, GRID_PARAMETERS, canonical_point, rounded
 from analysis.theory import swim_speed
 
 OBSERVABLES = ("cos_theta", "surface_distance", "swimming_speed")
@@ -43,23 +44,26 @@ class AggregationError(ValueError):
 # 1. One run -> its observables
 
 
-def reduce_run(run: xr.Dataset, run_path: str) -> xr.Dataset:
+def reduce_run(run: xr.Dataset, point: dict, seed_index: int, label: str) -> xr.Dataset:
     """The observables of one engine run (contract layout) on tau = t U0/sigma.
 
-    The time axis starts with the initial state at tau = 0 (the run file's first sample).
-    Raises AggregationError if the run's scene is not the grid point of its path (a run file
-    in the wrong directory) or the file has no t = 0 sample (an older engine's file: rerun it)."""
+    `point` and `seed_index` are the run's grid point and realisation, as the workflow planned
+    them (analysis.sweep); `label` names the run in messages and attributes. The time axis
+    starts with the initial state at tau = 0 (the run file's first sample). Raises
+    AggregationError if the run file's bodies are not those of the point (a run file in the
+    wrong place) or the file has no t = 0 sample (an older engine's file: rerun it)."""
     from analysis import observables
 
-    point, seed_index = parse_run_path(run_path)
+    point = canonical_point(point)
     bz, bx, B1, beta = (float(run[k].values[0]) for k in ("bz", "bx", "B1", "beta"))
     expected = {"bz": rounded(point["aspect"] * point["bx"]), "bx": point["bx"], "B1": point["B1"], "beta": point["beta"]}
     found = {"bz": bz, "bx": bx, "B1": B1, "beta": beta}
     for key in expected:
         if not np.isclose(found[key], expected[key], rtol=1e-9, atol=1e-12):
-            raise AggregationError(f"run {run_path}: the run file has {key} = {found[key]}, its path says {expected[key]}")
+            raise AggregationError(f"run {label}: the run file has {key} = {found[key]}, its grid point says "
+                                   f"{expected[key]}")
     if float(run.time[0]) != 0.0:
-        raise AggregationError(f"run {run_path}: its first sample is at t = {float(run.time[0])}, not the initial "
+        raise AggregationError(f"run {label}: its first sample is at t = {float(run.time[0])}, not the initial "
                                "state at t = 0 (a run file from an older engine): rerun it")
     sigma = 2.0 * bz
     U0 = float(swim_speed(bz, bx, B1))
@@ -75,8 +79,8 @@ def reduce_run(run: xr.Dataset, run_path: str) -> xr.Dataset:
         data[name] = (dims, np.asarray(array.values, dtype=float), OBSERVABLE_ATTRS[name])
     attrs = {name: (int(point[name]) if name in BOOLEAN_PARAMETERS else point[name]) for name in GRID_PARAMETERS}
     attrs |= {
-        "run": run_path,
-        "seed_index": seed_index,
+        "run": label,
+        "seed_index": int(seed_index),
         "engine_seed": int(run.attrs.get("run_seed", -1)),
         "bz": bz,
         "sigma": sigma,

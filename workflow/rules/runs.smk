@@ -51,6 +51,10 @@ rule observables:
         run_file("{run}", "observables.nc"),
     params:
         run="{run}",
+        # the run's grid point and realisation from the sweep table, for the analysis to check
+        # the file against (it reads files, not paths)
+        point=lambda wildcards: sweep.canonical_point({name: SWEEP.at[wildcards.run, name] for name in sweep.GRID_PARAMETERS}),
+        seed_index=lambda wildcards: int(SWEEP.at[wildcards.run, "seed_index"]),
     resources:
         runtime=10,
     script:
