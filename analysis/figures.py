@@ -35,7 +35,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from analysis.fixed_points import PAPER_CRITICAL_BETA, critical_betas, matching_rows  # noqa: E402
+from analysis.fixed_points import PAPER_CRITICAL_BETA, Criterion, critical_betas, matching_rows  # noqa: E402
 from analysis.sweep import GRID_PARAMETERS, canonical_point  # noqa: E402
 
 STYLE = Path(__file__).with_name("style.mplstyle")
@@ -184,7 +184,7 @@ def figure_9(timeseries: xr.Dataset, base: dict):
     return figure
 
 
-def phase_diagram(table: pd.DataFrame, base: dict, y: str):
+def phase_diagram(table: pd.DataFrame, base: dict, y: str, criterion: Criterion = Criterion()):
     """The fixed-point <cos theta> over (beta, y), y = "aspect" (bz/bx) or "Ly_over_bz"."""
     use_style()
     free = ("beta", "aspect") if y == "aspect" else ("beta", "Ly")
@@ -206,7 +206,7 @@ def phase_diagram(table: pd.DataFrame, base: dict, y: str):
     for _, row in found.iterrows():
         ax.annotate(f"{row['cos_theta']:.2f}", (row["beta"], row[y]), xytext=(0, 9), textcoords="offset points", ha="center", fontsize=6.5)
     figure.colorbar(scatter, ax=ax, label=r"fixed-point $\langle\cos\theta\rangle$")
-    _critical_beta_marks(ax, table, base, y, rows)
+    _critical_beta_marks(ax, table, base, y, rows, criterion)
     if y == "aspect":
         for aspect, beta_c in PAPER_CRITICAL_BETA.items():
             if not np.isclose(rows["aspect"], aspect).any():
@@ -229,14 +229,15 @@ def phase_diagram(table: pd.DataFrame, base: dict, y: str):
     return figure
 
 
-def _critical_beta_marks(ax, table, base, y, rows):
+def _critical_beta_marks(ax, table, base, y, rows, criterion):
     """This sweep's critical beta per row of the diagram: the logistic fit's estimate and its
-    95 % interval (analysis.critical_beta), an open side drawn to the edge of the scan."""
+    interval at the criterion's confidence (analysis.critical_beta), an open side drawn to the
+    edge of the scan."""
     by = "aspect" if y == "aspect" else "Ly"
     bz = rows["bz"].iloc[0]
     lo_edge, hi_edge = rows["beta"].min(), rows["beta"].max()
-    label = r"critical $\beta$, this sweep (95 % interval)"
-    for value, fit in critical_betas(table, base, by).items():
+    label = rf"critical $\beta$, this sweep ({100 * criterion.confidence:g} % interval)"
+    for value, fit in critical_betas(table, base, by, criterion).items():
         row = value if y == "aspect" else value / bz
         low, high = max(fit.low, lo_edge), min(fit.high, hi_edge)
         ax.errorbar(fit.estimate, row - 0.12 * _row_step(rows[y]), xerr=[[fit.estimate - low], [high - fit.estimate]],

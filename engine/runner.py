@@ -42,7 +42,7 @@ class Runner:
         sim = self.sim
         initial = {"time": 0.0, "temperature": np.nan, "momentum": sim.momentum(),
                    # a mean over the interval before t = 0: there is none
-                   "velocity_profile": np.full_like(sim.take_velocity_profile(), np.nan)}
+                   "velocity_profile": np.full((self.scene.box[1], 3), np.nan)}
         if sim.bodies is not None:
             initial |= sim.bodies.sample()
         return initial

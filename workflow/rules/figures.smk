@@ -38,6 +38,7 @@ for _figure in FIGURES:
             figure=_figure,
             base=config["base"],
             sweep=config["name"],
+            criterion=config["fixed_points"],
         script:
             "../scripts/figures.py"
 

@@ -6,9 +6,11 @@ import pandas as pd
 
 from analysis import figures
 from analysis.aggregate import open_timeseries
+from analysis.fixed_points import Criterion
 
 name = snakemake.params.figure  # noqa: F821 - set by Snakemake
 base = snakemake.params.base  # noqa: F821
+criterion = Criterion(**snakemake.params.criterion)  # noqa: F821 - the critical beta's level and confidence
 timeseries = open_timeseries(snakemake.input.timeseries)  # noqa: F821
 table = pd.read_csv(snakemake.input.fixed_points)  # noqa: F821
 
@@ -17,9 +19,9 @@ if name == "fig7_squirmer_types":
 elif name == "fig9_initial_angle":
     figure = figures.figure_9(timeseries, base)
 elif name == "phase_beta_aspect":
-    figure = figures.phase_diagram(table, base, y="aspect")
+    figure = figures.phase_diagram(table, base, y="aspect", criterion=criterion)
 elif name == "phase_beta_slit_width":
-    figure = figures.phase_diagram(table, base, y="Ly_over_bz")
+    figure = figures.phase_diagram(table, base, y="Ly_over_bz", criterion=criterion)
 elif name == "walls_vs_periodic":
     figure = figures.comparison(timeseries, base, "walls", "none", ("walls", "periodic y"))
 elif name == "spheres_vs_spheroids":

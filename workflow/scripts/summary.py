@@ -9,6 +9,7 @@ from analysis.sweep import GRID_PARAMETERS
 
 p = snakemake.params  # noqa: F821 - set by Snakemake
 table = pd.read_csv(snakemake.input.fixed_points)  # noqa: F821
+fixed_point_criterion = Criterion(**p.criterion)  # the config's, with the defaults it omits
 
 lines = [f"# Two squirmers in a slit: {p.name}", ""]
 if p.reduced:
@@ -25,10 +26,10 @@ lines += [
     "| quantity | paper | this sweep | agrees |",
     "|---|---|---|---|",
 ]
-for row in paper_comparison(table, p.base, Criterion(**p.criterion)):
+for row in paper_comparison(table, p.base, fixed_point_criterion):
     lines.append(f"| {row.quantity} | {row.paper} | {row.reproduced} | {row.agrees} |")
 
-criterion = asdict(Criterion(**p.criterion))  # the config's, with the defaults it omits
+criterion = asdict(fixed_point_criterion)
 lines += [
     "",
     "Fixed-point criterion (docs/pipeline.md): late window = last "
@@ -51,7 +52,7 @@ lines += [
 ]
 scans = [(name, value, fit, PAPER_CRITICAL_BETA.get(value, "") if by == "aspect" else "")
          for by, name in (("aspect", "bz/bx"), ("Ly", "Ly"))
-         for value, fit in critical_betas(table, p.base, by, Criterion(**p.criterion)).items()]
+         for value, fit in critical_betas(table, p.base, by, fixed_point_criterion).items()]
 lines += [f"| {name} = {value:g} | {fit.text()} | {paper} |" for name, value, fit, paper in scans]
 if not scans:
     lines += ["| (none: this sweep has no scan of two or more beta >= 0 at the base point) | | |"]
