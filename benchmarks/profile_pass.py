@@ -28,6 +28,7 @@ from engine.cell_sums import NSUMS
 from engine.collision import NRULE, block_rules
 from engine.scene import scene_from_dict
 from engine.simulation import Simulation
+from engine.walls import ghost_scratch
 
 SUMS, GHOSTS, RULES, COLLIDE, FLY = 1, 2, 3, 4, 5
 
@@ -39,6 +40,7 @@ def _pass(p, cell_start, done, near, counts, geom, fluid, step, shift, next_shif
     sums = np.zeros(NSUMS * B)
     rules = np.zeros(NRULE * B)
     redo = np.zeros(B, dtype=np.uint32)
+    ghosts = ghost_scratch(B)
     for ch in range(profile.shape[0]):
         lo, hi = fluid_pass.chunk_cells(ch, geom.ncells)
         for c_lo in range(lo, hi, B):
@@ -47,7 +49,7 @@ def _pass(p, cell_start, done, near, counts, geom, fluid, step, shift, next_shif
                                   fluid.angular, sums, profile[ch])
             if upto >= GHOSTS and geom.walls:
                 fluid_pass.block_wall_ghosts(cell_start, done, c_lo, nc, geom, shift[1], fluid, step,
-                                             wall_exp, sums)
+                                             wall_exp, sums, ghosts)
             if upto >= RULES:
                 block_rules(sums, rules, redo, nc, B, c_lo, step, fluid)
             if upto >= COLLIDE:

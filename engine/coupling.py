@@ -215,8 +215,7 @@ def _collide_body_cell(k, c, p, cell_start, geom, fluid, step, s0, s1, s2,
         add_particle(sums, 0, 1, p[i, 0] - k0, p[i, 1] - k1, p[i, 2] - k2, p[i, 3], p[i, 4], p[i, 5])
     iy = cell_layer(c, geom)
     if is_cut_layer(iy, geom):
-        e = wall_exp[0] if iy == 0 else wall_exp[1]
-        add_wall_ghosts(sums, 0, 1, c, iy, s1, geom, fluid.density, fluid.kT, seed, step, e)
+        add_wall_ghosts(sums, 0, 1, c, iy, s1, geom, fluid.density, fluid.kT, seed, step, wall_exp)
     ng = 0
     for b in range(nb):
         e0 = nearest(k0 + 0.5 - pack[b, P_C + 0], geom.lx, True)

@@ -34,7 +34,7 @@ from .cell_sums import N, NSUMS, U, UU, UV, V, V2
 from .collision import NO_COLLISION, NRULE, R_E2, R_KAPPA, block_rules, cell_rule, collided
 from .coupling import bounce_off_bodies
 from .geometry import cell_of, is_cut_layer, wrap_into
-from .walls import add_wall_ghosts, bounce_back
+from .walls import add_block_wall_ghosts, bounce_back, ghost_scratch
 
 CELLS_PER_BLOCK = 128  # cells whose rules are computed in one vector loop
 BLOCKS_PER_CHUNK = 8  # blocks per fixed work unit: the unit of partial sums and threads
@@ -133,6 +133,7 @@ def _pass_range(t, p, cell_start, done, near_body, counts, geom, fluid, step, sh
     sums = np.empty(NSUMS * B)
     rules = np.empty(NRULE * B)
     redo = np.empty(B, dtype=np.uint32)
+    ghosts = ghost_scratch(B)
     ch_lo, ch_hi = range_chunks(t, nranges, nchunks)
     for ch in range(ch_lo, ch_hi):
         c_chunk_lo, c_chunk_hi = chunk_cells(ch, ncells)
@@ -141,7 +142,7 @@ def _pass_range(t, p, cell_start, done, near_body, counts, geom, fluid, step, sh
             if collide:
                 block_sums(p, cell_start, done, c_lo, nc, geom, s0, s1, s2, angular, sums, profile[ch])
                 if geom.walls:
-                    block_wall_ghosts(cell_start, done, c_lo, nc, geom, s1, fluid, step, wall_exp, sums)
+                    block_wall_ghosts(cell_start, done, c_lo, nc, geom, s1, fluid, step, wall_exp, sums, ghosts)
                 block_rules(sums, rules, redo, nc, B, c_lo, step, fluid)
             block_collide_fly(p, cell_start, near_body, counts[t], c_lo, nc, geom, fluid, shift, next_shift,
                               pack, transfer, ch, sums, rules, heat[ch], momentum[ch], collide, stream, sample)
@@ -309,13 +310,16 @@ def block_sums(p, cell_start, done, c_lo, nc, geom, s0, s1, s2, angular, sums, p
 
 
 @njit(cache=True)
-def block_wall_ghosts(cell_start, done, c_lo, nc, geom, s1, fluid, step, wall_exp, sums):
+def block_wall_ghosts(cell_start, done, c_lo, nc, geom, s1, fluid, step, wall_exp, sums, scratch):
     """Add the wall ghosts of the block's cut cells that hold fluid to their sums."""
     ix, iy, iz = cell_indices(c_lo, geom)
+    ncut = 0
     for j in range(nc):
         c = c_lo + j
         if is_cut_layer(iy, geom) and cell_start[c + 1] > cell_start[c] and not done[c]:
-            e = wall_exp[0] if iy == 0 else wall_exp[1]
-            add_wall_ghosts(sums, j, CELLS_PER_BLOCK, c, iy, s1, geom, fluid.density, fluid.kT,
-                            fluid.seed, step, e)
+            scratch.cells[ncut] = c
+            scratch.cols[ncut] = j
+            ncut += 1
         ix, iy, iz = next_cell(ix, iy, iz, geom)
+    add_block_wall_ghosts(sums, CELLS_PER_BLOCK, ncut, s1, geom, fluid.density, fluid.kT, fluid.seed, step,
+                          wall_exp, scratch)

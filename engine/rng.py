@@ -59,11 +59,39 @@ def philox4x32(c0, c1, c2, c3, k0, k1):
     return c0, c1, c2, c3
 
 
+# --- Blocks drawn ahead, in vector loops -----------------------------------------------------
+#
+# A sampler that walks its draws one after another (ghost particles, rejection samplers)
+# waits ~16 ns for each Philox block: its ten rounds are a chain of dependent multiplies.
+# Drawn ahead for many counters at once, in a loop that LLVM vectorises, a block costs
+# ~3 ns. The sampler then reads the same words from the batch: same numbers, same run.
+
+BATCH = 1024  # blocks of one batch; word m of block k lives at words[m * BATCH + k]
+
+
+@njit(cache=True, error_model="numpy")
+def blocks_at(words, seed, purpose, step, index, draw, n):
+    """The blocks at counters (index[k], step, draw[k], 0), k < n <= BATCH, into `words`."""
+    for kk in range(uint64(0), uint64(n)):
+        k = np.int64(kk)
+        r0, r1, r2, r3 = philox4x32(index[k], step, draw[k], 0, seed, purpose)
+        words[k] = r0
+        words[BATCH + k] = r1
+        words[2 * BATCH + k] = r2
+        words[3 * BATCH + k] = r3
+
+
+@njit(cache=True, inline="always")
+def block_words(words, k):
+    """The four words of block k of a batch."""
+    return words[k], words[BATCH + k], words[2 * BATCH + k], words[3 * BATCH + k]
+
+
 _TWO_M53 = 1.0 / 9007199254740992.0  # 2**-53
 
 
 @njit(cache=True, inline="always")
-def _to_unit(a, b):
+def unit_from_words(a, b):
     """Two 32-bit words -> a double in [0, 1) with 53 random bits."""
     return (float(a >> uint32(5)) * 67108864.0 + float(b >> uint32(6))) * _TWO_M53
 
@@ -185,7 +213,7 @@ def box_muller(u1, u2):
 def uniform2(seed, purpose, step, index, draw):
     """Two independent uniform numbers in [0, 1)."""
     r0, r1, r2, r3 = philox4x32(index, step, draw, 0, seed, purpose)
-    return _to_unit(r0, r1), _to_unit(r2, r3)
+    return unit_from_words(r0, r1), unit_from_words(r2, r3)
 
 
 @njit(cache=True, inline="always")
@@ -314,7 +342,11 @@ def gamma_first_try(shape, w0, w2):
 
 @njit(cache=True, inline="always")
 def poisson_from_uniform(u, mean, exp_minus_mean):
-    """Inversion of the Poisson(mean) distribution at the uniform u, given exp(-mean)."""
+    """Inversion of the Poisson(mean) distribution at the uniform u, given exp(-mean).
+
+    Exact for means up to ~700 (beyond, exp(-mean) underflows): the walk stops at 1000, or in
+    the tail once a term falls below 1e-300 (past the mode: below it the terms grow).
+    """
     k = 0
     prob = exp_minus_mean
     cum = exp_minus_mean
@@ -322,9 +354,37 @@ def poisson_from_uniform(u, mean, exp_minus_mean):
         k += 1
         prob *= mean / k
         cum += prob
-        if prob < 1e-300:  # past any double's resolution of the tail
+        if prob < 1e-300 and k > mean:  # past any double's resolution of the tail
             break
     return k
+
+
+POISSON_TABLE = 1001  # entries of a `poisson_from_table` table: counts 0 .. 1000
+
+
+@njit(cache=True, inline="always")
+def poisson_from_table(u, mean, exp_minus_mean, table, offset, filled):
+    """`poisson_from_uniform(u, mean, exp_minus_mean)`, for many u of one mean: the running
+    probabilities and sums of the inversion are kept in table[offset + k] (sums) and
+    table[offset + POISSON_TABLE + k] (probabilities), the first `filled` of them already
+    there, and extended by the same recurrence as needed, so the count is the same.
+    Returns (count, filled)."""
+    cum = offset
+    prob = offset + POISSON_TABLE
+    if filled == 0:
+        table[prob] = exp_minus_mean
+        table[cum] = exp_minus_mean
+        filled = 1
+    k = 0
+    while u > table[cum + k] and k < 1000:
+        k += 1
+        if k == filled:
+            table[prob + k] = table[prob + k - 1] * (mean / k)
+            table[cum + k] = table[cum + k - 1] + table[prob + k]
+            filled += 1
+        if table[prob + k] < 1e-300 and k > mean:
+            break
+    return k, filled
 
 
 @njit(cache=True)

@@ -34,8 +34,9 @@ def _ghost_statistics(geom, density, kT, seed, steps):
                 for ix in range(ncx):
                     c = (iz * ncy + iy) * ncx + ix
                     sums[:] = 0.0
+                    e = math.exp(-density * fraction)
                     walls.add_wall_ghosts(sums, 0, 1, c, iy, shift_y, geom, density, kT, seed, step,
-                                          math.exp(-density * fraction))
+                                          np.array([e, e]))
                     count += sums[0]
                     expected += density * fraction
                     sum_v += sums[1:4]
@@ -108,3 +109,35 @@ def test_particles_stay_between_the_walls():
 def test_force_normal_to_the_walls_is_refused():
     with pytest.raises(ValueError, match="fluid.force"):
         Simulation(make_scene(box=(6, 3, 5), walls="slit", force=[0.0, 0.1, 0.0]))
+
+
+@pytest.mark.parametrize("density", [10.0, 150.0, 900.0])
+def test_batched_wall_ghosts_give_the_sums_of_the_one_at_a_time_path_to_the_last_bit(density):
+    """`add_block_wall_ghosts` (the fluid pass's path: ghosts drawn in vector loops, batches of
+    walls.GHOST_BATCH) against `add_wall_ghosts` cell by cell, on top of nonzero sums. At
+    density 150 a block's ghosts fill several batches; at 900 one cell alone overflows a batch
+    and takes the one-at-a-time path."""
+    geom = make_geometry((16, 4, 8), True)
+    rng_np = np.random.default_rng(5)
+    B = 128
+    e_shift = 0.37
+    wall_exp = np.array([math.exp(-density * wall_fraction(0, e_shift, geom)),
+                         math.exp(-density * wall_fraction(geom.ncy - 1, e_shift, geom))])
+    cut = [c for c in range(geom.ncells) if (c // geom.ncx) % geom.ncy in (0, geom.ncy - 1)]
+    cells = np.array(cut[:100])
+    cols = rng_np.permutation(B)[:len(cells)]
+    start = rng_np.normal(size=NSUMS * B)
+    batched = start.copy()
+    scratch = walls.ghost_scratch(B)
+    scratch.cells[:len(cells)] = cells
+    scratch.cols[:len(cells)] = cols
+    for step in (0, 7):
+        walls.add_block_wall_ghosts(batched, B, len(cells), e_shift, geom, density, 1.3, np.uint32(11), step,
+                                    wall_exp, scratch)
+    one_at_a_time = start.copy()
+    for step in (0, 7):
+        for c, j in zip(cells, cols):
+            walls.add_wall_ghosts(one_at_a_time, j, B, c, (c // geom.ncx) % geom.ncy, e_shift, geom, density,
+                                  1.3, np.uint32(11), step, wall_exp)
+    assert not np.array_equal(one_at_a_time, start)
+    np.testing.assert_array_equal(batched, one_at_a_time)
