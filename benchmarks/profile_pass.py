@@ -41,6 +41,7 @@ def _pass(p, cell_start, done, near, counts, geom, fluid, step, shift, next_shif
     rules = np.zeros(NRULE * B)
     redo = np.zeros(B, dtype=np.uint32)
     ghosts = ghost_scratch(B)
+    next_cells = np.empty(fluid_pass.FLIGHT_BATCH, dtype=np.int64)
     for ch in range(profile.shape[0]):
         lo, hi = fluid_pass.chunk_cells(ch, geom.ncells)
         for c_lo in range(lo, hi, B):
@@ -55,7 +56,7 @@ def _pass(p, cell_start, done, near, counts, geom, fluid, step, shift, next_shif
             if upto >= COLLIDE:
                 fluid_pass.block_collide_fly(p, cell_start, near, counts[0], c_lo, nc, geom, fluid, shift,
                                              next_shift, pack, transfer, ch, sums, rules, heat[ch], momentum[ch],
-                                             True, upto >= FLY, False)
+                                             True, upto >= FLY, False, next_cells)
 
 
 def main():

@@ -2,16 +2,18 @@
 
 Particles are stored in the cell order of the current (shifted) grid as rows
 (x, y, z, vx, vy, vz) of one array, so a cell's particles are the contiguous rows
-cell_start[c] .. cell_start[c + 1] and moving a particle moves one 48-byte row. One pass over fixed blocks of CELLS_PER_BLOCK cells does,
-for each block,
+cell_start[c] .. cell_start[c + 1] and moving a particle moves one 48-byte row. One pass
+over fixed blocks of CELLS_PER_BLOCK cells does, for each block,
 
-1. the cell sums (`cell_sums`), in registers, plus the wall ghosts of cut cells, and the
-   running velocity profile (the particles' velocities after streaming, before colliding);
+1. the cell sums (`cell_sums`), in registers, plus the wall ghosts of cut cells
+   (`walls.add_block_wall_ghosts`), and the running velocity profile (the particles'
+   velocities after streaming, before colliding);
 2. the collision rules of the block's cells (`collision.block_rules`, a vectorised loop);
-3. for each particle: its collision (Eq. 35), its flight for the next step (Eq. 34:
-   r += v h + f h^2/2, v += f h, exact for a constant force), bounce-back from the slit
-   walls and from bodies, the periodic wrap, and its cell in the next step's grid, counted
-   in the histogram of the counting sort (`cells.sort_by_cell` then moves it there).
+3. the collision of each particle (Eq. 35), cell by cell;
+4. the flight of the block's particles for the next step (Eq. 34: r += v h + f h^2/2,
+   v += f h, exact for a constant force), bounce-back from the slit walls and from bodies,
+   the periodic wrap, and the particle's cell in the next step's grid, counted in the
+   histogram of the counting sort (`cells.sort_by_cell` then moves it there).
 
 The flight belongs to the next step: the state between passes is "streamed and binned, not
 yet collided", and a run starts with a flight (`collide=False`). Cells that touch a body are
@@ -38,6 +40,7 @@ from .walls import add_block_wall_ghosts, bounce_back, ghost_scratch
 
 CELLS_PER_BLOCK = 128  # cells whose rules are computed in one vector loop
 BLOCKS_PER_CHUNK = 8  # blocks per fixed work unit: the unit of partial sums and threads
+FLIGHT_BATCH = 4096  # particles flown before their next cells are counted
 
 
 def n_chunks(ncells):
@@ -134,6 +137,7 @@ def _pass_range(t, p, cell_start, done, near_body, counts, geom, fluid, step, sh
     rules = np.empty(NRULE * B)
     redo = np.empty(B, dtype=np.uint32)
     ghosts = ghost_scratch(B)
+    next_cells = np.empty(FLIGHT_BATCH, dtype=np.int64)
     ch_lo, ch_hi = range_chunks(t, nranges, nchunks)
     for ch in range(ch_lo, ch_hi):
         c_chunk_lo, c_chunk_hi = chunk_cells(ch, ncells)
@@ -145,61 +149,85 @@ def _pass_range(t, p, cell_start, done, near_body, counts, geom, fluid, step, sh
                     block_wall_ghosts(cell_start, done, c_lo, nc, geom, s1, fluid, step, wall_exp, sums, ghosts)
                 block_rules(sums, rules, redo, nc, B, c_lo, step, fluid)
             block_collide_fly(p, cell_start, near_body, counts[t], c_lo, nc, geom, fluid, shift, next_shift,
-                              pack, transfer, ch, sums, rules, heat[ch], momentum[ch], collide, stream, sample)
+                              pack, transfer, ch, sums, rules, heat[ch], momentum[ch], collide, stream, sample,
+                              next_cells)
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
 def block_collide_fly(p, cell_start, near_body, counts, c_lo, nc, geom, fluid, shift, next_shift,
-                      pack, transfer, ch, sums, rules, heat, momentum, collide, stream, sample):
+                      pack, transfer, ch, sums, rules, heat, momentum, collide, stream, sample, next_cells):
     """Collide the particles of cells c_lo .. c_lo + nc - 1 by their rules (unless `collide`
-    is False), fly them into the next grid (if `stream`) and count them into its cells."""
+    is False), fly them into the next grid (if `stream`) and count them into its cells.
+
+    Two loops: the collision cell by cell (a cell's rule held in registers), then the flight
+    over the block's particles as one range, their next cells kept in `next_cells` (scratch)
+    and counted after it. Separate, each loop keeps its values in registers (together they
+    did not: 24 against 16 ns per particle, one thread).
+    """
     B = CELLS_PER_BLOCK
     s0, s1, s2 = shift[0], shift[1], shift[2]
+    walls_y = 1.0 if geom.walls else 0.0  # a slit's layer j starts at j - 1 + s_y
+    if collide or sample:
+        ix, iy, iz = cell_indices(c_lo, geom)
+        for j in range(nc):
+            c = c_lo + j
+            start = uint64(cell_start[c])
+            end = uint64(cell_start[c + 1])
+            k0, k1, k2 = ix + s0, iy - walls_y + s1, iz + s2
+            ix, iy, iz = next_cell(ix, iy, iz, geom)
+            kappa = rules[R_KAPPA * B + j] if collide else -1.0
+            if sample and kappa >= 0.0:
+                heat[0] += rules[R_E2 * B + j]
+                heat[1] += 3.0 * (sums[N * B + j] - 1.0)
+            if kappa >= 0.0:
+                rule = cell_rule(rules, j, B, kappa, k0, k1, k2)
+            else:
+                rule = NO_COLLISION
+            m0 = m1 = m2 = 0.0
+            for i in range(start, end):
+                w0, w1, w2 = collided(rule, p[i, 0], p[i, 1], p[i, 2], p[i, 3], p[i, 4], p[i, 5])
+                m0 += w0
+                m1 += w1
+                m2 += w2
+                p[i, 3], p[i, 4], p[i, 5] = w0, w1, w2
+            if sample:
+                momentum[0] += m0
+                momentum[1] += m1
+                momentum[2] += m2
+    if stream:
+        fly_range(p, cell_start[c_lo], cell_start[c_lo + nc], near_body, counts, geom, fluid, next_shift, pack,
+                  transfer, ch, next_cells)
+
+
+@njit(cache=True, fastmath={"contract"}, error_model="numpy")
+def fly_range(p, lo, hi, near_body, counts, geom, fluid, next_shift, pack, transfer, ch, next_cells):
+    """Fly particles lo .. hi - 1 into the next grid (`fly`, bounce-back from bodies) and count
+    them into its cells, next_cells.size at a time."""
     t0, t1, t2 = next_shift[0], next_shift[1], next_shift[2]
     has_bodies = pack.shape[0] > 0
-    walls_y = 1.0 if geom.walls else 0.0  # a slit's layer j starts at j - 1 + s_y
-    ix, iy, iz = cell_indices(c_lo, geom)
-    for j in range(nc):
-        c = c_lo + j
-        start = uint64(cell_start[c])
-        end = uint64(cell_start[c + 1])
-        k0, k1, k2 = ix + s0, iy - walls_y + s1, iz + s2
-        ix, iy, iz = next_cell(ix, iy, iz, geom)
-        kappa = rules[R_KAPPA * B + j] if collide else -1.0
-        if sample and kappa >= 0.0:
-            heat[0] += rules[R_E2 * B + j]
-            heat[1] += 3.0 * (sums[N * B + j] - 1.0)
-        if kappa >= 0.0:
-            rule = cell_rule(rules, j, B, kappa, k0, k1, k2)
-        else:
-            rule = NO_COLLISION
-        m0 = m1 = m2 = 0.0
-        for i in range(start, end):
-            w0, w1, w2 = collided(rule, p[i, 0], p[i, 1], p[i, 2], p[i, 3], p[i, 4], p[i, 5])
-            m0 += w0
-            m1 += w1
-            m2 += w2
-            if stream:
-                x0, x1, x2, w0, w1, w2 = fly(p[i, 0], p[i, 1], p[i, 2], w0, w1, w2, geom, fluid, t0, t1, t2)
-                cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
-                if has_bodies and near_body[cn]:
-                    hit, x0, x1, x2, w0, w1, w2 = bounce_off_bodies(
-                        x0, x1, x2, w0, w1, w2, fluid.dt, geom, pack, transfer, ch)
-                    if hit:
-                        x0 = wrap_into(x0, t0, geom.lx)
-                        x2 = wrap_into(x2, t2, geom.lz)
-                        if geom.walls:
-                            x1 = min(max(x1, 0.0), geom.ly)
-                        else:
-                            x1 = wrap_into(x1, t1, geom.ly)
-                        cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
-                counts[cn] += 1
-                p[i, 0], p[i, 1], p[i, 2] = x0, x1, x2
+    room = next_cells.size
+    for a in range(lo, hi, room):
+        b = min(hi, a + room)
+        for ii in range(uint64(a), uint64(b)):
+            i = np.int64(ii)
+            x0, x1, x2, w0, w1, w2 = fly(p[i, 0], p[i, 1], p[i, 2], p[i, 3], p[i, 4], p[i, 5], geom, fluid, t0, t1, t2)
+            cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
+            if has_bodies and near_body[cn]:
+                hit, x0, x1, x2, w0, w1, w2 = bounce_off_bodies(
+                    x0, x1, x2, w0, w1, w2, fluid.dt, geom, pack, transfer, ch)
+                if hit:
+                    x0 = wrap_into(x0, t0, geom.lx)
+                    x2 = wrap_into(x2, t2, geom.lz)
+                    if geom.walls:
+                        x1 = min(max(x1, 0.0), geom.ly)
+                    else:
+                        x1 = wrap_into(x1, t1, geom.ly)
+                    cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
+            next_cells[i - a] = cn
+            p[i, 0], p[i, 1], p[i, 2] = x0, x1, x2
             p[i, 3], p[i, 4], p[i, 5] = w0, w1, w2
-        if sample:
-            momentum[0] += m0
-            momentum[1] += m1
-            momentum[2] += m2
+        for k in range(b - a):
+            counts[next_cells[k]] += 1
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")

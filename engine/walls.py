@@ -79,8 +79,8 @@ def ghost_scratch(max_cells):
     """Scratch for batches of up to max_cells cut cells."""
     return GhostScratch(np.empty(4 * rng.BATCH, dtype=np.uint32), np.empty(rng.BATCH, dtype=np.int64),
                         np.empty(rng.BATCH, dtype=np.int64), np.empty(_NSLOTS * GHOST_BATCH),
-                        np.empty(4 * rng.POISSON_TABLE), np.empty(max_cells, dtype=np.int64), np.empty(max_cells, dtype=np.int64),
-                        np.empty(max_cells, dtype=np.int64))
+                        np.empty(4 * rng.POISSON_TABLE), np.empty(max_cells, dtype=np.int64),
+                        np.empty(max_cells, dtype=np.int64), np.empty(max_cells, dtype=np.int64))
 
 
 @njit(cache=True, inline="always")
