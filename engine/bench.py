@@ -4,8 +4,9 @@ with ``--against REV``, beside another revision of the engine measured in the sa
 Each case is a scene. Every engine runs in its own process (`_DRIVER`, which needs only
 `engine.scene.scene_from_dict` and `engine.simulation.Simulation`, so that older revisions
 run unchanged); the processes alternate, repeat by repeat, so that both engines see the same
-state of a shared machine. A process builds every case, runs a few warm-up steps (the
-compilation is not timed) and times `steps` steps per case, as wall time per particle-step.
+state of a shared machine. A process builds every case, runs warm-up steps for WARMUP_S (the
+compilation is not timed; a small box's first steps are slower) and times at least `steps`
+steps and MIN_TIMED_S per case, as wall time per particle-step.
 The figure reported is the median over the repeats. The floor is what a step must at least
 move: every position and velocity read and written once, 96 bytes per particle in float64,
 at the STREAM-like triad bandwidth measured in the same run.
@@ -22,6 +23,8 @@ import numpy as np
 from numba import njit, prange
 
 FLOOR_BYTES_PER_PARTICLE = 96.0
+WARMUP_S = 0.5  # untimed steps per case first, at least 3
+MIN_TIMED_S = 1.0  # timed steps per case and repeat: at least `steps`, and at least this long
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -109,14 +112,20 @@ for name, d in req["cases"]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         sim = Simulation(scene_from_dict(d))
-    for _ in range(3):
-        sim.do_step()
+    # warm up for at least 3 steps and WARMUP_S (a small box's first steps run slower)
     t0 = time.perf_counter()
-    for _ in range(req["steps"]):
+    warm = 0
+    while warm < 3 or time.perf_counter() - t0 < req["warmup_s"]:
         sim.do_step()
+        warm += 1
+    t0 = time.perf_counter()
+    steps = 0
+    while steps < req["steps"] or time.perf_counter() - t0 < req["min_s"]:
+        sim.do_step()
+        steps += 1
     wall = time.perf_counter() - t0
     print(json.dumps({"name": name, "particles": sim.n_particles,
-                      "ns": 1e9 * wall / (req["steps"] * sim.n_particles),
+                      "ns": 1e9 * wall / (steps * sim.n_particles),
                       "bytes_per_particle": array_bytes(sim) / sim.n_particles}), flush=True)
 """
 
@@ -124,7 +133,8 @@ for name, d in req["cases"]:
 def _run_driver(repo, cases, steps, threads):
     env = dict(os.environ)
     env["PYTHONPATH"] = repo
-    req = json.dumps({"cases": cases, "steps": steps, "threads": threads})
+    req = json.dumps({"cases": cases, "steps": steps, "threads": threads, "warmup_s": WARMUP_S,
+                      "min_s": MIN_TIMED_S})
     r = subprocess.run([sys.executable, "-c", _DRIVER], input=req, capture_output=True, text=True,
                        cwd=repo, env=env)
     if r.returncode != 0:
