@@ -34,29 +34,30 @@ SUMS, GHOSTS, RULES, COLLIDE, FLY = 1, 2, 3, 4, 5
 
 
 @njit
-def _pass(p, cell_start, done, near, counts, geom, fluid, step, shift, next_shift, wall_exp, pack,
-          profile, momentum, heat, transfer, upto):
+def _pass(p, cell_start, counts, geom, fluid, what, bodies, out, upto):
     B = fluid_pass.CELLS_PER_BLOCK
     sums = np.zeros(NSUMS * B)
     rules = np.zeros(NRULE * B)
     redo = np.zeros(B, dtype=np.uint32)
     ghosts = ghost_scratch(B)
     next_cells = np.empty(fluid_pass.FLIGHT_BATCH, dtype=np.int64)
-    for ch in range(profile.shape[0]):
+    shift = what.shift
+    for ch in range(out.profile.shape[0]):
         lo, hi = fluid_pass.chunk_cells(ch, geom.ncells)
         for c_lo in range(lo, hi, B):
             nc = min(B, hi - c_lo)
-            fluid_pass.block_sums(p, cell_start, done, c_lo, nc, geom, shift[0], shift[1], shift[2],
-                                  fluid.angular, sums, profile[ch])
+            fluid_pass.block_sums(p, cell_start, bodies.done, c_lo, nc, geom, shift[0], shift[1], shift[2],
+                                  fluid.angular, sums, out.profile[ch])
             if upto >= GHOSTS and geom.walls:
-                fluid_pass.block_wall_ghosts(cell_start, done, c_lo, nc, geom, shift[1], fluid, step,
-                                             wall_exp, sums, ghosts)
+                fluid_pass.block_wall_ghosts(cell_start, bodies.done, c_lo, nc, geom, shift[1], fluid, what.step,
+                                             what.wall_exp, sums, ghosts)
             if upto >= RULES:
-                block_rules(sums, rules, redo, nc, B, c_lo, step, fluid)
+                block_rules(sums, rules, redo, nc, B, c_lo, what.step, fluid)
             if upto >= COLLIDE:
-                fluid_pass.block_collide_fly(p, cell_start, near, counts[0], c_lo, nc, geom, fluid, shift,
-                                             next_shift, pack, transfer, ch, sums, rules, heat[ch], momentum[ch],
-                                             True, upto >= FLY, False, next_cells)
+                fly = fluid_pass.PassStep(what.step, what.shift, what.next_shift, what.wall_exp, True, upto >= FLY,
+                                          False)
+                fluid_pass.block_collide_fly(p, cell_start, counts[0], c_lo, nc, geom, fluid, fly, bodies, out, ch,
+                                             sums, rules, next_cells)
 
 
 def main():
@@ -85,9 +86,10 @@ def main():
         sim.state[:] = state
         sim.counts[:] = 0
         t0 = time.perf_counter()
-        _pass(sim.state, sim.cell_start, now.flags, nxt.flags, sim.counts, sim.geometry, sim.params, sim.step,
-              sim._shift, next_shift, sim._wall_exp(), sim._pack, sim.profile_partial, sim._momentum_partial,
-              sim._heat_partial, sim._transfer, upto)
+        what = fluid_pass.PassStep(sim.step, sim._shift, next_shift, sim._wall_exp(), True, True, False)
+        bodies = fluid_pass.BodyCellFlags(now.flags, nxt.flags, sim._pack)
+        out = fluid_pass.PassSums(sim.profile_partial, sim._momentum_partial, sim._heat_partial, sim._transfer)
+        _pass(sim.state, sim.cell_start, sim.counts, sim.geometry, sim.params, what, bodies, out, upto)
         return time.perf_counter() - t0
 
     def sort():

@@ -28,6 +28,7 @@ chunk, added in a fixed order: the result is the same for any thread count.
 """
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit, prange, uint64
@@ -37,6 +38,21 @@ from .collision import NO_COLLISION, NRULE, R_E2, R_KAPPA, block_rules, cell_rul
 from .coupling import bounce_off_bodies
 from .geometry import cell_of, is_cut_layer, wrap_into
 from .walls import add_block_wall_ghosts, bounce_back, ghost_scratch
+
+PassStep = namedtuple("PassStep", ["step", "shift", "next_shift", "wall_exp", "collide", "stream", "sample"])
+PassStep.__doc__ = """What one pass does: the step, the current and the next grid's shifts, exp(-mean) of
+the wall ghosts' counts in the bottom and top layers (`walls.layer_exp_minus_mean`), and
+whether it collides (False only for a run's first flight), streams and samples."""
+
+BodyCellFlags = namedtuple("BodyCellFlags", ["done", "near_body", "pack"])
+BodyCellFlags.__doc__ = """The bodies as the pass sees them: done[c], cell c of the current grid was collided
+already (`coupling.collide_body_cells`); near_body[c'], a particle ending in next-grid cell c'
+may be inside a body; pack, the bodies' rows (`coupling`; no rows: no bodies)."""
+
+PassSums = namedtuple("PassSums", ["profile", "momentum", "heat", "transfer"])
+PassSums.__doc__ = """The pass's partial sums, one row per chunk: profile[ch, y bin] += (sum v, count);
+with `sample`, momentum[ch] += sum of collided v and heat[ch] += (sum |v_rel'|^2, degrees of
+freedom); transfer[ch, body] += what bounced particles gave the body."""
 
 CELLS_PER_BLOCK = 128  # cells whose rules are computed in one vector loop
 BLOCKS_PER_CHUNK = 8  # blocks per fixed work unit: the unit of partial sums and threads
@@ -106,32 +122,25 @@ def next_cell(ix, iy, iz, geom):
 
 
 @njit(cache=True, parallel=True)
-def collide_stream_bin(p, cell_start, done, near_body, counts, geom, fluid, step, shift, next_shift,
-                       wall_exp, pack, profile, momentum, heat, transfer, collide, stream, sample):
+def collide_stream_bin(p, cell_start, counts, geom, fluid, what, bodies, out):
     """The pass described in the module docstring, over every cell.
 
     p (n, 6): positions and velocities, in the cell order and the frame of the grid shifted
-    by `shift`; they leave in the frame of the next grid (`next_shift`), binned into its
-    cells. done[c]: cell c was collided already (body cells). near_body[c']: a particle
-    ending in next-grid cell c' may be inside a body. counts[t, c'] receives range t's
-    histogram. Per chunk: profile[ch, y bin] += (sum v, count), and with `sample`
-    momentum[ch] += sum of collided v, heat[ch] += (sum |v_rel'|^2, degrees of freedom).
-    transfer[ch, body] receives what bounced particles gave.
+    by what.shift; they leave in the frame of the next grid (what.next_shift), binned into
+    its cells: counts[t, c'] receives thread range t's histogram. what: `PassStep`; bodies:
+    `BodyCellFlags`; out: `PassSums`.
     """
     for t in prange(counts.shape[0]):
-        _pass_range(t, p, cell_start, done, near_body, counts, geom, fluid, step, shift, next_shift,
-                    wall_exp, pack, profile, momentum, heat, transfer, collide, stream, sample)
+        _pass_range(t, p, cell_start, counts, geom, fluid, what, bodies, out)
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def _pass_range(t, p, cell_start, done, near_body, counts, geom, fluid, step, shift, next_shift,
-                wall_exp, pack, profile, momentum, heat, transfer, collide, stream, sample):
+def _pass_range(t, p, cell_start, counts, geom, fluid, what, bodies, out):
     """The pass over the chunks of thread range t (`range_chunks`)."""
     ncells = geom.ncells
-    nchunks = profile.shape[0]
+    nchunks = out.profile.shape[0]
     nranges = counts.shape[0]
-    s0, s1, s2 = shift[0], shift[1], shift[2]
-    angular = fluid.angular
+    s0, s1, s2 = what.shift[0], what.shift[1], what.shift[2]
     B = CELLS_PER_BLOCK
     sums = np.empty(NSUMS * B)
     rules = np.empty(NRULE * B)
@@ -143,21 +152,22 @@ def _pass_range(t, p, cell_start, done, near_body, counts, geom, fluid, step, sh
         c_chunk_lo, c_chunk_hi = chunk_cells(ch, ncells)
         for c_lo in range(c_chunk_lo, c_chunk_hi, B):
             nc = min(B, c_chunk_hi - c_lo)
-            if collide:
-                block_sums(p, cell_start, done, c_lo, nc, geom, s0, s1, s2, angular, sums, profile[ch])
+            if what.collide:
+                block_sums(p, cell_start, bodies.done, c_lo, nc, geom, s0, s1, s2, fluid.angular, sums,
+                           out.profile[ch])
                 if geom.walls:
-                    block_wall_ghosts(cell_start, done, c_lo, nc, geom, s1, fluid, step, wall_exp, sums, ghosts)
-                block_rules(sums, rules, redo, nc, B, c_lo, step, fluid)
-            block_collide_fly(p, cell_start, near_body, counts[t], c_lo, nc, geom, fluid, shift, next_shift,
-                              pack, transfer, ch, sums, rules, heat[ch], momentum[ch], collide, stream, sample,
+                    block_wall_ghosts(cell_start, bodies.done, c_lo, nc, geom, s1, fluid, what.step, what.wall_exp,
+                                      sums, ghosts)
+                block_rules(sums, rules, redo, nc, B, c_lo, what.step, fluid)
+            block_collide_fly(p, cell_start, counts[t], c_lo, nc, geom, fluid, what, bodies, out, ch, sums, rules,
                               next_cells)
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def block_collide_fly(p, cell_start, near_body, counts, c_lo, nc, geom, fluid, shift, next_shift,
-                      pack, transfer, ch, sums, rules, heat, momentum, collide, stream, sample, next_cells):
-    """Collide the particles of cells c_lo .. c_lo + nc - 1 by their rules (unless `collide`
-    is False), fly them into the next grid (if `stream`) and count them into its cells.
+def block_collide_fly(p, cell_start, counts, c_lo, nc, geom, fluid, what, bodies, out, ch, sums, rules, next_cells):
+    """Collide the particles of cells c_lo .. c_lo + nc - 1 (chunk ch) by their rules (unless
+    what.collide is False), fly them into the next grid (if what.stream) and count them into
+    its cells.
 
     Two loops: the collision cell by cell (a cell's rule held in registers), then the flight
     over the block's particles as one range, their next cells kept in `next_cells` (scratch)
@@ -165,7 +175,9 @@ def block_collide_fly(p, cell_start, near_body, counts, c_lo, nc, geom, fluid, s
     did not: 24 against 16 ns per particle, one thread).
     """
     B = CELLS_PER_BLOCK
-    s0, s1, s2 = shift[0], shift[1], shift[2]
+    s0, s1, s2 = what.shift[0], what.shift[1], what.shift[2]
+    collide, sample = what.collide, what.sample
+    heat, momentum = out.heat[ch], out.momentum[ch]
     walls_y = 1.0 if geom.walls else 0.0  # a slit's layer j starts at j - 1 + s_y
     if collide or sample:
         ix, iy, iz = cell_indices(c_lo, geom)
@@ -194,9 +206,9 @@ def block_collide_fly(p, cell_start, near_body, counts, c_lo, nc, geom, fluid, s
                 momentum[0] += m0
                 momentum[1] += m1
                 momentum[2] += m2
-    if stream:
-        fly_range(p, cell_start[c_lo], cell_start[c_lo + nc], near_body, counts, geom, fluid, next_shift, pack,
-                  transfer, ch, next_cells)
+    if what.stream:
+        fly_range(p, cell_start[c_lo], cell_start[c_lo + nc], bodies.near_body, counts, geom, fluid,
+                  what.next_shift, bodies.pack, out.transfer, ch, next_cells)
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")

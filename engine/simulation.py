@@ -287,7 +287,7 @@ class Simulation:
     def _fluid_pass(self, next_step, collide, sample):
         """Collide the current step (unless `collide` is False), fly, bin into next_step's grid."""
         self._next_shift = cells.grid_shift(self.seed, next_step)
-        now, nxt = self._body_cells_now, self._body_cells_next
+        now = self._body_cells_now
         if sample:
             self._momentum_partial[:] = 0.0
             self._heat_partial[:] = 0.0
@@ -307,12 +307,11 @@ class Simulation:
                 self._sampled["momentum"] = self._sampled["momentum"] + self.bodies.sampled_momentum()
 
     def _run_pass(self, next_shift, collide, stream, sample):
-        now, nxt = self._body_cells_now, self._body_cells_next
-        fluid_pass.collide_stream_bin(self.state, self.cell_start, now.flags, nxt.flags, self.counts,
-                                      self.geometry, self.params, self.step, self._shift, next_shift,
-                                      self._wall_exp(), self._pack, self.profile_partial,
-                                      self._momentum_partial, self._heat_partial, self._transfer,
-                                      collide, stream, sample)
+        what = fluid_pass.PassStep(self.step, self._shift, next_shift, self._wall_exp(), collide, stream, sample)
+        bodies = fluid_pass.BodyCellFlags(self._body_cells_now.flags, self._body_cells_next.flags, self._pack)
+        out = fluid_pass.PassSums(self.profile_partial, self._momentum_partial, self._heat_partial, self._transfer)
+        fluid_pass.collide_stream_bin(self.state, self.cell_start, self.counts, self.geometry, self.params, what,
+                                      bodies, out)
 
     def _sort_step(self, sample):
         self._sort_into_next()
