@@ -35,19 +35,18 @@ def _variant_module():
 
     src = inspect.getsource(coupling)
     edits = [
-        ("def _collide_body_cell(k, c, p, cell_start, geom, fluid, step, s0, s1, s2,\n"
-         "                       wall_exp, pack, transfer, heat, sums, rule, ghost, owner, cap):",
-         "def _collide_body_cell(k, c, p, cell_start, geom, fluid, step, s0, s1, s2,\n"
-         "                       wall_exp, pack, transfer, heat, sums, rule, ghost, owner, cap, mode):"),
+        ("def _collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, rule, ghost, owner, cap):",
+         "def _collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, rule, ghost, owner, cap,"
+         " mode):"),
         ("        ncand, draw = rng.poisson(fluid.density, seed, rng.BODY_GHOSTS, step, c, base)\n",
          "        ncand, draw = rng.poisson(fluid.density, seed, rng.BODY_GHOSTS, step, c, base)\n"
          "        if mode == 1:\n            ncand = 0\n"),
         ("    cell_rule_exact(sums, rule, 0, 1, c, step, fluid)\n",
          "    if mode == 2:\n        return\n    cell_rule_exact(sums, rule, 0, 1, c, step, fluid)\n"),
-        ("def collide_body_cells(p, cell_start, geom, fluid, step, s0, s1, s2, wall_exp,\n",
-         "def collide_body_cells(p, cell_start, geom, fluid, step, s0, s1, s2, wall_exp, mode,\n"),
-        ("s0, s1, s2, wall_exp, pack, transfer, heat, sums, rule, ghost, owner, cap)",
-         "s0, s1, s2, wall_exp, pack, transfer, heat, sums, rule, ghost, owner, cap, mode)"),
+        ("def collide_body_cells(p, cell_start, geom, fluid, what, pack, listed):",
+         "def collide_body_cells(p, cell_start, geom, fluid, what, pack, listed, mode):"),
+        ("_collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, rule, ghost, owner, cap)\n",
+         "_collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, rule, ghost, owner, cap, mode)\n"),
         ("from . import", "from engine import"), ("from .", "from engine."), ("cache=True", "cache=False"),
     ]
     for old, new in edits:
@@ -69,7 +68,7 @@ def main():
     args = p.parse_args()
     numba.set_num_threads(1)
     warnings.simplefilter("ignore")
-    from engine import coupling
+    from engine import coupling, fluid_pass
     from engine.scene import load_scene
     from engine.simulation import Simulation
 
@@ -86,8 +85,9 @@ def main():
         for m in modes:
             sim.state[:] = state
             t0 = time.perf_counter()
-            variant.collide_body_cells(sim.state, sim.cell_start, sim.geometry, sim.params, sim.step, *sim._shift,
-                                       sim._wall_exp(), m, now.cells, now.n, sim._pack, now.transfer, now.heat)
+            what = fluid_pass.PassStep(sim.step, sim._shift, sim._shift, sim._wall_exp(), True, False, False)
+            variant.collide_body_cells(sim.state, sim.cell_start, sim.geometry, sim.params, what, sim._pack,
+                                       now.listed(), m)
             times[m].append(time.perf_counter() - t0)
     counts = np.diff(sim.cell_start)[now.cells[:now.n]]
     print(f"{args.scene}: {now.n} listed body cells, {counts.sum()} fluid particles in them; "

@@ -19,6 +19,7 @@ chunk of cells, per listed cell), so that a run is the same for any thread count
 """
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit, prange
@@ -44,6 +45,11 @@ P_BX = 37
 P_B1 = 38  # squirming modes
 P_B2 = 39
 NPACK = 40
+
+ListedCells = namedtuple("ListedCells", ["cells", "n", "transfer", "heat"])
+ListedCells.__doc__ = """The body cells of a grid, as the body-cell collision sees them: cells[:n], ascending;
+per listed cell k, transfer[k, body] receives what that body's ghosts gained and heat[k] the
+cell's (sum |v_rel'|^2, degrees of freedom)."""
 
 NTRANSFER = 6  # momentum (3) and angular momentum about the body's centre (3)
 MAX_BODIES = 4096  # ghost draws of body b use counters from b << 20
@@ -194,9 +200,12 @@ def clear_body_cells(flags, cell_list, nlisted):
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def _collide_body_cell(k, c, p, cell_start, geom, fluid, step, s0, s1, s2,
-                       wall_exp, pack, transfer, heat, sums, rule, ghost, owner, cap):
-    """Collide listed cell k (cell number c) with its fluid, wall ghosts and body ghosts."""
+def _collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, rule, ghost, owner, cap):
+    """Collide listed cell k with its fluid, wall ghosts and body ghosts (`collide_body_cells`)."""
+    c = listed.cells[k]
+    step = what.step
+    s0, s1, s2 = what.shift[0], what.shift[1], what.shift[2]
+    transfer, heat = listed.transfer, listed.heat
     nb = pack.shape[0]
     periodic_y = not geom.walls
     sd = math.sqrt(fluid.kT)
@@ -215,7 +224,7 @@ def _collide_body_cell(k, c, p, cell_start, geom, fluid, step, s0, s1, s2,
         add_particle(sums, 0, 1, p[i, 0] - k0, p[i, 1] - k1, p[i, 2] - k2, p[i, 3], p[i, 4], p[i, 5])
     iy = cell_layer(c, geom)
     if is_cut_layer(iy, geom):
-        add_wall_ghosts(sums, 0, 1, c, iy, s1, geom, fluid.density, fluid.kT, seed, step, wall_exp)
+        add_wall_ghosts(sums, 0, 1, c, iy, s1, geom, fluid.density, fluid.kT, seed, step, what.wall_exp)
     ng = 0
     for b in range(nb):
         e0 = nearest(k0 + 0.5 - pack[b, P_C + 0], geom.lx, True)
@@ -281,26 +290,26 @@ def _collide_body_cell(k, c, p, cell_start, geom, fluid, step, s0, s1, s2,
 
 
 @njit(cache=True, parallel=True)
-def collide_body_cells(p, cell_start, geom, fluid, step, s0, s1, s2, wall_exp,
-                       cell_list, nlisted, pack, transfer, heat):
-    """The collision of the listed cells, with the ghost particles of every body they touch.
+def collide_body_cells(p, cell_start, geom, fluid, what, pack, listed):
+    """The collision of the listed cells (`ListedCells`), with the ghost particles of every
+    body they touch; what: the step, its grid shift and the wall ghosts' exp(-mean) (the
+    fluid pass's `PassStep`).
 
-    transfer[k, b] receives the momentum and angular momentum (about the body's centre)
-    that the ghosts of body b in listed cell k gained in the collision: the ghosts stand
-    for the body's material, so the body gains exactly that. heat[k] receives the cell's
-    (sum |v_rel'|^2, 3 (N - 1)) for the temperature.
+    listed.transfer[k, b] receives the momentum and angular momentum (about the body's
+    centre) that the ghosts of body b in listed cell k gained in the collision: the ghosts
+    stand for the body's material, so the body gains exactly that. listed.heat[k] receives
+    the cell's (sum |v_rel'|^2, 3 (N - 1)) for the temperature.
     """
     nb = pack.shape[0]
     cap = int(8.0 * fluid.density) + 64  # Poisson(density) candidates per body and cell fit
-    nblocks = (nlisted + BODY_CELLS_PER_BLOCK - 1) // BODY_CELLS_PER_BLOCK
+    nblocks = (listed.n + BODY_CELLS_PER_BLOCK - 1) // BODY_CELLS_PER_BLOCK
     for blk in prange(nblocks):
         sums = np.empty(NSUMS)
         rule = np.empty(NRULE)
         ghost = np.empty((nb * cap, 9))  # local position u, velocity, lever arm r - C
         owner = np.empty(nb * cap, dtype=np.int64)
-        for k in range(blk * BODY_CELLS_PER_BLOCK, min(nlisted, (blk + 1) * BODY_CELLS_PER_BLOCK)):
-            _collide_body_cell(k, cell_list[k], p, cell_start, geom, fluid, step,
-                               s0, s1, s2, wall_exp, pack, transfer, heat, sums, rule, ghost, owner, cap)
+        for k in range(blk * BODY_CELLS_PER_BLOCK, min(listed.n, (blk + 1) * BODY_CELLS_PER_BLOCK)):
+            _collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, rule, ghost, owner, cap)
 
 
 @njit(cache=True)

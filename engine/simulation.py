@@ -247,9 +247,9 @@ class Simulation:
         b = self.bodies
         now = self._body_cells_now
         b.fill_pack(self._pack)
-        coupling.collide_body_cells(self.state, self.cell_start, self.geometry, self.params, self.step,
-                                    *self._shift, self._wall_exp(), now.cells, now.n, self._pack,
-                                    now.transfer, now.heat)
+        what = fluid_pass.PassStep(self.step, self._shift, self._shift, self._wall_exp(), True, False, sample)
+        coupling.collide_body_cells(self.state, self.cell_start, self.geometry, self.params, what, self._pack,
+                                    now.listed())
         b.receive(coupling.sum_rows(now.transfer, now.n))
         b.wrap()
         b.end_step()
@@ -414,3 +414,7 @@ class BodyCells:
     def clear(self):
         coupling.clear_body_cells(self.flags, self.cells, self.n)
         self.n = 0
+
+    def listed(self):
+        """The listed cells as the body-cell collision takes them (`coupling.ListedCells`)."""
+        return coupling.ListedCells(self.cells, self.n, self.transfer, self.heat)
