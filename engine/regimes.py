@@ -18,6 +18,8 @@ import dataclasses
 import json
 import math
 
+from .rng import POISSON_MEAN_MAX
+
 # Surface Mach number max|u_sq|/c above which the measured swim speed of a neutral spherical
 # squirmer leaves its low-speed value by more than 5 % (benchmarks/stability_mach.py: +5 % at
 # Ma = 1.64 for R = 3 and 1.82 for R = 2, i.e. at Re = 2.4 and 1.8: Ma, not Re, sets it).
@@ -244,6 +246,12 @@ def scene_warnings(scene) -> list[str]:
         out.append(
             f"thermostat none with {len(scene.bodies)} bodies: the body coupling (bounce-back, ghost "
             "particles, squirming) feeds energy into the fluid, which heats up without a thermostat"
+        )
+    if fluid.density > POISSON_MEAN_MAX and (scene.has_walls or scene.has_bodies):
+        out.append(
+            f"fluid.density = {fluid.density} > {POISSON_MEAN_MAX:g}: the ghost particles' Poisson counts "
+            "(mean up to the density) are drawn by an inversion that starts from exp(-mean), which "
+            "underflows near 745: the wall and body ghosts are miscounted"
         )
     if scene.has_bodies and scene.has_walls and not scene.steric.walls:
         out.append("walls: slit with steric.walls: false: nothing keeps the bodies from entering the walls")

@@ -359,6 +359,7 @@ def poisson_from_uniform(u, mean, exp_minus_mean):
     return k
 
 
+POISSON_MEAN_MAX = 700.0  # the inversion's means: exp(-mean) underflows near 745
 POISSON_TABLE = 1001  # entries of a `poisson_from_table` table: counts 0 .. 1000
 
 

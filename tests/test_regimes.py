@@ -192,3 +192,14 @@ def test_small_box_warning_is_for_swimmers_in_periodic_boxes_only(squirmer_scene
     slit["bodies"][0]["position"] = [15, 6, 15]
     slit["bodies"][0]["orientation"] = [1, 0, 0]
     assert not any("periodic box" in m for m in _messages(slit))
+
+
+@pytest.mark.parametrize("walls, warned", [("slit", True), ("none", False)])
+def test_densities_beyond_the_poisson_inversion_warn_where_ghosts_are_drawn(walls, warned):
+    """Ghost counts (walls, bodies) come from a Poisson inversion that starts at exp(-mean):
+    past engine.rng.POISSON_MEAN_MAX the scene warns; a periodic fluid draws no ghosts."""
+    d = {"box": [4, 4, 4], "walls": walls, "fluid": {"density": 800},
+         "run": {"steps": 1, "sample_every": 1}}
+    assert any("Poisson" in m for m in _messages(d)) == warned
+    d["fluid"]["density"] = 600
+    assert not any("Poisson" in m for m in _messages(d))
