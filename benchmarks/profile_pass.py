@@ -42,6 +42,7 @@ def _pass(p, cell_start, counts, geom, fluid, what, bodies, out, upto):
     ghosts = ghost_scratch(B)
     next_cells = np.empty(fluid_pass.FLIGHT_BATCH, dtype=np.int64)
     shift = what.shift
+    fly = fluid_pass.PassStep(what.step, what.shift, what.next_shift, what.wall_exp, True, upto >= FLY, False)
     for ch in range(out.profile.shape[0]):
         lo, hi = fluid_pass.chunk_cells(ch, geom.ncells)
         for c_lo in range(lo, hi, B):
@@ -54,8 +55,6 @@ def _pass(p, cell_start, counts, geom, fluid, what, bodies, out, upto):
             if upto >= RULES:
                 block_rules(sums, rules, redo, nc, B, c_lo, what.step, fluid)
             if upto >= COLLIDE:
-                fly = fluid_pass.PassStep(what.step, what.shift, what.next_shift, what.wall_exp, True, upto >= FLY,
-                                          False)
                 fluid_pass.block_collide_fly(p, cell_start, counts[0], c_lo, nc, geom, fluid, fly, bodies, out, ch,
                                              sums, rules, next_cells)
 

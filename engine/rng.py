@@ -360,32 +360,6 @@ def poisson_from_uniform(u, mean, exp_minus_mean):
 
 
 POISSON_MEAN_MAX = 700.0  # the inversion's means: exp(-mean) underflows near 745
-POISSON_TABLE = 1001  # entries of a `poisson_from_table` table: counts 0 .. 1000
-
-
-@njit(cache=True, inline="always")
-def poisson_from_table(u, mean, exp_minus_mean, table, offset, filled):
-    """`poisson_from_uniform(u, mean, exp_minus_mean)`, for many u of one mean: the running
-    probabilities and sums of the inversion are kept in table[offset + k] (sums) and
-    table[offset + POISSON_TABLE + k] (probabilities), the first `filled` of them already
-    there, and extended by the same recurrence as needed, so the count is the same.
-    Returns (count, filled)."""
-    cum = offset
-    prob = offset + POISSON_TABLE
-    if filled == 0:
-        table[prob] = exp_minus_mean
-        table[cum] = exp_minus_mean
-        filled = 1
-    k = 0
-    while u > table[cum + k] and k < 1000:
-        k += 1
-        if k == filled:
-            table[prob + k] = table[prob + k - 1] * (mean / k)
-            table[cum + k] = table[cum + k - 1] + table[prob + k]
-            filled += 1
-        if table[prob + k] < 1e-300 and k > mean:
-            break
-    return k, filled
 
 
 @njit(cache=True)

@@ -66,12 +66,10 @@ GHOST_BATCH = rng.BATCH // 2  # ghosts of one batch: two Philox blocks each
 _U0, _U1, _U2, _W0, _W1, _W2, _LO, _WIDTH, _OK = range(9)
 _NSLOTS = 9
 
-GhostScratch = namedtuple("GhostScratch", ["words", "index", "draw", "values", "poisson", "count", "cells",
-                                           "cols"])
+GhostScratch = namedtuple("GhostScratch", ["words", "index", "draw", "values", "count", "cells", "cols"])
 GhostScratch.__doc__ = """Scratch of the batched wall ghosts: a batch of Philox blocks (`rng.blocks_at`)
-with their counters (cell index, draw), the values of its ghosts, the Poisson tables of the two
-cut layers (`rng.poisson_from_table`), and per cut cell its ghost count, cell number and column
-in the sums."""
+with their counters (cell index, draw), the values of its ghosts, and per cut cell its ghost
+count, cell number and column in the sums."""
 
 
 @njit(cache=True)
@@ -79,8 +77,8 @@ def ghost_scratch(max_cells):
     """Scratch for batches of up to max_cells cut cells."""
     return GhostScratch(np.empty(4 * rng.BATCH, dtype=np.uint32), np.empty(rng.BATCH, dtype=np.int64),
                         np.empty(rng.BATCH, dtype=np.int64), np.empty(_NSLOTS * GHOST_BATCH),
-                        np.empty(4 * rng.POISSON_TABLE), np.empty(max_cells, dtype=np.int64),
-                        np.empty(max_cells, dtype=np.int64), np.empty(max_cells, dtype=np.int64))
+                        np.empty(max_cells, dtype=np.int64), np.empty(max_cells, dtype=np.int64),
+                        np.empty(max_cells, dtype=np.int64))
 
 
 @njit(cache=True, inline="always")
@@ -173,26 +171,14 @@ def add_block_wall_ghosts(s, stride, ncut, shift_y, geom, density, kT, seed, ste
     if ncut == 0:
         return
     GB = GHOST_BATCH
-    words, index, draw, values, poisson, count, cells, cols = scratch
+    words, index, draw, values, count, cells, cols = scratch
     for k in range(ncut):  # the count's block of every cut cell
         index[k] = cells[k]
         draw[k] = 0
     rng.blocks_at(words, seed, rng.WALL_GHOSTS, step, index, draw, ncut)
-    # the counts by inversion (`_ghost_count`), from one table per layer: same mean, same e
-    filled_bottom = filled_top = 0
     for k in range(ncut):
-        iy = cell_layer(cells[k], geom)
-        u_lo, u_hi = wall_part(iy, shift_y, geom)
-        if u_hi - u_lo <= 0.0:
-            count[k] = 0
-            continue
         u = rng.unit_from_words(words[k], words[rng.BATCH + k])
-        mean = density * (u_hi - u_lo)
-        if iy == 0:
-            count[k], filled_bottom = rng.poisson_from_table(u, mean, wall_exp[0], poisson, 0, filled_bottom)
-        else:
-            count[k], filled_top = rng.poisson_from_table(u, mean, wall_exp[1], poisson,
-                                                          2 * rng.POISSON_TABLE, filled_top)
+        count[k], _, _ = _ghost_count(u, cell_layer(cells[k], geom), shift_y, geom, density, wall_exp)
     sd = math.sqrt(kT)
     first = 0  # cut cells first .. k - 1 have their ghosts in the pending batch
     n = 0

@@ -1,7 +1,5 @@
 """Philox4x32-10 and the samplers built on it."""
 
-import math
-
 import numpy as np
 import pytest
 from numba import njit
@@ -60,8 +58,10 @@ def test_gamma_matches_its_distribution(shape):
     assert stats.kstest(g, "gamma", args=(shape,)).pvalue > 1e-3
 
 
-@pytest.mark.parametrize("mean", [0.3, 5.0, 10.0])
+@pytest.mark.parametrize("mean", [0.3, 5.0, 10.0, rng.POISSON_MEAN_MAX])
 def test_poisson_mean_and_variance(mean):
+    """Up to POISSON_MEAN_MAX: there exp(-mean) < 1e-300, and a walk that stopped at the first
+    term below 1e-300 (not only past the mode) returned 1 for every draw."""
     k = _draw(3, N, mean)
     # standard errors: sqrt(mean/N) for the mean, ~ mean*sqrt(2/N) for the variance
     assert abs(k.mean() - mean) < 5 * np.sqrt(mean / N)
@@ -144,26 +144,3 @@ def test_log_approx_meets_its_error_bound():
     exact = np.log(x)
     assert np.all(np.abs(_logs(x) - exact) <= 1e-14 * np.abs(exact) + 1e-16)
 
-
-@pytest.mark.parametrize("mean", [0.3, 5.0, 40.0, 690.0])
-def test_poisson_from_a_table_inverts_as_the_running_sum_does(mean):
-    """The tabled inversion (the batched wall ghosts' counts) returns the count of
-    `poisson_from_uniform` for every u, the table filled lazily in any order of u; u near
-    1 reaches the far tail, where the recurrence's cut (a probability below 1e-300) decides."""
-
-    @njit
-    def both(us, mean):
-        table = np.zeros(2 * rng.POISSON_TABLE)
-        filled = 0
-        e = math.exp(-mean)
-        out = np.empty((us.size, 2), dtype=np.int64)
-        for i in range(us.size):
-            out[i, 0] = rng.poisson_from_uniform(us[i], mean, e)
-            out[i, 1], filled = rng.poisson_from_table(us[i], mean, e, table, 0, filled)
-        return out
-
-    us = np.random.default_rng(2).random(4000)
-    us[:4] = [0.0, 1.0 - 1e-16, 0.5, 1.0]
-    counts = both(us, mean)
-    assert counts[:, 0].max() > counts[:, 0].min()
-    np.testing.assert_array_equal(counts[:, 1], counts[:, 0])
