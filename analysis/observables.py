@@ -29,6 +29,8 @@ distance dR of the steric model is an approximation of d; this is the exact one.
 import numpy as np
 import xarray as xr
 
+from engine.geometry import minimum_image
+
 
 class ObservableInputError(ValueError):
     """A run file or an argument does not fit the observable (the message says which)."""
@@ -46,15 +48,6 @@ def _dot(a, b):
 
 def _normalise(v):
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def minimum_image(separation, box, periodic):
-    """Nearest periodic image of separation vectors (..., 3) in a box with periodic flags (3,)."""
-    separation = np.array(separation, dtype=np.float64)
-    box = np.asarray(box, dtype=np.float64)
-    periodic = np.asarray(periodic, dtype=bool)
-    shift = np.where(periodic, box * np.round(separation / np.where(periodic, box, 1.0)), 0.0)
-    return separation - shift
 
 
 class _PairGeometry:

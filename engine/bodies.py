@@ -10,6 +10,7 @@ integrated as two half steps (paper Sec. IV A).
 import numpy as np
 
 from . import coupling, rigid_body, steric
+from .geometry import minimum_image
 
 
 class Bodies:
@@ -20,7 +21,11 @@ class Bodies:
         density = scene.fluid.density
         self.box = np.asarray(scene.box, dtype=np.float64)
         self.periodic = np.array([True, not scene.has_walls, True])
-        self.geom = np.array([[b.bz, b.bx, b.B1, b.B2] for b in specs], dtype=np.float64)
+        # the shape (semi-axes along and across the axis) and the squirming modes (Eq. 12)
+        self.bz = np.array([b.bz for b in specs], dtype=np.float64)
+        self.bx = np.array([b.bx for b in specs], dtype=np.float64)
+        self.B1 = np.array([b.B1 for b in specs], dtype=np.float64)
+        self.B2 = np.array([b.B2 for b in specs], dtype=np.float64)
         self.C = np.array([b.position for b in specs], dtype=np.float64)
         self.U = np.zeros((nb, 3))
         self.L = np.zeros((nb, 3))
@@ -64,7 +69,7 @@ class Bodies:
             F[:] = 0.0
             T[:] = 0.0
             return 0.0
-        return steric.steric_forces(self.C, self.axes(), self.geom[:, 0], self.geom[:, 1], self.safety,
+        return steric.steric_forces(self.C, self.axes(), self.bz, self.bx, self.safety,
                                     self.box, self.periodic, self.wall_planes, self.box[1], self.kT, F, T)
 
     def _half_step(self, tau):
@@ -96,10 +101,10 @@ class Bodies:
         pack[:, coupling.P_W_HALF:coupling.P_W_HALF + 3] = self.W_half
         pack[:, coupling.P_U:coupling.P_U + 3] = self.U
         pack[:, coupling.P_W:coupling.P_W + 3] = self.angular_velocity()
-        pack[:, coupling.P_BZ] = self.geom[:, 0]
-        pack[:, coupling.P_BX] = self.geom[:, 1]
-        pack[:, coupling.P_B1] = self.geom[:, 2]
-        pack[:, coupling.P_B2] = self.geom[:, 3]
+        pack[:, coupling.P_BZ] = self.bz
+        pack[:, coupling.P_BX] = self.bx
+        pack[:, coupling.P_B1] = self.B1
+        pack[:, coupling.P_B2] = self.B2
 
     def end_step(self):
         """Keep the state at the end of the step's collision: what samples report."""
@@ -123,12 +128,8 @@ class Bodies:
         mask = np.zeros(x.shape[0], dtype=bool)
         D = self.frames()
         for b in range(self.n):
-            d = x - self.C[b]
-            for a in range(3):
-                if self.periodic[a]:
-                    d[:, a] -= self.box[a] * np.round(d[:, a] / self.box[a])
-            p = d @ D[b].T
-            scale = np.sqrt((p[:, 0] ** 2 + p[:, 1] ** 2) / self.geom[b, 1] ** 2 + p[:, 2] ** 2 / self.geom[b, 0] ** 2)
+            p = minimum_image(x - self.C[b], self.box, self.periodic) @ D[b].T
+            scale = np.sqrt((p[:, 0] ** 2 + p[:, 1] ** 2) / self.bx[b] ** 2 + p[:, 2] ** 2 / self.bz[b] ** 2)
             mask |= scale < 1.0
         return mask
 

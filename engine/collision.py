@@ -286,35 +286,41 @@ def cell_rule_exact(s, r, j, stride, c, step, fluid):
     _finish(r, j, stride, sum_v2_rel, kappa)
 
 
-# a rule as the particle loop holds it: (kappa, v_cm, R row-major, omega, the cell's corner k,
-# u_cm); kappa < 0: no collision
-NO_COLLISION = (-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
-                0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+# a rule as the particle loop holds it, in registers: kappa (< 0: no collision), v_cm, the
+# rotation matrix R row by row, the SRD+a angular velocity omega, the cell's corner k and the
+# centre of mass u_cm in cell-local coordinates
+HeldRule = namedtuple("HeldRule", [
+    "kappa", "vcm0", "vcm1", "vcm2",
+    "r00", "r01", "r02", "r10", "r11", "r12", "r20", "r21", "r22",
+    "w0", "w1", "w2", "k0", "k1", "k2", "ucm0", "ucm1", "ucm2"])
+NO_COLLISION = HeldRule(-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
+                        0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 @njit(cache=True, inline="always")
 def cell_rule(r, j, stride, kappa, k0, k1, k2):
-    """The rule of cell j (corner k) as a tuple of scalars, held in registers over its particles."""
-    return (kappa,
-            r[(R_VCM + 0) * stride + j], r[(R_VCM + 1) * stride + j], r[(R_VCM + 2) * stride + j],
-            r[(R_ROT + 0) * stride + j], r[(R_ROT + 1) * stride + j], r[(R_ROT + 2) * stride + j],
-            r[(R_ROT + 3) * stride + j], r[(R_ROT + 4) * stride + j], r[(R_ROT + 5) * stride + j],
-            r[(R_ROT + 6) * stride + j], r[(R_ROT + 7) * stride + j], r[(R_ROT + 8) * stride + j],
-            r[(R_OMEGA + 0) * stride + j], r[(R_OMEGA + 1) * stride + j], r[(R_OMEGA + 2) * stride + j],
-            k0, k1, k2, r[(R_UCM + 0) * stride + j], r[(R_UCM + 1) * stride + j], r[(R_UCM + 2) * stride + j])
+    """The rule of cell j (corner k) as a HeldRule, held in registers over its particles."""
+    return HeldRule(kappa,
+                    r[(R_VCM + 0) * stride + j], r[(R_VCM + 1) * stride + j], r[(R_VCM + 2) * stride + j],
+                    r[(R_ROT + 0) * stride + j], r[(R_ROT + 1) * stride + j], r[(R_ROT + 2) * stride + j],
+                    r[(R_ROT + 3) * stride + j], r[(R_ROT + 4) * stride + j], r[(R_ROT + 5) * stride + j],
+                    r[(R_ROT + 6) * stride + j], r[(R_ROT + 7) * stride + j], r[(R_ROT + 8) * stride + j],
+                    r[(R_OMEGA + 0) * stride + j], r[(R_OMEGA + 1) * stride + j], r[(R_OMEGA + 2) * stride + j],
+                    k0, k1, k2,
+                    r[(R_UCM + 0) * stride + j], r[(R_UCM + 1) * stride + j], r[(R_UCM + 2) * stride + j])
 
 
 @njit(cache=True, inline="always")
 def collided(rule, x0, x1, x2, v0, v1, v2):
     """v' = v_cm + kappa (R (v - v_cm) + omega x (u - u_cm)) (Eq. 35), u = x - k the position in
-    the cell; v itself if kappa < 0."""
-    kappa = rule[0]
-    a0, a1, a2 = v0 - rule[1], v1 - rule[2], v2 - rule[3]
-    q0, q1, q2 = (x0 - rule[16]) - rule[19], (x1 - rule[17]) - rule[20], (x2 - rule[18]) - rule[21]
-    w0, w1, w2 = rule[13], rule[14], rule[15]
-    n0 = rule[1] + kappa * (rule[4] * a0 + rule[5] * a1 + rule[6] * a2 + (w1 * q2 - w2 * q1))
-    n1 = rule[2] + kappa * (rule[7] * a0 + rule[8] * a1 + rule[9] * a2 + (w2 * q0 - w0 * q2))
-    n2 = rule[3] + kappa * (rule[10] * a0 + rule[11] * a1 + rule[12] * a2 + (w0 * q1 - w1 * q0))
+    the cell; v itself if kappa < 0. `rule`: a HeldRule."""
+    kappa = rule.kappa
+    a0, a1, a2 = v0 - rule.vcm0, v1 - rule.vcm1, v2 - rule.vcm2
+    q0, q1, q2 = (x0 - rule.k0) - rule.ucm0, (x1 - rule.k1) - rule.ucm1, (x2 - rule.k2) - rule.ucm2
+    w0, w1, w2 = rule.w0, rule.w1, rule.w2
+    n0 = rule.vcm0 + kappa * (rule.r00 * a0 + rule.r01 * a1 + rule.r02 * a2 + (w1 * q2 - w2 * q1))
+    n1 = rule.vcm1 + kappa * (rule.r10 * a0 + rule.r11 * a1 + rule.r12 * a2 + (w2 * q0 - w0 * q2))
+    n2 = rule.vcm2 + kappa * (rule.r20 * a0 + rule.r21 * a1 + rule.r22 * a2 + (w0 * q1 - w1 * q0))
     if kappa < 0.0:
         return v0, v1, v2
     return n0, n1, n2

@@ -64,6 +64,17 @@ def nearest(d, length, periodic):
     return d
 
 
+def minimum_image(separation, box, periodic):
+    """Nearest periodic image of separation vectors (..., 3) in a box (3,) that is periodic
+    along the axes where periodic (3,) is true; a new float64 array. The one copy for numpy
+    code (the scene checks, the bodies' inside test, the analysis); kernels use `nearest`."""
+    separation = np.array(separation, dtype=np.float64)
+    box = np.asarray(box, dtype=np.float64)
+    periodic = np.asarray(periodic, dtype=bool)
+    shift = np.where(periodic, box * np.round(separation / np.where(periodic, box, 1.0)), 0.0)
+    return separation - shift
+
+
 @njit(cache=True, inline="always")
 def wrap_into(xa, origin, length):
     """Periodic image in [origin, origin + L)."""

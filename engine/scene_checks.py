@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from .geometry import minimum_image
 from .scene import AXES, Body, Scene, _show
 
 
@@ -30,6 +31,11 @@ def _wall_confined(scene: Scene) -> bool:
 def _body_periodic_axes(scene: Scene) -> tuple[int, ...]:
     """Directions in which bodies see periodic images (minimum image applies)."""
     return (0, 2) if _wall_confined(scene) else (0, 1, 2)
+
+
+def _body_separations(scene: Scene, separation) -> np.ndarray:
+    """Separations (..., 3) of bodies, minimum image where bodies see periodic images."""
+    return minimum_image(separation, scene.box, [k in _body_periodic_axes(scene) for k in range(3)])
 
 
 def semantic_problems(scene: Scene) -> list[str]:
@@ -140,9 +146,7 @@ def _candidate_pairs(scene: Scene) -> np.ndarray:
         a, b = _near_pairs_from_tree(scene, centres, 2.0 * (bz + dv))
         larger = (bz[b] < bz[a]) | ((bz[b] == bz[a]) & (b < a))  # a is the larger member: keep it once
         a, b = a[larger], b[larger]
-    r = centres[b] - centres[a]
-    for k in _body_periodic_axes(scene):
-        r[:, k] -= scene.box[k] * np.round(r[:, k] / scene.box[k])
+    r = _body_separations(scene, centres[b] - centres[a])
     # slightly wider than the bound: the exact test, in _contact_function, decides at the bound
     near = np.linalg.norm(r, axis=1) <= (bz[a] + bz[b] + 2.0 * dv) * (1.0 + 1e-9) + 1e-9
     pairs = np.sort(np.stack([a[near], b[near]], axis=1), axis=1)
@@ -188,9 +192,7 @@ def _surely_apart(scene: Scene, pairs: np.ndarray) -> np.ndarray:
     inverse_shape = bx[:, None, None] ** 2 * (np.eye(3) - eet) + bz[:, None, None] ** 2 * eet
     i, j = pairs[:, 0], pairs[:, 1]
     r = np.array([b.position for b in scene.bodies], dtype=float)
-    r = r[j] - r[i]
-    for k in _body_periodic_axes(scene):
-        r[:, k] -= scene.box[k] * np.round(r[:, k] / scene.box[k])
+    r = _body_separations(scene, r[j] - r[i])
     for lam in _SAMPLE_LAMBDAS:
         m = (1.0 - lam) * inverse_shape[i] + lam * inverse_shape[j]
         f = lam * (1.0 - lam) * np.einsum("pk,pk->p", r, np.linalg.solve(m, r[:, :, None])[:, :, 0])
@@ -215,10 +217,7 @@ def _overlap_problems(scene: Scene) -> list[str]:
 
 def _separation(scene: Scene, a: Body, b: Body) -> np.ndarray:
     """C_b - C_a, minimum image in the directions where bodies see periodic images."""
-    r = np.subtract(b.position, a.position)
-    for k in _body_periodic_axes(scene):
-        r[k] -= scene.box[k] * round(r[k] / scene.box[k])
-    return r
+    return _body_separations(scene, np.subtract(b.position, a.position))
 
 
 def _contact_function(scene: Scene, a: Body, b: Body) -> float:

@@ -87,7 +87,7 @@ class Simulation:
         if p.kolmogorov_amplitude != 0.0:
             names.append("kolmogorov force")
         if self.bodies is not None:
-            squirmers = int(np.count_nonzero(self.bodies.geom[:, 2]))
+            squirmers = int(np.count_nonzero(self.bodies.B1))
             names += [f"{self.bodies.n} rigid bodies (Omelyan)", "body bounce-back", "body ghost particles"]
             if squirmers:
                 names.append(f"squirming surface on {squirmers}")
@@ -121,7 +121,7 @@ class Simulation:
         self._pack = np.zeros((nb, coupling.NPACK))
         listed = 0
         if nb:
-            reach = self.bodies.geom[:, 0] + 1.0
+            reach = self.bodies.bz + 1.0
             listed = min(g.ncells, int(np.sum((2 * reach + 3) ** 3)))
         self._body_cells_now = BodyCells(g.ncells, listed, nb)
         self._body_cells_next = BodyCells(g.ncells, listed, nb)

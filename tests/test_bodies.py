@@ -67,7 +67,7 @@ def test_no_fluid_starts_inside_a_body():
     sim = Simulation(_pair_scene())
     assert not np.any(sim.bodies.inside(sim.x))
     # and the fluid fills the rest at the mean density
-    volume = np.prod(sim.box) - sum(4 / 3 * np.pi * g[0] * g[1] ** 2 for g in sim.bodies.geom)
+    volume = np.prod(sim.box) - sum(4 / 3 * np.pi * bz * bx**2 for bz, bx in zip(sim.bodies.bz, sim.bodies.bx))
     assert sim.n_particles == pytest.approx(10 * volume, rel=3 / np.sqrt(10 * volume))
 
 
