@@ -2,10 +2,9 @@
 
 Two steps, each a Snakemake rule:
 
-1. ``reduce_run(run, point, seed_index, label)``: one engine run file and the grid point the
-   workflow planned for it -> a small observables dataset: the
-   alignment cos theta = e1.e2, the surface-to-surface distance d_s and the swimming speed
-   e.U of each body in units of U0, against the reduced time tau = t U0/sigma (sigma = 2 bz,
+1. ``reduce_run(run, label)``: one engine run file (whose labels name its grid point and
+   seed index) -> a small observables dataset: the alignment cos theta = e1.e2, the
+   surface-to-surface distance d_s and the swimming speed e.U of each body in units of U0, against the reduced time tau = t U0/sigma (sigma = 2 bz,
    U0 the analytic swimming speed, Eq. 29), with the grid point as attributes.
 2. ``aggregate_timeseries(observables, samples_per_time_unit)``: all runs -> one dataset whose
    dimensions are the grid parameters, ``seed`` and ``tau`` (the common time axis): the per-seed
@@ -24,7 +23,8 @@ import numpy as np
 import xarray as xr
 
 from engine.atomic import atomic_path
-from analysis.sweep import BOOLEAN_PARAMETERS, GRID_PARAMETERS, canonical_point, rounded
+from analysis.sweep import BOOLEAN_PARAMETERS, GRID_PARAMETERS, SweepError, point_of_run, rounded
+from engine.io import labels_of_run
 from analysis.theory import swim_speed
 
 OBSERVABLES = ("cos_theta", "surface_distance", "swimming_speed")
@@ -44,17 +44,20 @@ class AggregationError(ValueError):
 # 1. One run -> its observables
 
 
-def reduce_run(run: xr.Dataset, point: dict, seed_index: int, label: str) -> xr.Dataset:
+def reduce_run(run: xr.Dataset, label: str) -> xr.Dataset:
     """The observables of one engine run (contract layout) on tau = t U0/sigma.
 
-    `point` and `seed_index` are the run's grid point and realisation, as the workflow planned
-    them (analysis.sweep); `label` names the run in messages and attributes. The time axis
-    starts with the initial state at tau = 0 (the run file's first sample). Raises
-    AggregationError if the run file's bodies are not those of the point (a run file in the
-    wrong place) or the file has no t = 0 sample (an older engine's file: rerun it)."""
+    The run's grid point and realisation come from the run file itself, from the labels the
+    sweep gave its scene (analysis.sweep.run_labels); `label` names the run in messages and
+    attributes. The time axis starts with the initial state at tau = 0 (the run file's first
+    sample). Raises AggregationError if the file has no such labels, if its bodies are not
+    those of its grid point, or if it has no t = 0 sample (an older engine's file: rerun it)."""
     from analysis import observables
 
-    point = canonical_point(point)
+    try:
+        point, seed_index = point_of_run(labels_of_run(run))
+    except SweepError as error:
+        raise AggregationError(f"run {label}: {error}") from None
     bz, bx, B1, beta = (float(run[k].values[0]) for k in ("bz", "bx", "B1", "beta"))
     expected = {"bz": rounded(point["aspect"] * point["bx"]), "bx": point["bx"], "B1": point["B1"], "beta": point["beta"]}
     found = {"bz": bz, "bx": bx, "B1": B1, "beta": beta}

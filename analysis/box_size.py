@@ -3,7 +3,7 @@
     python -m analysis.box_size [results/box_size]
 
 reads a sweep's `aggregate/fixed_points.csv` (a sweep over `L_factor`, e.g. config/box_size.yaml)
-and the engine logs of its runs, and prints one Markdown row per (beta, Lx/bz): whether a fixed
+and the cost records of its runs (`run.cost.json`), and prints one Markdown row per (beta, Lx/bz): whether a fixed
 point exists, its <cos theta> and speed with their Student-t intervals, the difference of
 <cos theta> from the largest box's, and the engine's wall time per run.
 """
@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis.sweep import GRID_PARAMETERS, canonical_point, engine_log_speed, run_path
+from analysis.sweep import GRID_PARAMETERS, canonical_point, run_path
+from engine.io import read_cost
 
 
 def converged_difference(rows: pd.DataFrame) -> pd.DataFrame:
@@ -36,11 +37,12 @@ def converged_difference(rows: pd.DataFrame) -> pd.DataFrame:
 
 
 def run_seconds(runs: Path, row: pd.Series, seeds: int) -> list[float]:
-    """Engine wall seconds of every seed of the grid point of `row` (from its engine.log under
-    the sweep's run folder `runs`)."""
+    """Engine wall seconds of the timed steps (the first, compiling step apart) of every seed of
+    the grid point of `row` that has a cost record (`run.cost.json`) under the sweep's run folder `runs`."""
     point = canonical_point({k: row[k] for k in GRID_PARAMETERS})
-    speeds = [engine_log_speed(runs / run_path(point, seed) / "engine.log") for seed in range(seeds)]
-    return [speed[0] for speed in speeds if speed]
+    paths = [runs / run_path(point, seed) / "run.cost.json" for seed in range(seeds)]
+    costs = [read_cost(path) for path in paths if path.exists()]
+    return [cost["wall_s"] for cost in costs]
 
 
 def markdown(results: Path, runs: Path = Path("results/runs")) -> str:

@@ -23,12 +23,9 @@ from __future__ import annotations
 import hashlib
 import itertools
 import math
-import re
 import warnings
 from dataclasses import dataclass
-from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import yaml
 
@@ -248,6 +245,23 @@ def build_scene(point: dict, seed: int, template: dict, samples_per_time_unit: f
     }
 
 
+def run_labels(point: dict, seed_index: int) -> dict:
+    """The scene's `labels` of one run: its grid point and seed index, which the engine writes
+    into the run file (attributes label_<name>) for the analysis to read back
+    (`point_of_run`)."""
+    return {**canonical_point(point), "seed_index": int(seed_index)}
+
+
+def point_of_run(labels: dict) -> tuple[dict, int]:
+    """(grid point, seed index) from a run file's labels (engine.io.labels_of_run); the inverse
+    of run_labels. Raises SweepError naming what is missing."""
+    missing = [name for name in (*GRID_PARAMETERS, "seed_index") if name not in labels]
+    if missing:
+        raise SweepError(f"the run file has no labels {missing} (attributes label_<name>): it was not "
+                         "planned by this sweep, or by an older one (rerun it)")
+    return canonical_point(labels), int(labels["seed_index"])
+
+
 # --------------------------------------------------------------------------------------------
 # The engine's validation, before any job starts
 
@@ -296,7 +310,7 @@ def expand_sweep(config: dict, template: dict) -> pd.DataFrame:
             raise SweepError(f"grid point {path} (studies {entry['studies']}): {error}") from None
         for seed_index in range(config["seeds"]):
             seed = engine_seed(point, seed_index)
-            scene = build_scene(point, seed, template, samples)
+            scene = build_scene(point, seed, template, samples) | {"labels": run_labels(point, seed_index)}
             Lx, Ly, Lz = scene["box"]
             particles = density * Lx * Ly * Lz
             steps = scene["run"]["steps"]
@@ -358,17 +372,6 @@ def wall_minutes(core_hours_, cores: int, threads: int) -> float:
         k = slots.index(min(slots))
         slots[k] += hours / threads
     return 60.0 * max(slots)
-
-
-_ENGINE_SPEED_LINE = re.compile(r"(\d+) steps in ([0-9.]+) s: ([0-9.]+) ns per particle-step")
-
-
-def engine_log_speed(log) -> tuple[float, float] | None:
-    """(wall seconds, ns per particle-step) from the line the engine logs at the end of a run
-    ("N steps in T s: X ns per particle-step ..."); None if the log is missing or has none."""
-    log = Path(log)
-    match = _ENGINE_SPEED_LINE.search(log.read_text()) if log.exists() else None
-    return (float(match.group(2)), float(match.group(3))) if match else None
 
 
 def describe(table: pd.DataFrame, existing=frozenset(), cores: int | None = None, threads: int = 1) -> str:

@@ -7,8 +7,6 @@ import sys
 import time
 import warnings
 
-import numpy as np
-
 log = logging.getLogger("engine")
 
 
@@ -27,6 +25,9 @@ def _parser():
                      help="continue from the checkpoint (the scene may ask for more steps: the run is extended)")
     run.add_argument("--keep-checkpoint", action="store_true",
                      help="keep the final state as a checkpoint, so that the run can be extended later")
+    run.add_argument("--cost", default=None, metavar="FILE",
+                     help="also write what the run cost (JSON: wall and CPU seconds, ns per particle-step, "
+                          "the first step's compile time) to FILE")
     run.add_argument("--quiet", action="store_true", help="no progress output")
     compile_ = sub.add_parser("compile", help="compile every kernel now (the first run after an engine "
                               "change otherwise pays it)")
@@ -85,8 +86,6 @@ def main(argv=None):
 
 
 def _compile(args):
-    import time
-
     from .warmup import warm_up
 
     try:
@@ -148,6 +147,12 @@ def _prepare(args, held):
     if not os.path.isdir(out_dir):
         raise ValueError(f"--out = {args.out}: directory {out_dir} does not exist")
     resources.check_writable(out_dir, f"--out = {args.out}")
+    if args.cost is not None:
+        cost = os.path.abspath(args.cost)
+        if cost == out or os.path.isdir(cost) or not os.path.isdir(os.path.dirname(cost)):
+            raise ValueError(f"--cost = {args.cost}: must name a file in an existing directory, "
+                             "other than --out")
+        resources.check_writable(os.path.dirname(cost), f"--cost = {args.cost}")
     held.append(_lock(out))
     ckpt_path = str(args.checkpoint or default_checkpoint_path(args.out))
     resume_from = None
@@ -237,6 +242,7 @@ def _run(args):
             lock.release()
         return _fail(err)
 
+    from . import io
     from .runner import Runner
 
     _say_if_compiling()
@@ -251,8 +257,12 @@ def _run(args):
             if runner.stop_requested is not None:
                 return _stopped(args, runner, ckpt_path)
             try:
+                if args.cost is not None:  # first: a run file that exists comes with its cost
+                    io.write_cost(args.cost, runner.cost_record())
                 runner.write(args.out)
             except (OSError, RuntimeError) as err:  # netCDF4 reports a full disk as RuntimeError
+                if args.cost is not None and os.path.exists(args.cost):
+                    os.remove(args.cost)  # no cost record of a run file that is not there
                 return _write_failed(args, runner, ckpt_path, err)
             if args.keep_checkpoint:
                 runner.save_checkpoint(ckpt_path)

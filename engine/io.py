@@ -1,4 +1,7 @@
-"""Run output: one CF-style netCDF file per run, written atomically and reproducibly.
+"""Run output: one CF-style netCDF file per run, written atomically and reproducibly, and on
+request a JSON record of what the run cost (`write_cost`: wall and CPU seconds, ns per
+particle-step, the first step's compile time), which is kept apart because it is not
+reproducible.
 
 The file holds the sampled time series and, as global attributes, the scene (`scene_attrs`,
 including the full normalised YAML) and the engine's provenance. The first sample is the
@@ -19,6 +22,7 @@ calendar time.
 
 from __future__ import annotations
 
+import json
 import os
 import warnings
 from dataclasses import dataclass
@@ -41,6 +45,9 @@ __all__ = [
     "read_run",
     "scene_of_run",
     "scene_attrs",
+    "labels_of_run",
+    "write_cost",
+    "read_cost",
 ]
 
 # The MPC unit of each quantity, in words. Every number in a run file is a multiple of its
@@ -215,12 +222,21 @@ def _body_variables(scene: Scene) -> dict[str, xr.Variable]:
     return out
 
 
+LABEL_PREFIX = "label_"  # the scene's labels are the run file's attributes label_<name>
+
+
+def labels_of_run(run: xr.Dataset) -> dict[str, Any]:
+    """The scene's labels as a run file holds them: {name: value} (booleans read back as 0/1)."""
+    return {key[len(LABEL_PREFIX):]: value for key, value in run.attrs.items() if key.startswith(LABEL_PREFIX)}
+
+
 def scene_attrs(scene: Scene) -> dict[str, Any]:
     """A scene as flat, netCDF-safe global attributes of its run file (str, int, float, 1-D
     numeric arrays).
 
-    Booleans become 0/1 (netCDF has no boolean attribute). The bodies' parameters are not
-    attributes but variables on the `body` dimension (engine.io.BODY_VARIABLES).
+    Booleans become 0/1 (netCDF has no boolean attribute); the scene's labels become
+    label_<name>. The bodies' parameters are not attributes but variables on the `body`
+    dimension (engine.io.BODY_VARIABLES).
     ``scene_yaml`` holds the full normalised scene, so a run can be re-created from its
     output file.
     """
@@ -246,7 +262,9 @@ def scene_attrs(scene: Scene) -> dict[str, Any]:
         "steric_walls": int(scene.steric.walls),
         "scene_sha256": scene.fingerprint(),
         "scene_yaml": scene.to_yaml(),
+        **{f"{LABEL_PREFIX}{name}": _netcdf_attr(name, value) for name, value in scene.labels},
     }
+
 
 
 def _netcdf_attr(key: str, value) -> Any:
@@ -332,6 +350,20 @@ def write_run(
             encoding[name] = {"_FillValue": np.nan}
     with atomic_path(path) as tmp:
         dataset.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+
+
+def write_cost(path: str | os.PathLike, record: Mapping[str, Any]) -> None:
+    """Write a run's cost record (`runner.Runner.cost_record`) as JSON, atomically.
+
+    The cost lives beside the run file, not in it: the run file's bytes depend only on the
+    scene, its seed and the engine, whatever the thread count, the machine or its load."""
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(json.dumps(dict(record), indent=1, sort_keys=True) + "\n")
+
+
+def read_cost(path: str | os.PathLike) -> dict[str, Any]:
+    """A cost record written by write_cost (`python -m engine run --cost`)."""
+    return json.loads(Path(path).read_text())
 
 
 def read_run(path: str | os.PathLike) -> xr.Dataset:

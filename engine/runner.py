@@ -2,6 +2,8 @@
 
 import dataclasses
 import logging
+import platform
+import resource
 import sys
 import time
 
@@ -31,6 +33,7 @@ class Runner:
         # the initial state follows from the scene and its seed)
         self.initial = self._initial_sample()
         self.stop_requested = None  # a signal number: the run stops after the current step
+        self.cost = {}  # what the last call of run() cost (cost_record)
 
     def _sample_names(self):
         names = ["time", "temperature", "momentum", "velocity_profile"]
@@ -66,9 +69,11 @@ class Runner:
 
             bar = tqdm(total=run.steps, initial=sim.step, unit="step", file=sys.stderr)
         t_start = time.perf_counter()
+        cpu_start = time.process_time()
         step_start = sim.step
         last_log = t_start
         first_step = True
+        self.cost = {"resumed_at_step": sim.step, "first_step_s": 0.0}
         while sim.step < run.steps and self.stop_requested is None:
             sample = (sim.step + 1) % run.sample_every == 0
             sim.do_step(sample=sample)
@@ -77,10 +82,12 @@ class Runner:
                 # the first step compiles the kernels (or loads them from numba's cache): it is
                 # reported apart and left out of the speed
                 first = time.perf_counter() - t_start
+                self.cost["first_step_s"] = first
                 if progress and first > 2.0:
                     log.info("first step: %.1f s (compiling the engine's kernels on first use after "
                              "an engine change; later runs load them from the cache)", first)
                 t_start = time.perf_counter()
+                cpu_start = time.process_time()
                 step_start = sim.step
                 last_log = t_start
             if sample:
@@ -99,9 +106,23 @@ class Runner:
             bar.close()
         elapsed = time.perf_counter() - t_start
         done = sim.step - step_start
+        self.cost |= {"steps_timed": done, "wall_s": elapsed, "cpu_s": time.process_time() - cpu_start,
+                      "ns_per_particle_step": 1e9 * elapsed / (done * sim.n_particles) if done else None,
+                      "threads": self.threads, "particles": int(sim.n_particles)}
         if done and progress:
             log.info("%d steps in %.1f s: %.1f ns per particle-step with %d threads",
                      done, elapsed, 1e9 * elapsed / (done * sim.n_particles), self.threads)
+
+    def cost_record(self):
+        """What this process's run cost, as `python -m engine run --cost` writes it: the first
+        step (compiling or loading the kernels) apart, then the timed steps' wall and CPU
+        seconds and wall ns per particle-step, the process's peak memory, with the machine and
+        the engine that ran. A resumed run's record covers its last attempt (resumed_at_step)."""
+        # ru_maxrss is in KiB on Linux (bytes on macOS, where this reads 1024 times too high)
+        peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+        return {"scene_sha256": self.scene.fingerprint(), "steps": self.scene.run.steps, **self.cost,
+                "max_rss_mb": peak_mb, "host": platform.node(), "engine_version": provenance.engine_version(),
+                "engine_source_hash": SOURCE_HASH}
 
     def sample_arrays(self):
         """The samples taken so far, one per sampling interval (t > 0), as arrays."""

@@ -170,6 +170,8 @@ class Scene:
     run: Run
     bodies: tuple[Body, ...]
     steric: Steric
+    # (name, value) pairs that change nothing in the run; written to the run file as label_<name>
+    labels: tuple[tuple[str, str | int | float | bool], ...] = ()
 
     @property
     def has_walls(self) -> bool:
@@ -211,6 +213,8 @@ class Scene:
                 for b in self.bodies
             ],
             "steric": dataclasses.asdict(self.steric),
+            # only when present, so that the scenes without them keep their fingerprints
+            **({"labels": dict(self.labels)} if self.labels else {}),
         }
 
     def to_yaml(self) -> str:

@@ -221,6 +221,8 @@ def _schema_error_messages(err: jsonschema.ValidationError) -> list[str]:
         return [f"{where} = {_show(value)}: {_bounds_text(schema)}"]
     if kind in ("minItems", "maxItems") and schema.get("minItems") == schema.get("maxItems"):
         return [f"{where} = {_show(value)}: must have {schema['minItems']} entries"]
+    if kind == "pattern" and "propertyNames" in err.schema_path:  # a key's name
+        return [f"{where}: the name {_show(value)} must be letters, digits and '_', not starting with a digit"]
     if kind == "maxItems":  # a long list is not shown
         return [f"{where} has {len(value)} entries: at most {schema['maxItems']} allowed"]
     return [f"{where} = {_show(value)}: {err.message}"]
@@ -351,6 +353,7 @@ def scene_from_dict(data: Mapping[str, Any]) -> Scene:
         run=Run(steps=int(run["steps"]), seed=int(run["seed"]), sample_every=int(run["sample_every"])),
         bodies=tuple(bodies),
         steric=Steric(safety_distance=float(steric["safety_distance"]), walls=bool(steric["walls"])),
+        labels=tuple((data.get("labels") or {}).items()),
     )
     _raise_if_any(semantic_problems(scene))
     for message in scene_warnings(scene):

@@ -5,7 +5,8 @@ import pytest
 import xarray as xr
 
 from analysis import aggregate
-from analysis.sweep import BOOLEAN_PARAMETERS, GRID_PARAMETERS, canonical_point, run_path
+from analysis.sweep import BOOLEAN_PARAMETERS, GRID_PARAMETERS, canonical_point, run_labels, run_path
+from engine.io import LABEL_PREFIX
 from analysis.theory import swim_speed
 
 BASE = {
@@ -111,9 +112,12 @@ def test_netcdf_round_trip(tmp_path):
 # --- reduce_run: one engine run file (contract layout) -> observables ---------------------------------
 
 
-def contract_run(p, seed_index, times, e1, e2, c1, c2, u1, u2):
+def contract_run(p, seed_index, times, e1, e2, c1, c2, u1, u2, labelled_point=None):
     """A run file with the engine contract's layout (time, body, component), two bodies; the
-    first of `times` is the initial state (0 in the engine's files)."""
+    first of `times` is the initial state (0 in the engine's files). Its labels (the
+    attributes label_<name>) name `labelled_point` (default: p) and seed_index, as the
+    sweep's scenes do; labelled_point={} leaves them out."""
+    labels = run_labels(p if labelled_point is None else labelled_point, seed_index) if labelled_point != {} else {}
     bz, bx = p["aspect"] * p["bx"], p["bx"]
     stack = lambda a, b: np.stack([np.asarray(a, float), np.asarray(b, float)], axis=1)  # noqa: E731
     n = len(times)
@@ -137,6 +141,7 @@ def contract_run(p, seed_index, times, e1, e2, c1, c2, u1, u2):
             "run_seed": 123,
             "engine_version": "test",
             "git_revision": "abc",
+            **{f"{LABEL_PREFIX}{k}": int(v) if isinstance(v, bool) else v for k, v in labels.items()},
         },
     )
 
@@ -152,7 +157,7 @@ def test_reduce_run_puts_cos_theta_and_speed_on_the_reduced_time():
     c2 = np.tile([22.0, 2.5, 16.0], (11, 1))
     U0 = swim_speed(4.0, 2.0, 0.05)
     u1, u2 = 0.8 * U0 * e1, 0.6 * U0 * e2
-    out = aggregate.reduce_run(contract_run(p, 2, times, e1, e2, c1, c2, u1, u2), p, 2, run_path(p, 2))
+    out = aggregate.reduce_run(contract_run(p, 2, times, e1, e2, c1, c2, u1, u2), run_path(p, 2))
     np.testing.assert_allclose(out["tau"].values, times * U0 / 8.0)
     assert out["tau"].values[0] == 0.0
     np.testing.assert_allclose(out["cos_theta"].values, -np.cos(2 * angle), atol=1e-12)
@@ -168,7 +173,7 @@ def test_a_run_without_the_initial_sample_is_refused():
     c = np.tile([10.0, 2.5, 16.0], (2, 1))
     run = contract_run(p, 0, [10.0, 20.0], e, e, c, c + [6, 0, 0], 0 * e, 0 * e)
     with pytest.raises(aggregate.AggregationError, match="first sample is at t = 10.0, not the initial state"):
-        aggregate.reduce_run(run, p, 0, run_path(p, 0))
+        aggregate.reduce_run(run, run_path(p, 0))
 
 
 def test_reduce_run_measures_the_gap_of_parallel_spheroids():
@@ -179,16 +184,26 @@ def test_reduce_run_measures_the_gap_of_parallel_spheroids():
     c1 = np.tile([10.0, 2.5, 16.0], (3, 1))
     c2 = c1 + np.stack([2 * 2.0 + gaps, 0 * gaps, 0 * gaps], axis=1)  # side by side, bx = 2
     run = contract_run(p, 0, [0.0, 20.0, 30.0], e, e, c1, c2, 0 * e, 0 * e)
-    out = aggregate.reduce_run(run, p, 0, run_path(p, 0))
+    out = aggregate.reduce_run(run, run_path(p, 0))
     np.testing.assert_allclose(out["surface_distance"].values, gaps, atol=1e-6)
     np.testing.assert_allclose(out["cos_theta"].values, 1.0)
 
 
-def test_a_run_file_of_another_grid_point_is_refused():
+def test_a_run_file_whose_bodies_are_not_its_grid_point_is_refused():
     pytest.importorskip("analysis.observables")
     p = point()
     e = np.tile([0.0, 0.0, 1.0], (2, 1))
     c = np.tile([10.0, 2.5, 16.0], (2, 1))
-    run = contract_run(p, 0, [0.0, 20.0], e, e, c, c + [6, 0, 0], 0 * e, 0 * e)
+    run = contract_run(p, 0, [0.0, 20.0], e, e, c, c + [6, 0, 0], 0 * e, 0 * e, labelled_point=point(beta=0))
     with pytest.raises(aggregate.AggregationError, match="beta = 4.0, its grid point says 0.0"):
-        aggregate.reduce_run(run, point(beta=0), 0, run_path(point(beta=0), 0))
+        aggregate.reduce_run(run, run_path(point(beta=0), 0))
+
+
+def test_a_run_file_without_the_sweeps_labels_is_refused_naming_them():
+    pytest.importorskip("analysis.observables")
+    p = point()
+    e = np.tile([0.0, 0.0, 1.0], (2, 1))
+    c = np.tile([10.0, 2.5, 16.0], (2, 1))
+    run = contract_run(p, 0, [0.0, 20.0], e, e, c, c + [6, 0, 0], 0 * e, 0 * e, labelled_point={})
+    with pytest.raises(aggregate.AggregationError, match=r"run x: the run file has no labels \['aspect', 'bx'"):
+        aggregate.reduce_run(run, "x")

@@ -112,6 +112,39 @@ def _sha(path):
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+def test_the_cost_record_sits_beside_a_run_file_whose_bytes_it_leaves_alone(tmp_path):
+    import json
+
+    import xarray as xr
+
+    from engine import SOURCE_HASH, io
+
+    scene = make_scene(box=(6, 5, 4), steps=6, sample_every=2).to_dict()
+    plain = tmp_path / "plain"
+    plain.mkdir()
+    r, out_plain = _run(plain, scene)
+    assert r.returncode == 0, r.stderr
+    r, out = _run(tmp_path, scene, "--cost", tmp_path / "run.cost.json")
+    assert r.returncode == 0, r.stderr
+    assert _sha(out) == _sha(out_plain)  # the cost is not in the run file
+    cost = io.read_cost(tmp_path / "run.cost.json")
+    assert cost["steps"] == 6 and cost["steps_timed"] == 5  # the first step (compile or load) apart
+    assert cost["particles"] == 6 * 5 * 4 * 10 and cost["threads"] >= 1 and cost["resumed_at_step"] == 0
+    assert cost["wall_s"] > 0 and cost["cpu_s"] > 0 and cost["first_step_s"] > 0
+    assert cost["ns_per_particle_step"] == pytest.approx(1e9 * cost["wall_s"] / (5 * cost["particles"]))
+    with xr.open_dataset(out) as ds:
+        assert cost["scene_sha256"] == ds.attrs["scene_sha256"] and cost["engine_source_hash"] == SOURCE_HASH
+    json.dumps(cost)  # plain JSON values
+
+
+@pytest.mark.parametrize("where", ["out", "dir", "missing"])
+def test_a_bad_cost_path_is_refused_before_work(tmp_path, where):
+    out = tmp_path / "out.nc"
+    cost = {"out": out, "dir": tmp_path, "missing": tmp_path / "nowhere" / "cost.json"}[where]
+    r, _ = _run(tmp_path, _good(), "--cost", cost)
+    assert r.returncode == 2 and f"--cost = {cost}" in r.stderr and not out.exists()
+
+
 def test_out_that_is_a_directory_is_refused(tmp_path):
     path = tmp_path / "scene.yaml"
     path.write_text(yaml.safe_dump(_good()))

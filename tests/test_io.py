@@ -82,6 +82,16 @@ def test_round_trip_values_dims_and_coordinates(tmp_path):
     assert np.array_equal(ds["y"].values, np.arange(7) + 0.5)  # bin centres 0.5 ... Ly - 0.5
 
 
+def test_the_scenes_labels_are_attributes_of_the_run_file(tmp_path):
+    labelled = scene_from_dict({"box": [6, 5, 4], "run": {"steps": 30, "sample_every": 10},
+                                "labels": {"beta": -4.0, "Ly": 5, "walls": "slit", "wall_potential": False}})
+    write(tmp_path / "run.nc", labelled, fluid_samples(labelled))
+    assert io.labels_of_run(io.read_run(tmp_path / "run.nc")) == {"beta": -4.0, "Ly": 5, "walls": "slit",
+                                                                  "wall_potential": 0}
+    write(tmp_path / "plain.nc", FLUID_ONLY, fluid_samples(FLUID_ONLY))
+    assert io.labels_of_run(io.read_run(tmp_path / "plain.nc")) == {}
+
+
 def test_every_variable_and_coordinate_has_units_and_long_name(tmp_path):
     path = tmp_path / "run.nc"
     write(path, SLIT_PAIR, body_samples(SLIT_PAIR))

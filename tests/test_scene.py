@@ -3,6 +3,7 @@
 import copy
 import dataclasses
 import math
+import re
 import sys
 import time
 import warnings
@@ -194,6 +195,32 @@ def test_fingerprint_is_stable_and_sees_every_change():
     assert quiet(with_changes(PAPER_PAIR, **{"fluid.angle": 130})).fingerprint() == a.fingerprint()
     for change in ({"run.seed": 2}, {"bodies.1.position": [54, 3.5, 45.5]}, {"fluid.dt": 0.0200001}):
         assert quiet(with_changes(PAPER_PAIR, **change)).fingerprint() != a.fingerprint()
+
+
+def test_labels_change_the_fingerprint_only_when_given_and_round_trip():
+    a = quiet(PAPER_PAIR)
+    assert quiet(with_changes(PAPER_PAIR, labels={})).fingerprint() == a.fingerprint()  # empty: absent
+    labelled = quiet(with_changes(PAPER_PAIR, labels={"beta": 4.0, "walls": "slit", "wall_potential": True}))
+    assert labelled.fingerprint() != a.fingerprint()
+    assert labelled.labels == (("beta", 4.0), ("walls", "slit"), ("wall_potential", True))
+    assert scene_from_dict(yaml.safe_load(labelled.to_yaml())) == labelled
+    # labels change nothing in the run: the scene without them is the same physics
+    assert dataclasses.replace(labelled, labels=()) == a
+    attrs = scene_attrs(labelled)
+    assert (attrs["label_beta"], attrs["label_walls"], attrs["label_wall_potential"]) == (4.0, "slit", 1)
+
+
+@pytest.mark.parametrize(
+    "labels, message",
+    [
+        ({"grid point": 1}, "labels: the name 'grid point' must be letters, digits and '_'"),
+        ({"beta": [1, 2]}, "labels.beta = [1, 2]: must be a string or a number or true or false"),
+        ({"beta": None}, "labels.beta = None: must be"),
+    ],
+)
+def test_bad_labels_are_refused_naming_them(labels, message):
+    with pytest.raises(SceneError, match=re.escape(message)):
+        scene_from_dict(with_changes(PAPER_PAIR, labels=labels))
 
 
 def test_attrs_are_netcdf_safe_and_complete():

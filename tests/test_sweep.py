@@ -11,6 +11,7 @@ from snakemake.utils import validate
 
 from analysis import sweep
 from analysis.theory import swim_speed
+from engine.scene import scene_from_dict
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMA = str(REPO / "workflow/schemas/config.schema.yaml")
@@ -58,6 +59,16 @@ def test_path_is_readable_and_round_trips():
     assert path.endswith("theta0_over_pi~0.0625/dcm_over_bz~3/duration~3/seed~3")
     parsed, seed_index = sweep.parse_run_path(path)
     assert parsed == point and seed_index == 3
+
+
+def test_every_runs_scene_is_labelled_with_its_grid_point_and_seed_index(default_config, template):
+    table = sweep.expand_sweep(default_config, template)
+    for run, row in table.iterrows():
+        scene = scene_from_dict(yaml.safe_load(row["scene_yaml"]))
+        # the labels as the run file will hold them (booleans as 0/1) give back the planned point
+        labels = {name: int(v) if isinstance(v, bool) else v for name, v in scene.labels}
+        point, seed_index = sweep.point_of_run(labels)
+        assert sweep.run_path(point, seed_index) == run
 
 
 def test_a_non_integer_slit_width_is_rejected():
@@ -255,13 +266,3 @@ def test_schema_errors_name_the_key_and_the_value(default_config):
     walls["studies"]["squirmer_type"]["product"]["walls"] = ["slit", "periodic"]
     with pytest.raises(WorkflowError, match="periodic"):
         validate(walls, SCHEMA)
-
-
-def test_engine_log_speed_reads_the_last_line_of_a_run(tmp_path):
-    log = tmp_path / "engine.log"
-    log.write_text("warning: x\n2026-12-15 01:55:50,297 engine: 29041 steps in 145.7 s: "
-                   "182.9 ns per particle-step with 1 threads\n")
-    assert sweep.engine_log_speed(log) == (145.7, 182.9)
-    assert sweep.engine_log_speed(tmp_path / "missing.log") is None
-    log.write_text("killed before the end\n")
-    assert sweep.engine_log_speed(log) is None

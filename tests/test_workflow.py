@@ -31,7 +31,7 @@ import sys
 import numpy as np
 
 from engine import SOURCE_HASH
-from engine.io import write_run
+from engine.io import write_cost, write_run
 from engine.scene import load_scene
 
 parser = argparse.ArgumentParser(prog="fake engine")
@@ -42,6 +42,7 @@ run.add_argument("--out", required=True)
 run.add_argument("--threads", type=int, default=1)
 run.add_argument("--checkpoint-every", type=int, default=0)
 run.add_argument("--resume", action="store_true")
+run.add_argument("--cost", default=None)
 args = parser.parse_args()
 if args.command != "run":
     sys.exit(2)
@@ -78,6 +79,9 @@ samples = {
     "angular_velocity": np.zeros((n, 2, 3)),
     "quaternion": np.stack([q1, q2], axis=1),
 }
+if args.cost:
+    write_cost(args.cost, {"steps_timed": scene.run.steps - 1, "wall_s": 0.5, "cpu_s": 0.5,
+                           "first_step_s": 0.1, "ns_per_particle_step": 42.0})
 write_run(args.out, scene, samples, engine_version="fake", git_revision="fake", source_hash=SOURCE_HASH)
 '''
 
@@ -295,6 +299,7 @@ def test_the_whole_pipeline_and_its_report(repo_copy):
     run("reference", "--cores", "1", "--configfile", config)
     readme = (results / "reference/README.md").read_text()
     assert "python -m snakemake --cores 2 reference" in readme and "machine:" in readme
+    assert "engine speed: median 42.0 ns per particle-step" in readme  # from the runs' cost records
     assert (results / "reference/fig7_squirmer_types.png").stat().st_size > 10_000
 
 

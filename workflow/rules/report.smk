@@ -44,7 +44,7 @@ rule reference:
     input:
         figures=[f"{FIGURE_DIR}/{name}.png" for name in FIGURES],
         summary=SUMMARY,
-        engine_logs=expand(run_file("{run}", "engine.log"), run=RUNS),
+        costs=expand(run_file("{run}", "run.cost.json"), run=RUNS),
     output:
         figures=[f"results/reference/{name}.png" for name in FIGURES],
         summary="results/reference/summary.md",

@@ -1,6 +1,7 @@
 # One engine run per grid point and seed, and its per-run observables.
 #   results/runs/<aspect~../bx~../.../seed~N>/scene.yaml       the engine's input
 #   results/runs/<...>/run.nc                                    the engine's output
+#   results/runs/<...>/run.cost.json                             what it cost (engine run --cost)
 #   results/runs/<...>/observables.nc                            cos theta, d_s, e.U on tU0/sigma
 
 
@@ -21,7 +22,8 @@ rule run_engine:
     input:
         scene=run_file("{run}", "scene.yaml"),
     output:
-        run_file("{run}", "run.nc"),
+        run=run_file("{run}", "run.nc"),
+        cost=run_file("{run}", "run.cost.json"),
     log:
         run_file("{run}", "engine.log"),
     params:
@@ -40,7 +42,7 @@ rule run_engine:
         "n=1; while [ -e {log}.$n ]; do n=$((n + 1)); done; "
         ": > {log}; ln -f {log} {log}.$n; "
         "echo \"== attempt $n: $(date -u +%Y-%m-%dT%H:%M:%SZ) on $(uname -n), pid $$${{resume:+, resumed from the checkpoint}}\" >> {log}; "
-        "exec {ENGINE_PYTHON:q} -m engine run {input.scene} --out {output} --threads {threads}{CHECKPOINT_OPTION}$resume "
+        "exec {ENGINE_PYTHON:q} -m engine run {input.scene} --out {output.run} --cost {output.cost} --threads {threads}{CHECKPOINT_OPTION}$resume "
         ">> {log} 2>&1"
 
 
@@ -50,11 +52,8 @@ rule observables:
     output:
         run_file("{run}", "observables.nc"),
     params:
+        # names the run in messages; its grid point and seed index are the run file's labels
         run="{run}",
-        # the run's grid point and realisation from the sweep table, for the analysis to check
-        # the file against (it reads files, not paths)
-        point=lambda wildcards: sweep.canonical_point({name: SWEEP.at[wildcards.run, name] for name in sweep.GRID_PARAMETERS}),
-        seed_index=lambda wildcards: int(SWEEP.at[wildcards.run, "seed_index"]),
     resources:
         runtime=10,
     script:

@@ -8,19 +8,17 @@ import shutil
 import statistics
 from pathlib import Path
 
-from analysis.sweep import engine_log_speed
+from engine.io import read_cost
 
 p = snakemake.params  # noqa: F821 - set by Snakemake
 for source, target in zip(snakemake.input.figures, snakemake.output.figures):  # noqa: F821
     shutil.copyfile(source, target)
 shutil.copyfile(snakemake.input.summary, snakemake.output.summary)  # noqa: F821
 
-speeds, seconds = [], []
-for log in snakemake.input.engine_logs:  # noqa: F821
-    speed = engine_log_speed(log)
-    if speed:
-        seconds.append(speed[0])
-        speeds.append(speed[1])
+costs = [read_cost(path) for path in snakemake.input.costs]  # noqa: F821 - the engine's own records
+costs = [c for c in costs if c["steps_timed"]]
+speeds = [c["ns_per_particle_step"] for c in costs]
+seconds = [c["wall_s"] for c in costs]
 
 
 def cpu_model():
