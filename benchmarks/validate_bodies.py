@@ -33,6 +33,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 from analysis import bodies_validation as bv  # noqa: E402
 from analysis.theory import srd_viscosity, swim_speed  # noqa: E402
+from engine import provenance  # noqa: E402
 
 OUT = pathlib.Path(__file__).resolve().parents[1] / "results" / "validation_bodies"
 
@@ -124,21 +125,6 @@ def run_in_chunks(args, tag):
         (OUT / f"{tag}.json").write_text(json.dumps(info, indent=1))
         print(f"  step {sim.step}/{args.steps}: {wall / 60:.1f} min in all, saved {trace_path}", flush=True)
     return trace, wall
-
-
-def engine_version():
-    """The commit of the working tree, and whether engine/ differs from it (shared tree)."""
-    import subprocess
-
-    root = pathlib.Path(__file__).resolve().parents[1]
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True,
-                                text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "engine"], cwd=root, capture_output=True,
-                               text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return commit + ("+modified engine/" if dirty else "")
 
 
 def meta(args, wall, **extra):
@@ -407,7 +393,7 @@ def main(argv=None):
         figure6(args.name, args.bin, args.extent)
         return
     global ENGINE_VERSION
-    ENGINE_VERSION = engine_version()
+    ENGINE_VERSION = provenance.git_revision()  # the commit, "-dirty" if engine/ differs from it
     if args.bz is None:
         args.bz = 2.0 * args.bx
     tag = f"{args.kind}_bz{args.bz:g}_bx{args.bx:g}_L{args.box}_s{args.seed}"

@@ -33,11 +33,12 @@ class Bodies:
         mi = [rigid_body.spheroid_mass_inertia(b.bz, b.bx, density) for b in specs]
         self.mass = np.array([m for m, _ in mi])
         self.inertia = np.array([i for _, i in mi])
-        self.safety = float(scene.steric.safety_distance)
-        self.wall_planes = bool(scene.steric.walls)
-        self.kT = float(scene.fluid.kT)
+        # the steric energy scale is kT; the walls' potential sits at y = 0 and y = Ly
+        self.steric_params = steric.StericParams(
+            safety=float(scene.steric.safety_distance), eps0=float(scene.fluid.kT),
+            wall_planes=bool(scene.steric.walls), ly=float(self.box[1]), box=self.box, periodic=self.periodic)
         # steric forces only where they can act: between two or more bodies, or with walls
-        self.has_steric = nb > 1 or self.wall_planes
+        self.has_steric = nb > 1 or self.steric_params.wall_planes
         self.F = np.zeros((nb, 3))
         self.T = np.zeros((nb, 3))
         self._compute_forces(self.F, self.T)
@@ -69,8 +70,7 @@ class Bodies:
             F[:] = 0.0
             T[:] = 0.0
             return 0.0
-        return steric.steric_forces(self.C, self.axes(), self.bz, self.bx, self.safety,
-                                    self.box, self.periodic, self.wall_planes, self.box[1], self.kT, F, T)
+        return steric.steric_forces(self.C, self.axes(), self.bz, self.bx, self.steric_params, F, T)
 
     def _half_step(self, tau):
         rigid_body.advance_positions(self.C, self.U, self.q, self.L, self.F, self.T, self.mass,

@@ -22,12 +22,21 @@ nonsense.
 """
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
 
 #: cutoff of the WCA potential in units of σ0: g_cut = (2^(1/6) − 1) σ0
 WCA_CUTOFF_OVER_SIGMA = 2.0 ** (1.0 / 6.0) - 1.0
+
+
+StericParams = namedtuple("StericParams", ["safety", "eps0", "wall_planes", "ly", "box", "periodic"])
+StericParams.__doc__ = """The steric interaction as `steric_forces` sees it: the safety distance dv (the
+steric shapes have semi-axes bz + dv, bx + dv and sigma0 = 2 dv), the energy eps0, whether the
+walls y = 0 and y = ly repel (they may with a periodic y: the "walls removed, potential kept"
+control), and the space the bodies see: box (3,) and periodic (3,) booleans for the minimum
+image."""
 
 
 class StericInputError(ValueError):
@@ -315,14 +324,12 @@ def minimum_image(d, box, periodic):
 
 
 @njit(cache=True)
-def steric_forces(C, e, bz, bx, safety, box, periodic, wall_planes, Ly, eps0, F, T):
+def steric_forces(C, e, bz, bx, params, F, T):
     """Total steric energy of nb spheroids; fills F and T (nb, 3), lab frame, zeroed first.
 
-    C, e: centres and unit axes (nb, 3); bz, bx: bare semi-axes (nb,); safety: dv, so the
-    steric shapes have semi-axes bz + dv, bx + dv and σ0 = 2 dv; box (3,) and periodic (3,)
-    booleans for the minimum image; wall_planes adds the potential of the walls y = 0 and
-    y = Ly (it may be on with a periodic y for the "walls removed, potential kept" control).
+    C, e: centres and unit axes (nb, 3); bz, bx: bare semi-axes (nb,); params: StericParams.
     """
+    safety, eps0, Ly, box, periodic = params.safety, params.eps0, params.ly, params.box, params.periodic
     nb = C.shape[0]
     F[:, :] = 0.0
     T[:, :] = 0.0
@@ -342,7 +349,7 @@ def steric_forces(C, e, bz, bx, safety, box, periodic, wall_planes, Ly, eps0, F,
                 F[j, k] -= F1[k]
                 T[i, k] += T1[k]
                 T[j, k] += RxF[k] - T1[k]
-    if wall_planes:
+    if params.wall_planes:
         for i in range(nb):
             energy += spheroid_wall_interaction(
                 C[i], e[i], bz[i] + safety, bx[i] + safety, safety, Ly, sigma0, eps0, F[i], T[i]

@@ -11,6 +11,7 @@ from scipy.optimize import brentq
 from engine.steric import (
     WCA_CUTOFF_OVER_SIGMA,
     StericInputError,
+    StericParams,
     brent_root_finder,
     contact_function,
     spheroid_wall_gap,
@@ -43,8 +44,8 @@ def energy_forces(C, e, bz, bx, box=BIG_BOX, periodic=ALL_PERIODIC, walls=False,
     e = np.ascontiguousarray(e, dtype=float)
     F = np.zeros_like(C)
     T = np.zeros_like(C)
-    U = steric_forces(C, e, np.asarray(bz, float), np.asarray(bx, float), DV, np.asarray(box, float),
-                      np.asarray(periodic), walls, float(Ly), 1.0, F, T)
+    params = StericParams(DV, 1.0, walls, float(Ly), np.asarray(box, float), np.asarray(periodic))
+    U = steric_forces(C, e, np.asarray(bz, float), np.asarray(bx, float), params, F, T)
     return U, F, T
 
 
@@ -354,7 +355,8 @@ def integrate(C, e, U, omega, tau, t_end, walls=False, Ly=0.0):
 
     def forces():
         F, T = np.zeros((nb, 3)), np.zeros((nb, 3))
-        return steric_forces(C, body_axes(q), bz, bx, DV, box, periodic, walls, Ly, 1.0, F, T), F, T
+        params = StericParams(DV, 1.0, walls, Ly, box, periodic)
+        return steric_forces(C, body_axes(q), bz, bx, params, F, T), F, T
 
     def energy(potential):
         kinetic = 0.5 * (mass[:, None] * U * U).sum()
