@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from .geometry import minimum_image
+from .steric import contact_function
 from .scene import AXES, Body, Scene, _show
 
 
@@ -155,7 +156,7 @@ def _candidate_pairs(scene: Scene) -> np.ndarray:
 
 def _near_pairs_from_tree(scene: Scene, centres: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(a, b): every b within radius[a] of a (minimum image where bodies see images), a != b."""
-    from scipy.spatial import cKDTree  # imported here, like minimize_scalar: scipy is slow to import
+    from scipy.spatial import cKDTree  # imported here: scipy is slow to import
 
     boxsize = np.zeros(3)  # 0: not periodic for the tree
     for k in _body_periodic_axes(scene):
@@ -221,22 +222,12 @@ def _separation(scene: Scene, a: Body, b: Body) -> np.ndarray:
 
 
 def _contact_function(scene: Scene, a: Body, b: Body) -> float:
-    """max over lambda in [0, 1] of the Perram-Wertheim contact function of the steric shapes.
-
-    F(lambda) = lambda (1 - lambda) r^T [(1 - lambda) A_a^-1 + lambda A_b^-1]^-1 r is concave in
-    lambda; the shapes overlap iff its maximum is < 1. Far pairs return a bound > 1 unsolved.
-    """
+    """The Perram-Wertheim contact function F of the steric shapes (semi-axes + dv): the shapes
+    overlap iff F < 1. The engine's own solver (`steric.contact_function`, the one the steric
+    forces use); far pairs return a bound > 1 unsolved."""
     dv = scene.steric.safety_distance
     r = _separation(scene, a, b)
     distance = float(np.linalg.norm(r))
     if distance > a.bz + b.bz + 2 * dv:  # circumscribed spheres apart: F > 1
         return (distance / (a.bz + b.bz + 2 * dv)) ** 2
-    from scipy.optimize import minimize_scalar  # imported here: it costs half a second at import
-
-    inv_a, inv_b = a.inverse_shape_matrix(dv), b.inverse_shape_matrix(dv)
-
-    def minus_f(lam: float) -> float:
-        return -lam * (1 - lam) * float(r @ np.linalg.solve((1 - lam) * inv_a + lam * inv_b, r))
-
-    best = minimize_scalar(minus_f, bounds=(0.0, 1.0), method="bounded", options={"xatol": 1e-10})
-    return -float(best.fun)
+    return contact_function(np.zeros(3), a.orientation, a.bz + dv, a.bx + dv, r, b.orientation, b.bz + dv, b.bx + dv)
