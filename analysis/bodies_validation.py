@@ -123,6 +123,37 @@ def body_frame_angular_velocity(sample):
     return np.einsum("bij,bj->bi", frames, sample["angular_velocity"])
 
 
+def trace_of_run(run) -> BodyTrace:
+    """The BodyTrace of an engine run file (`python -m engine run`, an xarray Dataset): its
+    samples after t = 0, the positions unwrapped from the initial state on. These are the
+    arrays, bit for bit, that `record_body_trace` records from a Simulation of the run's scene
+    for as many steps, every run.sample_every (tests/test_squirmer_validation.py)."""
+    from engine.io import scene_of_run
+    from engine.rigid_body import spheroid_mass_inertia
+
+    scene = scene_of_run(run)
+    if not scene.bodies:
+        raise ValidationInputError("the run file has no bodies to trace")
+    box = np.asarray(scene.box, dtype=np.float64)
+    position, quaternion = run["position"].values, run["quaternion"].values
+    omega_lab = run["angular_velocity"].values
+    n = position.shape[0] - 1  # the first sample is the initial state
+    unwrapped = position[0].copy()
+    out = {"position": np.empty((n,) + unwrapped.shape), "omega_body": np.empty((n,) + unwrapped.shape)}
+    for k in range(n):
+        jump = position[k + 1] - position[k]  # the engine wraps C into the box: undo the jumps
+        jump -= box * np.round(jump / box)
+        unwrapped += jump
+        out["position"][k] = unwrapped
+        out["omega_body"][k] = body_frame_angular_velocity({"quaternion": quaternion[k + 1],
+                                                            "angular_velocity": omega_lab[k + 1]})
+    mass_inertia = [spheroid_mass_inertia(b.bz, b.bx, scene.fluid.density) for b in scene.bodies]
+    return BodyTrace(time=run["time"].values[1:].copy(), velocity=run["velocity"].values[1:].copy(),
+                     axis=run["orientation"].values[1:].copy(),
+                     mass=np.array([m for m, _ in mass_inertia]), inertia=np.array([i for _, i in mass_inertia]),
+                     fluid_mass=float(run.attrs["fluid_particles"]), kT=float(scene.fluid.kT), **out)
+
+
 def record_body_trace(sim, steps, sample_every=1, on_sample=None, sample_fluid_every=None,
                       progress_seconds=None):
     """Advance `sim` by `steps` MPC steps and record its bodies every `sample_every` steps.

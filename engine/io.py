@@ -266,7 +266,6 @@ def scene_attrs(scene: Scene) -> dict[str, Any]:
     }
 
 
-
 def _netcdf_attr(key: str, value) -> Any:
     """str, int, float or a 1-D numeric array; booleans become 0/1."""
     if isinstance(value, (bool, np.bool_)):

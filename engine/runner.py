@@ -149,4 +149,5 @@ class Runner:
 
     def write(self, path):
         io.write_run(path, self.scene, self.run_arrays(), engine_version=provenance.engine_version(),
-                     git_revision=provenance.git_revision(), source_hash=SOURCE_HASH)
+                     git_revision=provenance.git_revision(), source_hash=SOURCE_HASH,
+                     extra_attrs={"fluid_particles": int(self.sim.n_particles)})

@@ -12,8 +12,8 @@ import math
 import numpy as np
 
 from .geometry import minimum_image
-from .steric import contact_function
 from .scene import AXES, Body, Scene, _show
+from .steric import contact_function
 
 
 # --------------------------------------------------------------------------------------------
