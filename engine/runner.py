@@ -116,11 +116,13 @@ class Runner:
     def cost_record(self):
         """What this process's run cost, as `python -m engine run --cost` writes it: the first
         step (compiling or loading the kernels) apart, then the timed steps' wall and CPU
-        seconds and wall ns per particle-step, the process's peak memory, with the machine and
-        the engine that ran. A resumed run's record covers its last attempt (resumed_at_step)."""
+        seconds and wall ns per particle-step, the process's peak memory, with the scene's
+        labels, the machine and the engine that ran. A resumed run's record covers its last
+        attempt (resumed_at_step)."""
         # ru_maxrss is in KiB on Linux (bytes on macOS, where this reads 1024 times too high)
         peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-        return {"scene_sha256": self.scene.fingerprint(), "steps": self.scene.run.steps, **self.cost,
+        return {"scene_sha256": self.scene.fingerprint(), "labels": dict(self.scene.labels),
+                "steps": self.scene.run.steps, **self.cost,
                 "max_rss_mb": peak_mb, "host": platform.node(), "engine_version": provenance.engine_version(),
                 "engine_source_hash": SOURCE_HASH}
 

@@ -80,8 +80,8 @@ samples = {
     "quaternion": np.stack([q1, q2], axis=1),
 }
 if args.cost:
-    write_cost(args.cost, {"steps_timed": scene.run.steps - 1, "wall_s": 0.5, "cpu_s": 0.5,
-                           "first_step_s": 0.1, "ns_per_particle_step": 42.0})
+    write_cost(args.cost, {"labels": dict(scene.labels), "steps_timed": scene.run.steps - 1, "wall_s": 0.5,
+                           "cpu_s": 0.5, "first_step_s": 0.1, "ns_per_particle_step": 42.0})
 write_run(args.out, scene, samples, engine_version="fake", git_revision="fake", source_hash=SOURCE_HASH)
 '''
 
@@ -154,6 +154,18 @@ def test_default_sweep_prints_its_size_and_cost(repo_copy):
     counts = job_counts(output)
     assert counts["run_engine"] == 15 and counts["observables"] == 15 and counts["aggregate"] == 1
     assert counts["summary"] == 1 and sum(v for k, v in counts.items() if k.startswith("figure_")) == 7
+    assert "box_size_table" not in counts  # the box side is not swept here
+
+
+def test_a_sweep_over_the_box_side_writes_the_box_size_table(repo_copy):
+    config = {**SMALL, "outputs": "results/box", "studies": {"box": {"product": {"L_factor": [6, 8]}}}}
+    # targets before --configfile, which takes every word after it as a config file
+    snakemake("box_size_table", "--cores", "2", "--configfile", write_config(repo_copy / "box.yaml", config),
+              workdir=repo_copy)
+    lines = (repo_copy / "results/box/box_size.md").read_text().splitlines()
+    assert lines[0].startswith("| β | Lx/bz |") and len(lines) == 4  # header, rule, two box sides
+    assert lines[2].startswith("| 4 | 6 |") and lines[3].startswith("| 4 | 8 |")
+    assert lines[2].endswith("| 0 |")  # the stand-in engine's 0.5 s per run, from its cost records
 
 
 @pytest.mark.slow

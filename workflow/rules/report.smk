@@ -26,12 +26,29 @@ rule summary:
         "../scripts/summary.py"
 
 
+# A sweep over the box side (config/box_size.yaml) also gets the box-size table: the fixed point
+# against Lx/bz and the engine's seconds per run (analysis.box_size).
+BOX_SIZE_TABLE = f"{OUTPUT_DIR}/box_size.md"
+
+
+rule box_size_table:
+    localrule: True
+    input:
+        fixed_points=f"{AGGREGATE_DIR}/fixed_points.csv",
+        costs=expand(run_file("{run}", "run.cost.json"), run=RUNS),
+    output:
+        BOX_SIZE_TABLE,
+    script:
+        "../scripts/box_size_table.py"
+
+
 PIPELINE_TARGETS = [
     f"{AGGREGATE_DIR}/timeseries.nc",
     f"{AGGREGATE_DIR}/fixed_points.csv",
     f"{AGGREGATE_DIR}/fixed_points.nc",
     *FIGURE_FILES,
     SUMMARY,
+    *([BOX_SIZE_TABLE] if "L_factor" in SWEPT else []),
 ]
 
 
