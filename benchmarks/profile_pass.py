@@ -53,7 +53,7 @@ def _pass(p, cell_start, counts, geom, fluid, what, bodies, out, upto):
                 fluid_pass.block_wall_ghosts(cell_start, bodies.done, c_lo, nc, geom, shift[1], fluid, what.step,
                                              what.wall_exp, sums, ghosts)
             if upto >= RULES:
-                block_rules(sums, rules, redo, nc, B, c_lo, what.step, fluid)
+                block_rules(sums, rules, redo, nc, c_lo, what.step, fluid)
             if upto >= COLLIDE:
                 fluid_pass.block_collide_fly(p, cell_start, counts[0], c_lo, nc, geom, fluid, fly, bodies, out, ch,
                                              sums, rules, next_cells)

@@ -31,7 +31,7 @@ from numba import njit, uint32, uint64
 
 from . import rng
 from .cell_sums import N, U, UU, UV, V, V2
-from .intrinsics import sqrt
+from .intrinsics import maximum, sqrt
 from .thermostat import mbs_scale_factor
 
 FluidParams = namedtuple("FluidParams", [
@@ -40,6 +40,8 @@ FluidParams = namedtuple("FluidParams", [
 FluidParams.__doc__ = """The fluid's numbers as a kernel sees them: time step, kT, density, cos and sin
 of the rotation angle, SRD+a (angular) or SRD, MBS thermostat or none, the constant body
 force (f0, f1, f2), the Kolmogorov forcing A sin(k y) along x (amplitude 0: none), and the seed."""
+
+BLOCK_CELLS = 128  # cells whose rules one vector loop computes (`block_rules`)
 
 # the rule of a cell: rule field k of cell j at k * stride + j
 R_VCM = 0  # centre-of-mass velocity: 0, 1, 2
@@ -66,24 +68,32 @@ def _rotation(n0, n1, n2, cos_a, sin_a):
 
 
 @njit(cache=True, inline="always")
-def _store_rotation(r, j, stride, q):
-    for k in range(9):
-        r[(R_ROT + k) * stride + j] = q[k]
-
-
-@njit(cache=True, inline="always")
 def _plain_rule(s, r, j, stride, n0, n1, n2, cos_a, sin_a):
     """SRD: v_cm and R; returns sum |v_rel'|^2 (= sum |v_rel|^2, a rotation keeps it)."""
     n = s[N * stride + j]
     inv = 1.0 / n
     vc0, vc1, vc2 = s[(V + 0) * stride + j] * inv, s[(V + 1) * stride + j] * inv, s[(V + 2) * stride + j] * inv
-    _store_rotation(r, j, stride, _rotation(n0, n1, n2, cos_a, sin_a))
+    q00, q01, q02, q10, q11, q12, q20, q21, q22 = _rotation(n0, n1, n2, cos_a, sin_a)
+    # stored one by one: a loop over the tuple would index it at run time, which no vector
+    # loop can hold
+    r[(R_ROT + 0) * stride + j] = q00
+    r[(R_ROT + 1) * stride + j] = q01
+    r[(R_ROT + 2) * stride + j] = q02
+    r[(R_ROT + 3) * stride + j] = q10
+    r[(R_ROT + 4) * stride + j] = q11
+    r[(R_ROT + 5) * stride + j] = q12
+    r[(R_ROT + 6) * stride + j] = q20
+    r[(R_ROT + 7) * stride + j] = q21
+    r[(R_ROT + 8) * stride + j] = q22
     r[(R_VCM + 0) * stride + j] = vc0
     r[(R_VCM + 1) * stride + j] = vc1
     r[(R_VCM + 2) * stride + j] = vc2
-    for k in range(3):
-        r[(R_OMEGA + k) * stride + j] = 0.0
-        r[(R_UCM + k) * stride + j] = 0.0
+    r[(R_OMEGA + 0) * stride + j] = 0.0
+    r[(R_OMEGA + 1) * stride + j] = 0.0
+    r[(R_OMEGA + 2) * stride + j] = 0.0
+    r[(R_UCM + 0) * stride + j] = 0.0
+    r[(R_UCM + 1) * stride + j] = 0.0
+    r[(R_UCM + 2) * stride + j] = 0.0
     return s[V2 * stride + j] - n * (vc0 * vc0 + vc1 * vc1 + vc2 * vc2)
 
 
@@ -208,14 +218,18 @@ def _finish(r, j, stride, sum_v2_rel, kappa):
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def block_rules(s, r, redo, nc, stride, c0, step, fluid):
-    """The rules of cells c0 .. c0 + nc - 1 (columns 0 .. nc - 1) from their sums.
+def block_rules(s, r, redo, nc, c0, step, fluid):
+    """The rules of cells c0 .. c0 + nc - 1 (columns 0 .. nc - 1 of sums and rules laid out
+    with the stride BLOCK_CELLS) from their sums.
 
     Cells with fewer than two particles, and cells whose count was set to 0 (collided
     elsewhere), get kappa = -1: they do not collide. `redo` is scratch (uint32, >= nc).
-    Each loop below is branch-free over its cells, so that LLVM vectorises it; unsigned
-    bounds let numba drop its negative-index handling.
+    Each loop below is branch-free over its cells, so that LLVM vectorises it (checked with
+    its loop-vectorize remarks): unsigned bounds let numba drop its negative-index handling,
+    and the stride is a compile-time constant, without which LLVM cannot tell that a loop's
+    stores to one rule field miss its loads of another and vectorises none of them.
     """
+    stride = BLOCK_CELLS
     seed = fluid.seed
     cos_a = fluid.cos_a
     sin_a = fluid.sin_a
@@ -240,7 +254,7 @@ def block_rules(s, r, redo, nc, stride, c0, step, fluid):
             j = np.int64(jj)
             g0, _, g2, _ = rng.philox4x32(c0 + j, step, 0, 0, seed, rng.THERMOSTAT)
             n = s[N * stride + j]
-            g, ok = rng.gamma_first_try(max(1.5 * (n - 1.0), 1.0), g0, g2)
+            g, ok = rng.gamma_first_try(maximum(1.5 * (n - 1.0), 1.0), g0, g2)
             e2 = r[R_E2_ROTATED * stride + j]
             kappa = sqrt(kT * g / (0.5 * e2)) if e2 > 0.0 else 1.0
             r[R_E2 * stride + j] = kappa * kappa * e2

@@ -34,7 +34,7 @@ import numpy as np
 from numba import njit, prange, uint64
 
 from .cell_sums import N, NSUMS, U, UU, UV, V, V2
-from .collision import NO_COLLISION, NRULE, R_E2, R_KAPPA, block_rules, cell_rule, collided
+from .collision import BLOCK_CELLS, NO_COLLISION, NRULE, R_E2, R_KAPPA, block_rules, cell_rule, collided
 from .coupling import bounce_off_bodies
 from .geometry import cell_of, is_cut_layer, wrap_into
 from .walls import add_block_wall_ghosts, bounce_back, ghost_scratch
@@ -54,7 +54,7 @@ PassSums.__doc__ = """The pass's partial sums, one row per chunk: profile[ch, y 
 with `sample`, momentum[ch] += sum of collided v and heat[ch] += (sum |v_rel'|^2, degrees of
 freedom); transfer[ch, body] += what bounced particles gave the body."""
 
-CELLS_PER_BLOCK = 128  # cells whose rules are computed in one vector loop
+CELLS_PER_BLOCK = BLOCK_CELLS  # cells whose rules are computed in one vector loop (a constant: see block_rules)
 BLOCKS_PER_CHUNK = 8  # blocks per fixed work unit: the unit of partial sums and threads
 FLIGHT_BATCH = 4096  # particles flown before their next cells are counted
 
@@ -158,7 +158,7 @@ def _pass_range(t, p, cell_start, counts, geom, fluid, what, bodies, out):
                 if geom.walls:
                     block_wall_ghosts(cell_start, bodies.done, c_lo, nc, geom, s1, fluid, what.step, what.wall_exp,
                                       sums, ghosts)
-                block_rules(sums, rules, redo, nc, B, c_lo, what.step, fluid)
+                block_rules(sums, rules, redo, nc, c_lo, what.step, fluid)
             block_collide_fly(p, cell_start, counts[t], c_lo, nc, geom, fluid, what, bodies, out, ch, sums, rules,
                               next_cells)
 

@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit, uint32, uint64
 
-from .intrinsics import log_approx, sqrt
+from .intrinsics import log_approx, maximum, sqrt
 
 # Purposes: one key per use, so that no two uses ever share a counter.
 GRID_SHIFT = 1
@@ -236,7 +236,7 @@ def sphere_point_try(a, b):
     u1 = 2.0 * unit_from_word(a) - 1.0
     u2 = 2.0 * unit_from_word(b) - 1.0
     s = u1 * u1 + u2 * u2
-    root = 2.0 * sqrt(max(1.0 - s, 0.0))
+    root = 2.0 * sqrt(maximum(1.0 - s, 0.0))
     return u1 * root, u2 * root, 1.0 - 2.0 * s, s < 1.0
 
 

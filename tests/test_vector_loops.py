@@ -1,0 +1,59 @@
+"""The collision rules' loops vectorise (LLVM's loop-vectorize remarks on a fresh compile).
+
+They did not for a while, silently: a run-time stride and the builtin max kept LLVM's loop
+vectoriser away and made the rules ~3x slower per cell. Not a timing: a property of the
+compiled code, which a numba or LLVM upgrade may change (then look at the remarks)."""
+
+import inspect
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+from engine import collision
+
+REPO = Path(__file__).resolve().parents[1]
+
+_COMPILE = """
+import llvmlite.binding as llvm
+llvm.set_option('', '-pass-remarks=loop-vectorize')
+import numpy as np
+from engine.cell_sums import NSUMS
+from engine.collision import BLOCK_CELLS, NRULE, block_rules
+from engine.scene import scene_from_dict
+from engine.simulation import fluid_params
+B = BLOCK_CELLS
+for collision in ("srd+a", "srd"):
+    for thermostat in ("mbs", "none"):
+        p = fluid_params(scene_from_dict({"box": [8, 8, 8], "run": {"steps": 1, "sample_every": 1},
+                                          "fluid": {"collision": collision, "thermostat": thermostat}}))
+        block_rules(np.zeros(NSUMS * B), np.zeros(NRULE * B), np.zeros(B, dtype=np.uint32), B, 0, 1, p)
+"""
+
+
+def _loop_bodies(function):
+    """[first, last] source lines of each `for jj in range(uint64(0), nc_u):` loop of function."""
+    source, first = inspect.getsourcelines(function)
+    indent = lambda line: len(line) - len(line.lstrip())  # noqa: E731
+    bodies = []
+    for k, line in enumerate(source):
+        if "for jj in range(uint64(0), nc_u):" in line:
+            end = k + 1
+            while end < len(source) and (not source[end].strip() or indent(source[end]) > indent(line)):
+                end += 1
+            bodies.append((first + k, first + end - 1))
+    return bodies
+
+
+def test_every_per_cell_loop_of_block_rules_vectorises(tmp_path):
+    loops = _loop_bodies(collision.block_rules)
+    assert len(loops) == 5  # axes + SRD+a rule, axes + SRD rule, thermostat, no thermostat, few particles
+    env = {**os.environ, "NUMBA_DEBUGINFO": "1", "NUMBA_CACHE_DIR": str(tmp_path)}  # a fresh compile
+    out = subprocess.run([sys.executable, "-c", _COMPILE], cwd=REPO, env=env, capture_output=True, text=True,
+                         timeout=600)
+    assert out.returncode == 0, out.stderr[-3000:]
+    # a remark names a line of the loop: the `for` or an instruction in its body
+    vectorised = {int(m) for m in re.findall(r"collision\.py:(\d+):\d+: vectorized loop", out.stderr)}
+    missed = [loop for loop in loops if not any(loop[0] <= line <= loop[1] for line in vectorised)]
+    assert not missed, f"loops (first, last line) not vectorised: {missed}; vectorised lines {sorted(vectorised)}"
