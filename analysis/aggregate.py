@@ -4,8 +4,9 @@ Two steps, each a Snakemake rule:
 
 1. ``reduce_run(run, label)``: one engine run file (whose labels name its grid point and
    seed index) -> a small observables dataset: the alignment cos theta = e1.e2, the
-   surface-to-surface distance d_s and the swimming speed e.U of each body in units of U0, against the reduced time tau = t U0/sigma (sigma = 2 bz,
-   U0 the analytic swimming speed, Eq. 29), with the grid point as attributes.
+   surface-to-surface distance d_s and the swimming speed e.U of each body in units of U0,
+   against the reduced time tau = t U0/sigma (sigma = 2 bz, U0 the analytic swimming speed,
+   Eq. 29), with the grid point as attributes.
 2. ``aggregate_timeseries(observables, samples_per_time_unit)``: all runs -> one dataset whose
    dimensions are the grid parameters, ``seed`` and ``tau`` (the common time axis): the per-seed
    series and their mean, standard deviation and count over seeds.
@@ -23,8 +24,8 @@ import numpy as np
 import xarray as xr
 
 from engine.atomic import atomic_path
-from analysis.sweep import BOOLEAN_PARAMETERS, GRID_PARAMETERS, SweepError, point_of_run, rounded
 from engine.io import labels_of_run
+from analysis.sweep import BOOLEAN_PARAMETERS, GRID_PARAMETERS, SweepError, point_of_run, rounded
 from analysis.theory import swim_speed
 
 OBSERVABLES = ("cos_theta", "surface_distance", "swimming_speed")
