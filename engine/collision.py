@@ -68,14 +68,11 @@ def _rotation(n0, n1, n2, cos_a, sin_a):
 
 
 @njit(cache=True, inline="always")
-def _plain_rule(s, r, j, stride, n0, n1, n2, cos_a, sin_a):
-    """SRD: v_cm and R; returns sum |v_rel'|^2 (= sum |v_rel|^2, a rotation keeps it)."""
-    n = s[N * stride + j]
-    inv = 1.0 / n
-    vc0, vc1, vc2 = s[(V + 0) * stride + j] * inv, s[(V + 1) * stride + j] * inv, s[(V + 2) * stride + j] * inv
-    q00, q01, q02, q10, q11, q12, q20, q21, q22 = _rotation(n0, n1, n2, cos_a, sin_a)
-    # stored one by one: a loop over the tuple would index it at run time, which no vector
-    # loop can hold
+def _store_rule(r, j, stride, vcm, rot, omega, ucm):
+    """Write the rule of cell j: v_cm, R (row-major), omega and u_cm. Every field is its own
+    store: a loop over a tuple would index it at run time, which no vector loop can hold."""
+    r[(R_VCM + 0) * stride + j], r[(R_VCM + 1) * stride + j], r[(R_VCM + 2) * stride + j] = vcm
+    q00, q01, q02, q10, q11, q12, q20, q21, q22 = rot
     r[(R_ROT + 0) * stride + j] = q00
     r[(R_ROT + 1) * stride + j] = q01
     r[(R_ROT + 2) * stride + j] = q02
@@ -85,15 +82,18 @@ def _plain_rule(s, r, j, stride, n0, n1, n2, cos_a, sin_a):
     r[(R_ROT + 6) * stride + j] = q20
     r[(R_ROT + 7) * stride + j] = q21
     r[(R_ROT + 8) * stride + j] = q22
-    r[(R_VCM + 0) * stride + j] = vc0
-    r[(R_VCM + 1) * stride + j] = vc1
-    r[(R_VCM + 2) * stride + j] = vc2
-    r[(R_OMEGA + 0) * stride + j] = 0.0
-    r[(R_OMEGA + 1) * stride + j] = 0.0
-    r[(R_OMEGA + 2) * stride + j] = 0.0
-    r[(R_UCM + 0) * stride + j] = 0.0
-    r[(R_UCM + 1) * stride + j] = 0.0
-    r[(R_UCM + 2) * stride + j] = 0.0
+    r[(R_OMEGA + 0) * stride + j], r[(R_OMEGA + 1) * stride + j], r[(R_OMEGA + 2) * stride + j] = omega
+    r[(R_UCM + 0) * stride + j], r[(R_UCM + 1) * stride + j], r[(R_UCM + 2) * stride + j] = ucm
+
+
+@njit(cache=True, inline="always")
+def _plain_rule(s, r, j, stride, n0, n1, n2, cos_a, sin_a):
+    """SRD: v_cm and R; returns sum |v_rel'|^2 (= sum |v_rel|^2, a rotation keeps it)."""
+    n = s[N * stride + j]
+    inv = 1.0 / n
+    vc0, vc1, vc2 = s[(V + 0) * stride + j] * inv, s[(V + 1) * stride + j] * inv, s[(V + 2) * stride + j] * inv
+    _store_rule(r, j, stride, (vc0, vc1, vc2), _rotation(n0, n1, n2, cos_a, sin_a), (0.0, 0.0, 0.0),
+                (0.0, 0.0, 0.0))
     return s[V2 * stride + j] - n * (vc0 * vc0 + vc1 * vc1 + vc2 * vc2)
 
 
@@ -164,24 +164,8 @@ def _angular_rule(s, r, j, stride, n0, n1, n2, cos_a, sin_a):
     sum_v2_rel += 2.0 * (w0 * lr0 + w1 * lr1 + w2 * lr2) + (
         ixx * w0 * w0 + iyy * w1 * w1 + izz * w2 * w2
         + 2.0 * (ixy * w0 * w1 + ixz * w0 * w2 + iyz * w1 * w2))
-    r[(R_VCM + 0) * stride + j] = vc0
-    r[(R_VCM + 1) * stride + j] = vc1
-    r[(R_VCM + 2) * stride + j] = vc2
-    r[(R_ROT + 0) * stride + j] = q00
-    r[(R_ROT + 1) * stride + j] = q01
-    r[(R_ROT + 2) * stride + j] = q02
-    r[(R_ROT + 3) * stride + j] = q10
-    r[(R_ROT + 4) * stride + j] = q11
-    r[(R_ROT + 5) * stride + j] = q12
-    r[(R_ROT + 6) * stride + j] = q20
-    r[(R_ROT + 7) * stride + j] = q21
-    r[(R_ROT + 8) * stride + j] = q22
-    r[(R_OMEGA + 0) * stride + j] = w0
-    r[(R_OMEGA + 1) * stride + j] = w1
-    r[(R_OMEGA + 2) * stride + j] = w2
-    r[(R_UCM + 0) * stride + j] = uc0
-    r[(R_UCM + 1) * stride + j] = uc1
-    r[(R_UCM + 2) * stride + j] = uc2
+    _store_rule(r, j, stride, (vc0, vc1, vc2), (q00, q01, q02, q10, q11, q12, q20, q21, q22), (w0, w1, w2),
+                (uc0, uc1, uc2))
     return sum_v2_rel, (not pair) & (not regular)
 
 

@@ -92,7 +92,8 @@ class Simulation:
             if squirmers:
                 names.append(f"squirming surface on {squirmers}")
             if self.bodies.has_steric:
-                names.append("steric forces" + (" with wall potential" if self.bodies.steric_params.wall_planes else ""))
+                walls = " with wall potential" if self.bodies.steric_params.wall_planes else ""
+                names.append("steric forces" + walls)
         return names
 
     # --- particles -----------------------------------------------------------------------
