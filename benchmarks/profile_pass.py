@@ -34,13 +34,13 @@ SUMS, GHOSTS, RULES, COLLIDE, FLY = 1, 2, 3, 4, 5
 
 
 @njit
-def _pass(p, cell_start, counts, geom, fluid, what, bodies, out, upto):
+def _pass(p, cell_start, binning, geom, fluid, what, bodies, out, upto):
     B = fluid_pass.CELLS_PER_BLOCK
     sums = np.zeros(NSUMS * B)
     rules = np.zeros(NRULE * B)
     redo = np.zeros(B, dtype=np.uint32)
     ghosts = ghost_scratch(B)
-    next_cells = np.empty(fluid_pass.FLIGHT_BATCH, dtype=np.int64)
+    flight = fluid_pass.Flight(binning.counts[0], binning.cell, np.empty((6, fluid_pass.FLIGHT_BATCH)))
     shift = what.shift
     fly = fluid_pass.PassStep(what.step, what.shift, what.next_shift, what.wall_exp, True, upto >= FLY, False)
     for ch in range(out.profile.shape[0]):
@@ -55,8 +55,8 @@ def _pass(p, cell_start, counts, geom, fluid, what, bodies, out, upto):
             if upto >= RULES:
                 block_rules(sums, rules, redo, nc, c_lo, what.step, fluid)
             if upto >= COLLIDE:
-                fluid_pass.block_collide_fly(p, cell_start, counts[0], c_lo, nc, geom, fluid, fly, bodies, out, ch,
-                                             sums, rules, next_cells)
+                fluid_pass.block_collide_fly(p, cell_start, c_lo, nc, geom, fluid, fly, bodies, out, ch, sums, rules,
+                                             flight)
 
 
 def main():
@@ -83,19 +83,19 @@ def main():
 
     def run(upto):
         sim.state[:] = state
-        sim.counts[:] = 0
+        sim.binning.counts[:] = 0
         t0 = time.perf_counter()
         what = fluid_pass.PassStep(sim.step, sim._shift, next_shift, sim._wall_exp(), True, True, False)
         bodies = fluid_pass.BodyCellFlags(now.flags, nxt.flags, sim._pack)
         out = fluid_pass.PassSums(sim.profile_partial, sim._momentum_partial, sim._heat_partial, sim._transfer)
-        _pass(sim.state, sim.cell_start, sim.counts, sim.geometry, sim.params, what, bodies, out, upto)
+        _pass(sim.state, sim.cell_start, sim.binning, sim.geometry, sim.params, what, bodies, out, upto)
         return time.perf_counter() - t0
 
     def sort():
         run(FLY)
         bounds = np.array([0, n], dtype=np.int64)
         t0 = time.perf_counter()
-        cells.sort_by_cell(sim.state, sim._spare, bounds, sim.counts, sim._spare_start, sim.geometry, next_shift)
+        cells.sort_by_cell(sim.state, sim._spare, bounds, sim.binning, sim._spare_start)
         return time.perf_counter() - t0
 
     rows = [("sums", lambda: run(SUMS))]

@@ -24,7 +24,7 @@ from engine.atomic import atomic_path
 
 __all__ = ["CheckpointError", "save_checkpoint", "load_checkpoint", "default_checkpoint_path"]
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: particles stored as (6 | 7, n) component rows (was (n, 6 | 7))
 _META_KEY = "__meta__"  # reserved array name holding the JSON text of {"format": ..., "meta": ...}
 
 

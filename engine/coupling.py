@@ -221,7 +221,7 @@ def _collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, 
         sums[m] = 0.0
     k0, k1, k2 = cell_corner(c, s0, s1, s2, geom)
     for i in range(start, end):
-        add_particle(sums, 0, 1, p[i, 0] - k0, p[i, 1] - k1, p[i, 2] - k2, p[i, 3], p[i, 4], p[i, 5])
+        add_particle(sums, 0, 1, p[0, i] - k0, p[1, i] - k1, p[2, i] - k2, p[3, i], p[4, i], p[5, i])
     iy = cell_layer(c, geom)
     if is_cut_layer(iy, geom):
         add_wall_ghosts(sums, 0, 1, c, iy, s1, geom, fluid.density, fluid.kT, seed, step, what.wall_exp)
@@ -280,7 +280,7 @@ def _collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, 
         heat[k, 1] = 3.0 * (sums[0] - 1.0)
     held = cell_rule(rule, 0, 1, kappa, k0, k1, k2)
     for i in range(start, end):
-        p[i, 3], p[i, 4], p[i, 5] = collided(held, p[i, 0], p[i, 1], p[i, 2], p[i, 3], p[i, 4], p[i, 5])
+        p[3, i], p[4, i], p[5, i] = collided(held, p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i])
     # what the ghosts gained goes to their body; lever arms from the body's centre
     in_cell = cell_rule(rule, 0, 1, kappa, 0.0, 0.0, 0.0)  # ghosts are drawn in local coordinates
     for g in range(ng):

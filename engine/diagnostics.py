@@ -9,16 +9,16 @@ CHUNK = 16384  # particles per partial sum
 
 @njit(cache=True, parallel=True)
 def fluid_momentum(p):
-    """Total fluid momentum (m = 1) of the particles p (n, 6): per-chunk sums, then a serial
-    sum over chunks."""
-    n = p.shape[0]
+    """Total fluid momentum (m = 1) of the particles p (6, n: position and velocity rows):
+    per-chunk sums, then a serial sum over chunks."""
+    n = p.shape[1]
     nchunks = (n + CHUNK - 1) // CHUNK
     partial = np.zeros((nchunks, 3))
     for ch in prange(nchunks):
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            partial[ch, 0] += p[i, 3]
-            partial[ch, 1] += p[i, 4]
-            partial[ch, 2] += p[i, 5]
+            partial[ch, 0] += p[3, i]
+            partial[ch, 1] += p[4, i]
+            partial[ch, 2] += p[5, i]
     total = np.zeros(3)
     for ch in range(nchunks):
         total += partial[ch]

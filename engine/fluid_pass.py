@@ -1,8 +1,8 @@
 """The fluid's pass of a step: collide every cell, then stream its particles and bin them.
 
-Particles are stored in the cell order of the current (shifted) grid as rows
-(x, y, z, vx, vy, vz) of one array, so a cell's particles are the contiguous rows
-cell_start[c] .. cell_start[c + 1] and moving a particle moves one 48-byte row. One pass
+Particles are stored in the cell order of the current (shifted) grid, one row per component
+(x, y, z, vx, vy, vz) of one array p (6, n), so a cell's particles are the contiguous columns
+cell_start[c] .. cell_start[c + 1] and a loop over particles reads six streams. One pass
 over fixed blocks of CELLS_PER_BLOCK cells does, for each block,
 
 1. the cell sums (`cell_sums`), in registers, plus the wall ghosts of cut cells
@@ -43,6 +43,11 @@ PassStep = namedtuple("PassStep", ["step", "shift", "next_shift", "wall_exp", "c
 PassStep.__doc__ = """What one pass does: the step, the current and the next grid's shifts, exp(-mean) of
 the wall ghosts' counts in the bottom and top layers (`walls.layer_exp_minus_mean`), and
 whether it collides (False only for a run's first flight), streams and samples."""
+
+Flight = namedtuple("Flight", ["counts", "cell", "start"])
+Flight.__doc__ = """Where a thread range's flight bins its particles (`cells.Binning`): its histogram
+counts[c'] of the next grid's cells and every particle's next cell cell[i]; start (6,
+FLIGHT_BATCH), scratch for the state of a batch before its flight."""
 
 BodyCellFlags = namedtuple("BodyCellFlags", ["done", "near_body", "pack"])
 BodyCellFlags.__doc__ = """The bodies as the pass sees them: done[c], cell c of the current grid was collided
@@ -122,31 +127,31 @@ def next_cell(ix, iy, iz, geom):
 
 
 @njit(cache=True, parallel=True)
-def collide_stream_bin(p, cell_start, counts, geom, fluid, what, bodies, out):
+def collide_stream_bin(p, cell_start, binning, geom, fluid, what, bodies, out):
     """The pass described in the module docstring, over every cell.
 
-    p (n, 6): positions and velocities, in the cell order and the frame of the grid shifted
+    p (6, n): positions and velocities, in the cell order and the frame of the grid shifted
     by what.shift; they leave in the frame of the next grid (what.next_shift), binned into
-    its cells: counts[t, c'] receives thread range t's histogram. what: `PassStep`; bodies:
+    its cells (`cells.Binning`; counts[t] is thread range t's histogram). what: `PassStep`; bodies:
     `BodyCellFlags`; out: `PassSums`.
     """
-    for t in prange(counts.shape[0]):
-        _pass_range(t, p, cell_start, counts, geom, fluid, what, bodies, out)
+    for t in prange(binning.counts.shape[0]):
+        _pass_range(t, p, cell_start, binning, geom, fluid, what, bodies, out)
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def _pass_range(t, p, cell_start, counts, geom, fluid, what, bodies, out):
+def _pass_range(t, p, cell_start, binning, geom, fluid, what, bodies, out):
     """The pass over the chunks of thread range t (`range_chunks`)."""
     ncells = geom.ncells
     nchunks = out.profile.shape[0]
-    nranges = counts.shape[0]
+    nranges = binning.counts.shape[0]
     s0, s1, s2 = what.shift[0], what.shift[1], what.shift[2]
     B = CELLS_PER_BLOCK
     sums = np.empty(NSUMS * B)
     rules = np.empty(NRULE * B)
     redo = np.empty(B, dtype=np.uint32)
     ghosts = ghost_scratch(B)
-    next_cells = np.empty(FLIGHT_BATCH, dtype=np.int64)
+    flight = Flight(binning.counts[t], binning.cell, np.empty((6, FLIGHT_BATCH)))
     ch_lo, ch_hi = range_chunks(t, nranges, nchunks)
     for ch in range(ch_lo, ch_hi):
         c_chunk_lo, c_chunk_hi = chunk_cells(ch, ncells)
@@ -159,20 +164,19 @@ def _pass_range(t, p, cell_start, counts, geom, fluid, what, bodies, out):
                     block_wall_ghosts(cell_start, bodies.done, c_lo, nc, geom, s1, fluid, what.step, what.wall_exp,
                                       sums, ghosts)
                 block_rules(sums, rules, redo, nc, c_lo, what.step, fluid)
-            block_collide_fly(p, cell_start, counts[t], c_lo, nc, geom, fluid, what, bodies, out, ch, sums, rules,
-                              next_cells)
+            block_collide_fly(p, cell_start, c_lo, nc, geom, fluid, what, bodies, out, ch, sums, rules, flight)
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def block_collide_fly(p, cell_start, counts, c_lo, nc, geom, fluid, what, bodies, out, ch, sums, rules, next_cells):
+def block_collide_fly(p, cell_start, c_lo, nc, geom, fluid, what, bodies, out, ch, sums, rules, flight):
     """Collide the particles of cells c_lo .. c_lo + nc - 1 (chunk ch) by their rules (unless
     what.collide is False), fly them into the next grid (if what.stream) and count them into
     its cells.
 
     Two loops: the collision cell by cell (a cell's rule held in registers), then the flight
-    over the block's particles as one range, their next cells kept in `next_cells` (scratch)
-    and counted after it. Separate, each loop keeps its values in registers (together they
-    did not: 24 against 16 ns per particle, one thread).
+    over the block's particles as one range (`fly_range`, binning into the thread's `Flight`).
+    Separate, each loop keeps its values in registers (together they did not: 24 against 16 ns
+    per particle, one thread).
     """
     B = CELLS_PER_BLOCK
     s0, s1, s2 = what.shift[0], what.shift[1], what.shift[2]
@@ -195,35 +199,99 @@ def block_collide_fly(p, cell_start, counts, c_lo, nc, geom, fluid, what, bodies
                 rule = cell_rule(rules, j, B, kappa, k0, k1, k2)
             else:
                 rule = NO_COLLISION
-            m0 = m1 = m2 = 0.0
-            for i in range(start, end):
-                w0, w1, w2 = collided(rule, p[i, 0], p[i, 1], p[i, 2], p[i, 3], p[i, 4], p[i, 5])
-                m0 += w0
-                m1 += w1
-                m2 += w2
-                p[i, 3], p[i, 4], p[i, 5] = w0, w1, w2
-            if sample:
+            if sample:  # the momentum's running sum keeps this loop scalar (in order)
+                m0 = m1 = m2 = 0.0
+                for i in range(start, end):
+                    w0, w1, w2 = collided(rule, p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i])
+                    m0 += w0
+                    m1 += w1
+                    m2 += w2
+                    p[3, i], p[4, i], p[5, i] = w0, w1, w2
                 momentum[0] += m0
                 momentum[1] += m1
                 momentum[2] += m2
+            elif kappa >= 0.0:  # a vector loop
+                for i in range(start, end):
+                    p[3, i], p[4, i], p[5, i] = collided(rule, p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i])
     if what.stream:
-        fly_range(p, cell_start[c_lo], cell_start[c_lo + nc], bodies.near_body, counts, geom, fluid,
-                  what.next_shift, bodies.pack, out.transfer, ch, next_cells)
+        fly_range(p, cell_start[c_lo], cell_start[c_lo + nc], bodies.near_body, geom, fluid, what.next_shift,
+                  bodies.pack, out.transfer, ch, flight)
+
+
+@njit(cache=True, inline="always")
+def wrap_once(xa, origin, length):
+    """`wrap_into` for a particle that moved less than a box length since it was last inside
+    [origin, origin + L), as selects (a vector loop can take it), and whether it had not:
+    then the result is not used (the caller takes `wrap_into`)."""
+    d = xa - origin
+    above = d >= length
+    below = d < 0.0
+    w = d - length if above else (d + length if below else d)
+    far = (above & (w >= length)) | (below & (w < 0.0))
+    w = 0.0 if below & (w >= length) else w  # -1e-17 + L rounds to L (as `wrap`)
+    return w + origin, far
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def fly_range(p, lo, hi, near_body, counts, geom, fluid, next_shift, pack, transfer, ch, next_cells):
-    """Fly particles lo .. hi - 1 into the next grid (`fly`, bounce-back from bodies) and count
-    them into its cells, next_cells.size at a time."""
+def fly_range(p, lo, hi, near_body, geom, fluid, next_shift, pack, transfer, ch, flight):
+    """Fly particles lo .. hi - 1 into the next grid (`fly`, bounce-back from bodies) and bin
+    them into its cells (`Flight`), FLIGHT_BATCH at a time.
+
+    Three loops per batch: the flight as a vector loop (`fly` with `wrap_once`, for a constant
+    force), which keeps each particle's start and marks those it cannot fly exactly (a slit
+    wall crossed, a periodic box length crossed) with the cell -1; a scalar loop that flies
+    the marked ones by `fly` from their start and bounces the ones ending near a body; the
+    histogram. Every particle ends as `fly` and `bounce_off_bodies` leave it, in the same
+    order. Kolmogorov forcing (a sine of y) takes `fly` for every particle.
+    """
     t0, t1, t2 = next_shift[0], next_shift[1], next_shift[2]
     has_bodies = pack.shape[0] > 0
-    room = next_cells.size
-    for a in range(lo, hi, room):
-        b = min(hi, a + room)
-        for ii in range(uint64(a), uint64(b)):
-            i = np.int64(ii)
-            x0, x1, x2, w0, w1, w2 = fly(p[i, 0], p[i, 1], p[i, 2], p[i, 3], p[i, 4], p[i, 5], geom, fluid, t0, t1, t2)
-            cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
+    vector = fluid.kolmogorov_amplitude == 0.0
+    h = fluid.dt
+    hh = 0.5 * h * h
+    f0, f1, f2 = fluid.f0, fluid.f1, fluid.f2
+    walls = geom.walls
+    counts, cell, start = flight.counts, flight.cell, flight.start
+    for a in range(lo, hi, FLIGHT_BATCH):
+        ua = uint64(a)
+        ub = uint64(min(hi, a + FLIGHT_BATCH))
+        if vector:
+            for i in range(ua, ub):
+                j = i - ua
+                x0, x1, x2, v0, v1, v2 = p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i]
+                start[0, j], start[1, j], start[2, j] = x0, x1, x2
+                start[3, j], start[4, j], start[5, j] = v0, v1, v2
+                x0 = x0 + v0 * h + f0 * hh
+                x1 = x1 + v1 * h + f1 * hh
+                x2 = x2 + v2 * h + f2 * hh
+                v0 = v0 + f0 * h
+                v1 = v1 + f1 * h
+                v2 = v2 + f2 * h
+                x0, far0 = wrap_once(x0, t0, geom.lx)
+                x2, far2 = wrap_once(x2, t2, geom.lz)
+                if walls:
+                    out = (x1 < 0.0) | (x1 > geom.ly)
+                else:
+                    x1, out = wrap_once(x1, t1, geom.ly)
+                c = cell_of(x0, x1, x2, t0, t1, t2, geom)
+                cell[i] = np.int32(-1) if far0 | far2 | out else c
+                p[0, i], p[1, i], p[2, i] = x0, x1, x2
+                p[3, i], p[4, i], p[5, i] = v0, v1, v2
+        for i in range(ua, ub):
+            if not vector or cell[i] < 0:
+                j = i - ua
+                if vector:
+                    x0, x1, x2, w0, w1, w2 = fly(start[0, j], start[1, j], start[2, j], start[3, j], start[4, j],
+                                                 start[5, j], geom, fluid, t0, t1, t2)
+                else:
+                    x0, x1, x2, w0, w1, w2 = fly(p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], geom, fluid,
+                                                 t0, t1, t2)
+                cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
+            elif has_bodies and near_body[cell[i]]:
+                x0, x1, x2, w0, w1, w2 = p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i]
+                cn = cell[i]
+            else:
+                continue
             if has_bodies and near_body[cn]:
                 hit, x0, x1, x2, w0, w1, w2 = bounce_off_bodies(
                     x0, x1, x2, w0, w1, w2, fluid.dt, geom, pack, transfer, ch)
@@ -235,11 +303,11 @@ def fly_range(p, lo, hi, near_body, counts, geom, fluid, next_shift, pack, trans
                     else:
                         x1 = wrap_into(x1, t1, geom.ly)
                     cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
-            next_cells[i - a] = cn
-            p[i, 0], p[i, 1], p[i, 2] = x0, x1, x2
-            p[i, 3], p[i, 4], p[i, 5] = w0, w1, w2
-        for k in range(b - a):
-            counts[next_cells[k]] += 1
+            cell[i] = cn
+            p[0, i], p[1, i], p[2, i] = x0, x1, x2
+            p[3, i], p[4, i], p[5, i] = w0, w1, w2
+        for i in range(ua, ub):
+            counts[cell[i]] += 1
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
@@ -266,12 +334,12 @@ def block_sums(p, cell_start, done, c_lo, nc, geom, s0, s1, s2, angular, sums, p
         a0 = a1 = a2 = q2 = 0.0
         h0 = h1 = h2 = hn = 0.0
         for i in range(start, end):
-            w0, w1, w2 = p[i, 3], p[i, 4], p[i, 5]
+            w0, w1, w2 = p[3, i], p[4, i], p[5, i]
             a0 += w0
             a1 += w1
             a2 += w2
             q2 += w0 * w0 + w1 * w1 + w2 * w2
-            up = 1.0 if p[i, 1] >= edge else 0.0
+            up = 1.0 if p[1, i] >= edge else 0.0
             hn += up
             h0 += up * w0
             h1 += up * w1
@@ -282,7 +350,7 @@ def block_sums(p, cell_start, done, c_lo, nc, geom, s0, s1, s2, angular, sums, p
         m00 = m01 = m02 = m10 = m11 = m12 = m20 = m21 = m22 = 0.0
         if angular:
             for i in range(start, end):
-                u0, u1, u2 = p[i, 0] - k0, p[i, 1] - k1, p[i, 2] - k2
+                u0, u1, u2 = p[0, i] - k0, p[1, i] - k1, p[2, i] - k2
                 b0 += u0
                 b1 += u1
                 b2 += u2
@@ -293,8 +361,8 @@ def block_sums(p, cell_start, done, c_lo, nc, geom, s0, s1, s2, angular, sums, p
                 e02 += u0 * u2
                 e12 += u1 * u2
             for i in range(start, end):
-                u0, u1, u2 = p[i, 0] - k0, p[i, 1] - k1, p[i, 2] - k2
-                w0, w1, w2 = p[i, 3], p[i, 4], p[i, 5]
+                u0, u1, u2 = p[0, i] - k0, p[1, i] - k1, p[2, i] - k2
+                w0, w1, w2 = p[3, i], p[4, i], p[5, i]
                 m00 += u0 * w0
                 m01 += u0 * w1
                 m02 += u0 * w2

@@ -21,6 +21,8 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from .intrinsics import trunc
+
 Geometry = namedtuple("Geometry", ["lx", "ly", "lz", "ncx", "ncy", "ncz", "ncells", "walls"])
 Geometry.__doc__ = """Box lengths (lx, ly, lz), cell grid (ncx, ncy, ncz), ncells, and walls (a slit
 normal to y) or not (periodic in y)."""
@@ -83,26 +85,29 @@ def wrap_into(xa, origin, length):
 
 @njit(cache=True, inline="always")
 def _index(w, n):
-    """int(w) for w in [0, n], clamped to n - 1 (w == n only by rounding or at a wall)."""
-    i = int(w)
-    return n - 1 if i >= n else i
+    """The integer part of w in [0, n], clamped to n - 1 (w == n only by rounding or at a
+    wall), as a float: cell numbers are formed in float arithmetic (exact below 2^53), which
+    AVX2 vector loops have and 64-bit integer multiplication they do not."""
+    i = trunc(w)
+    return n - 1.0 if i >= n else i
 
 
 @njit(cache=True, inline="always")
 def cell_of(x0, x1, x2, s0, s1, s2, geom):
-    """Cell number of a position kept in the frame of the grid shifted by s.
+    """Cell number (int32) of a position kept in the frame of the grid shifted by s.
 
     Positions along periodic axes are kept in [s, L + s) (`wrap_into`), so that a cell is
     never split by the periodic face and x - s needs no image; along a slit's y they lie in
     [0, Ly] and layer j covers [j - 1 + s_y, j + s_y).
     """
-    ix = _index(x0 - s0, geom.ncx)
-    iz = _index(x2 - s2, geom.ncz)
+    ncx, ncy = float(geom.ncx), float(geom.ncy)
+    ix = _index(x0 - s0, ncx)
+    iz = _index(x2 - s2, float(geom.ncz))
     if geom.walls:
-        iy = _index(x1 - s1 + 1.0, geom.ncy)
+        iy = _index(x1 - s1 + 1.0, ncy)
     else:
-        iy = _index(x1 - s1, geom.ncy)
-    return (iz * geom.ncy + iy) * geom.ncx + ix
+        iy = _index(x1 - s1, ncy)
+    return np.int32((iz * ncy + iy) * ncx + ix)
 
 
 @njit(cache=True, inline="always")

@@ -1,5 +1,6 @@
-"""Operations that keep a numba loop vectorisable: sqrt and floor as LLVM intrinsics, max and
-min as selects, a logarithm from bit operations and a polynomial, and float/int bit casts.
+"""Operations that keep a numba loop vectorisable: sqrt, floor and trunc as LLVM intrinsics,
+max and min as selects, a logarithm from bit operations and a polynomial, and float/int bit
+casts.
 
 numba lowers `math.sqrt` and `math.floor` to calls that keep LLVM's loop vectoriser away
 (checked with LLVM's loop-vectorize remarks, numba 0.68); `llvm.sqrt` and `llvm.floor` are
@@ -32,6 +33,7 @@ def _unary(name):
 
 sqrt = _unary("llvm.sqrt")
 floor = _unary("llvm.floor")
+trunc = _unary("llvm.trunc")  # the integer part, as a float
 
 
 @njit(cache=True, inline="always")

@@ -10,8 +10,9 @@ import os
 import shutil
 import tempfile
 
-# Bytes per fluid particle the running engine holds: two buffers of 48-byte rows plus the
-# per-cell arrays shared out per particle (measured 98.8-130 B by `python -m engine bench`,
+# Bytes per fluid particle the running engine holds: two buffers of six float64 components
+# (2 x 48 B), the 4-byte cell each particle flies into, and the per-cell arrays shared out per
+# particle (measured 98.8-130 B by `python -m engine bench`,
 # the small sweep slit being the largest); a margin for the setup's temporaries.
 BYTES_PER_PARTICLE = 160
 BYTES_PER_CELL = 64

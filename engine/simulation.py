@@ -1,7 +1,9 @@
 """A run: the fluid state and the operations of one MPC step, assembled from a scene.
 
-The particles are stored in the cell order of the current step's shifted grid, as six
-contiguous arrays (`state[0:3]` positions, `state[3:6]` velocities). One step n is
+The particles are stored in the cell order of the current step's shifted grid, as the
+contiguous rows of one array (`state[0:3]` positions, `state[3:6]` velocities, one row per
+component, so that a loop over particles reads each component as one stream and can
+vectorise). One step n is
 
     collide body cells (body ghosts) -> bodies' free flight to t + h (+ steric)
     -> list the next grid's body cells -> fluid pass: collide the other cells, fly, bin
@@ -99,10 +101,12 @@ class Simulation:
     # --- particles -----------------------------------------------------------------------
 
     def _stack(self, x, v):
-        columns = [x, v]
+        """The state (6 or 7, n) of positions and velocities (n, 3): one row per component,
+        plus the particles' numbers as a 7th row with track_particles."""
+        rows = [np.asarray(x, dtype=np.float64).T, np.asarray(v, dtype=np.float64).T]
         if self.track_particles:
-            columns.append(np.arange(x.shape[0], dtype=np.float64)[:, None])
-        return np.ascontiguousarray(np.hstack(columns), dtype=np.float64)
+            rows.append(np.arange(x.shape[0], dtype=np.float64)[None, :])
+        return np.ascontiguousarray(np.vstack(rows))
 
     def _set_particles(self, x, v):
         """Take positions and velocities (n, 3) at the start of step `self.step`, before its
@@ -133,9 +137,10 @@ class Simulation:
         self._fly_into(self.step)
 
     def _set_ranges(self):
-        """Thread ranges of whole chunks: as many as threads, never more than chunks."""
+        """Thread ranges of whole chunks: as many as threads, never more than chunks; and the
+        binning of the particles into the next grid (`cells.Binning`) for that many ranges."""
         self.nranges = max(1, min(numba.get_num_threads(), self.nchunks))
-        self.counts = np.zeros((self.nranges, self.geometry.ncells), dtype=np.int32)
+        self.binning = cells.make_binning(self.nranges, self.geometry.ncells, self.n_particles)
 
     def _range_bounds(self):
         """The particles of each thread range of the fluid pass (whole chunks of cells)."""
@@ -144,11 +149,10 @@ class Simulation:
                        for t in range(self.nranges + 1)]
         return self.cell_start[first_cells]
 
-    def _sort(self, shift, bounds):
-        """Move the particles into the cell order of the grid shifted by `shift`, from the
-        histogram in self.counts (ranges of particles `bounds`)."""
-        cells.sort_by_cell(self.state, self._spare, bounds, self.counts, self._spare_start,
-                           self.geometry, shift)
+    def _sort(self, bounds):
+        """Move the particles into the cell order of the grid they are binned into
+        (self.binning, ranges of particles `bounds`)."""
+        cells.sort_by_cell(self.state, self._spare, bounds, self.binning, self._spare_start)
         self.state, self._spare = self._spare, self.state
         self.cell_start, self._spare_start = self._spare_start, self.cell_start
 
@@ -156,31 +160,31 @@ class Simulation:
         """Sort particles in any order into the current grid's cell order."""
         n = self.n_particles
         bounds = np.array([t * n // self.nranges for t in range(self.nranges + 1)], dtype=np.int64)
-        cells.into_grid_frame(self.state, self.geometry, self._shift, bounds, self.counts)
-        self._sort(self._shift, bounds)
+        cells.into_grid_frame(self.state, self.geometry, self._shift, bounds, self.binning)
+        self._sort(bounds)
 
     @property
     def x(self):
         """Positions (n, 3), streamed into the current step: a view of the state, in the frame
         of the current grid ([s, L + s) along periodic axes). Assign to it (`sim.x = ...`)
         rather than edit it in place, so that the cell order is redone."""
-        return self.state[:, 0:3]
+        return self.state[0:3].T
 
     @x.setter
     def x(self, value):
         self._check_shape(value)
-        self.state[:, 0:3] = value
+        self.state[0:3] = np.asarray(value).T
         self._resort()
 
     @property
     def v(self):
         """Velocities (n, 3), not yet collided in the current step: a writable view."""
-        return self.state[:, 3:6]
+        return self.state[3:6].T
 
     @v.setter
     def v(self, value):
         self._check_shape(value)
-        self.state[:, 3:6] = value
+        self.state[3:6] = np.asarray(value).T
 
     def _check_shape(self, value):
         if np.shape(value) != (self.n_particles, 3):
@@ -191,6 +195,7 @@ class Simulation:
         """Replace the fluid (positions and velocities (n, 3), any n) in the current step."""
         self.state = self._stack(np.asarray(x, dtype=np.float64), np.asarray(v, dtype=np.float64))
         self._spare = np.empty_like(self.state)
+        self._set_ranges()
         self._resort()
 
     @property
@@ -199,7 +204,7 @@ class Simulation:
         and v is particle tags[i]. Only with track_particles=True."""
         if not self.track_particles:
             raise AttributeError("tags: construct the Simulation with track_particles=True")
-        return self.state[:, 6].astype(np.int64)
+        return self.state[6].astype(np.int64)
 
     def memory_bytes(self):
         """Bytes held by the run's arrays (fluid, cells, bodies), each array counted once."""
@@ -215,7 +220,7 @@ class Simulation:
 
     @property
     def n_particles(self):
-        return self.state.shape[0]
+        return self.state.shape[1]
 
     @property
     def time(self):
@@ -311,7 +316,7 @@ class Simulation:
         what = fluid_pass.PassStep(self.step, self._shift, next_shift, self._wall_exp(), collide, stream, sample)
         bodies = fluid_pass.BodyCellFlags(self._body_cells_now.flags, self._body_cells_next.flags, self._pack)
         out = fluid_pass.PassSums(self.profile_partial, self._momentum_partial, self._heat_partial, self._transfer)
-        fluid_pass.collide_stream_bin(self.state, self.cell_start, self.counts, self.geometry, self.params, what,
+        fluid_pass.collide_stream_bin(self.state, self.cell_start, self.binning, self.geometry, self.params, what,
                                       bodies, out)
 
     def _sort_step(self, sample):
@@ -319,7 +324,7 @@ class Simulation:
         self.step += 1
 
     def _sort_into_next(self):
-        self._sort(self._next_shift, self._range_bounds())
+        self._sort(self._range_bounds())
         self._shift = self._next_shift
         self._body_cells_now.clear()
         self._body_cells_now, self._body_cells_next = self._body_cells_next, self._body_cells_now
@@ -387,7 +392,8 @@ class Simulation:
     def restore(self, arrays):
         state = arrays["particles"]
         if state.shape != self.state.shape:
-            raise ValueError(f"checkpoint holds {state.shape[0]} particles, the scene {self.n_particles}")
+            raise ValueError(f"checkpoint holds particle rows of shape {state.shape}, the scene "
+                             f"{self.state.shape} ({self.n_particles} particles)")
         self.step = int(arrays["step"])
         self._shift = cells.grid_shift(self.seed, self.step)
         self.state = np.ascontiguousarray(state, dtype=np.float64)

@@ -104,7 +104,7 @@ def stream_once(sim):
     """The flight of one step without the collision or the sort that follow it: row i of the
     state stays particle i (a white-box call of the fluid pass)."""
     sim._run_pass(sim.grid_shift, collide=False, stream=True, sample=False)
-    sim.counts[:] = 0
+    sim.binning.counts[:] = 0
 
 
 @pytest.mark.filterwarnings("ignore:fluid.force = .* accelerates without bound")  # one step only
