@@ -87,5 +87,6 @@ def load_checkpoint(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dic
     except (ValueError, KeyError, TypeError) as err:
         raise CheckpointError(f"checkpoint {path} has unreadable metadata: {err}") from err
     if version != FORMAT_VERSION:
-        raise CheckpointError(f"checkpoint {path} has format {version}; this engine reads format {FORMAT_VERSION}")
+        raise CheckpointError(f"checkpoint {path} has format {version}; this engine reads format {FORMAT_VERSION} "
+                              "(written by another engine version: delete it to start the run afresh)")
     return arrays, meta

@@ -139,6 +139,15 @@ def test_bad_inputs_are_refused(tmp_path):
     assert not os.listdir(tmp_path)
 
 
+def test_checkpoint_of_another_format_is_refused(tmp_path, monkeypatch):
+    path = tmp_path / "c.npz"
+    monkeypatch.setattr(checkpoint, "FORMAT_VERSION", checkpoint.FORMAT_VERSION - 1)
+    save_checkpoint(path, state(), META)
+    monkeypatch.undo()
+    with pytest.raises(CheckpointError, match=f"has format {checkpoint.FORMAT_VERSION - 1}.*delete it"):
+        load_checkpoint(path)
+
+
 def test_default_checkpoint_path():
     assert default_checkpoint_path("RUN.nc") == "RUN.ckpt.npz"
     assert default_checkpoint_path("results/runs/a~1/run.nc") == "results/runs/a~1/run.ckpt.npz"

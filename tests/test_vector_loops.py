@@ -1,4 +1,5 @@
-"""The collision rules' loops vectorise (LLVM's loop-vectorize remarks on a fresh compile).
+"""The collision rules' loops, the flight's common case and the collision of a cell's particles
+vectorise (LLVM's loop-vectorize remarks on a fresh compile).
 
 They did not for a while, silently: a run-time stride and the builtin max kept LLVM's loop
 vectoriser away and made the rules ~3x slower per cell. Not a timing: a property of the
@@ -56,4 +57,54 @@ def test_every_per_cell_loop_of_block_rules_vectorises(tmp_path):
     # a remark names a line of the loop: the `for` or an instruction in its body
     vectorised = {int(m) for m in re.findall(r"collision\.py:(\d+):\d+: vectorized loop", out.stderr)}
     missed = [loop for loop in loops if not any(loop[0] <= line <= loop[1] for line in vectorised)]
+    assert not missed, f"loops (first, last line) not vectorised: {missed}; vectorised lines {sorted(vectorised)}"
+
+
+_COMPILE_PASS = """
+import llvmlite.binding as llvm
+llvm.set_option('', '-pass-remarks=loop-vectorize')
+import warnings
+from engine.bench import _scene
+from engine.scene import scene_from_dict
+from engine.simulation import Simulation
+warnings.simplefilter("ignore")
+sim = Simulation(scene_from_dict(_scene((8, 5, 8), True)))
+sim.do_step()
+"""
+
+
+def _loop_after(function, marker):
+    """[first, last] source lines of the first `for` loop after the line containing marker."""
+    source, first = inspect.getsourcelines(function)
+    indent = lambda line: len(line) - len(line.lstrip())  # noqa: E731
+    start = next(k for k, line in enumerate(source) if marker in line)
+    k = next(k for k in range(start, len(source)) if source[k].lstrip().startswith("for "))
+    end = k + 1
+    while end < len(source) and (not source[end].strip() or indent(source[end]) > indent(source[k])):
+        end += 1
+    return first + k, first + end - 1
+
+
+def _lines(function):
+    source, first = inspect.getsourcelines(function)
+    return first, first + len(source) - 1
+
+
+def test_the_flight_and_the_collision_loop_vectorise(tmp_path):
+    """The flight's common case (fly_range's first loop) and the collision of a cell's
+    particles when the step takes no sample are vector loops: together about a third of the
+    fluid pass's time per particle."""
+    from engine import fluid_pass
+
+    loops = {"flight": [_loop_after(fluid_pass.fly_range, "if vector:"), _lines(fluid_pass.wrap_once)],
+             "collision": [_loop_after(fluid_pass.block_collide_fly, "elif kappa >= 0.0:")]}
+    env = {**os.environ, "NUMBA_DEBUGINFO": "1", "NUMBA_CACHE_DIR": str(tmp_path)}  # a fresh compile
+    out = subprocess.run([sys.executable, "-c", _COMPILE_PASS], cwd=REPO, env=env, capture_output=True, text=True,
+                         timeout=900)
+    assert out.returncode == 0, out.stderr[-3000:]
+    vectorised = {int(m) for m in re.findall(r"fluid_pass\.py:(\d+):\d+: vectorized loop", out.stderr)}
+    # LLVM names the loop by one of its instructions, which may be in a helper inlined only
+    # there (wrap_once: the flight's loop)
+    missed = {name: spans for name, spans in loops.items()
+              if not any(lo <= line <= hi for lo, hi in spans for line in vectorised)}
     assert not missed, f"loops (first, last line) not vectorised: {missed}; vectorised lines {sorted(vectorised)}"
