@@ -9,7 +9,7 @@ run the engine:
   job, with the run sized by the functions below), `job_id` names them;
 * sizing: `poiseuille_sizing` (force and steps of a Poiseuille run for a target statistical
   error of η) and `swim_sizing` (steps of a swimming run for a target error of ⟨e·U⟩);
-* scenes: `poiseuille_scene`, `body_scene` (engine scene dicts of a setting);
+* scenes: `poiseuille_scene`, `body_scene`, `setting_scene` (engine scene dicts of a setting);
 * cost accounting: `core_seconds_per_time_unit`, `ns_per_particle_step`;
 * errors: `relative_error`, `errors_against_finest` (for an observable without theory);
 * choice: `pareto_front`, `recommend`, `recommendations_markdown` (with `table_markdown`, every
@@ -39,6 +39,7 @@ __all__ = [
     "equipartition_sizing",
     "poiseuille_scene",
     "body_scene",
+    "setting_scene",
     "core_seconds_per_time_unit",
     "ns_per_particle_step",
     "relative_error",
@@ -312,13 +313,19 @@ def body_scene(setting: Mapping) -> dict:
     """Engine scene dict of a swim or passive setting: one spheroid at the centre of a periodic box.
 
     The axis starts along (1, 0, 1)/√2 (not along a box axis: the grid would otherwise be
-    aligned with the body)."""
+    aligned with the body). The run records the body every step and nothing of the fluid
+    (run.record: the fluid's samples would add their passes to the cost being measured)."""
     box = list(setting["box"])
     body = {"bz": setting["bz"], "bx": setting["bx"], "B1": setting["B1"], "beta": setting["beta"],
             "position": [side / 2 for side in box], "orientation": [1.0, 0.0, 1.0]}
     return {"box": box, "walls": "none", "fluid": _fluid(setting),
-            "run": {"steps": setting["steps"], "seed": setting["seed"], "sample_every": setting["steps"]},
+            "run": {"steps": setting["steps"], "seed": setting["seed"], "sample_every": 1, "record": ["bodies"]},
             "bodies": [body]}
+
+
+def setting_scene(setting: Mapping) -> dict:
+    """The engine scene dict of any setting: `poiseuille_scene` or `body_scene` by its kind."""
+    return poiseuille_scene(setting) if setting["kind"] == "poiseuille" else body_scene(setting)
 
 
 # --- cost accounting -------------------------------------------------------------------------

@@ -39,7 +39,8 @@ from engine.scene import MPCWarning, Scene, scene_from_dict
 __all__ = [
     "VariableSpec",
     "VARIABLES",
-    "REQUIRED_SAMPLES",
+    "RECORDED",
+    "recorded_samples",
     "register_variable",
     "write_run",
     "read_run",
@@ -140,7 +141,22 @@ register_variable(
     "body orientation quaternion (q0, q1, q2, q3); D(q) maps lab to body frame",
 )
 
-REQUIRED_SAMPLES = ("time", "temperature", "momentum", "velocity_profile")
+# the variables each group of the scene's run.record samples (engine.scene.RECORD_ALL)
+RECORDED = {
+    "fluid": ("temperature", "momentum", "velocity_profile"),
+    "bodies": ("position", "orientation", "velocity", "angular_velocity", "quaternion"),
+}
+
+
+def recorded_samples(scene: Scene) -> tuple[str, ...]:
+    """The variables a run of `scene` samples: the time, then those of its run.record groups
+    (the bodies' only where the scene has bodies)."""
+    names = ("time",)
+    if scene.run.records_fluid:
+        names += RECORDED["fluid"]
+    if scene.run.records_bodies and scene.has_bodies:
+        names += RECORDED["bodies"]
+    return names
 
 
 def _dimension_sizes(scene: Scene, n_samples: int) -> dict[str, int]:
@@ -170,9 +186,10 @@ def _coordinate(dim: str, scene: Scene) -> xr.Variable:
 
 
 def _checked_samples(scene: Scene, samples: Mapping[str, Any]) -> dict[str, np.ndarray]:
-    missing = [name for name in REQUIRED_SAMPLES if name not in samples]
+    missing = [name for name in recorded_samples(scene) if name not in samples]
     if missing:
-        raise ValueError(f"samples lack the required variables {missing}")
+        raise ValueError(f"samples lack the variables {missing} that the scene's run.record = "
+                         f"{list(scene.run.record)} records")
     unknown = [name for name in samples if name not in VARIABLES]
     if unknown:
         raise ValueError(

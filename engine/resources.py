@@ -33,9 +33,10 @@ def memory_bytes(scene):
 
 
 def _bytes_per_sample(scene):
-    fluid = 8 * (1 + 1 + 3 + 4 * scene.box[1])  # time, temperature, momentum, velocity profile
+    time = 8
+    fluid = 8 * (1 + 3 + 4 * scene.box[1])  # temperature, momentum, velocity profile
     bodies = 8 * 16 * len(scene.bodies)  # position, orientation, velocity, angular velocity, quaternion
-    return fluid + bodies
+    return time + fluid * scene.run.records_fluid + bodies * scene.run.records_bodies
 
 
 def output_bytes(scene):

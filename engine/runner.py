@@ -28,35 +28,35 @@ class Runner:
         self.scene = scene
         self.threads = threads
         self.sim = Simulation(scene)
-        self.samples = {name: [] for name in self._sample_names()}
+        self.samples = {name: [] for name in io.recorded_samples(scene)}
+        # what a sample records (the scene's run.record; bodies only where there are some)
+        self.records_fluid = scene.run.records_fluid
+        self.records_bodies = scene.run.records_bodies and self.sim.bodies is not None
         # the state at t = 0, the run file's first sample (a resumed run builds the same one:
         # the initial state follows from the scene and its seed)
         self.initial = self._initial_sample()
         self.stop_requested = None  # a signal number: the run stops after the current step
         self.cost = {}  # what the last call of run() cost (cost_record)
 
-    def _sample_names(self):
-        names = ["time", "temperature", "momentum", "velocity_profile"]
-        if self.sim.bodies is not None:
-            names += ["position", "orientation", "velocity", "angular_velocity", "quaternion"]
-        return names
-
     def _initial_sample(self):
         sim = self.sim
-        initial = {"time": 0.0, "temperature": np.nan, "momentum": sim.momentum(),
-                   # a mean over the interval before t = 0: there is none
-                   "velocity_profile": np.full((self.scene.box[1], 3), np.nan)}
-        if sim.bodies is not None:
+        initial = {"time": 0.0}
+        if self.records_fluid:
+            initial |= {"temperature": np.nan, "momentum": sim.momentum(),
+                        # a mean over the interval before t = 0: there is none
+                        "velocity_profile": np.full((self.scene.box[1], 3), np.nan)}
+        if self.records_bodies:
             initial |= sim.bodies.sample()
         return initial
 
     def _take_sample(self):
         sim = self.sim
         self.samples["time"].append(sim.time)
-        self.samples["temperature"].append(sim.temperature())
-        self.samples["momentum"].append(sim.momentum())
-        self.samples["velocity_profile"].append(sim.take_velocity_profile())
-        if sim.bodies is not None:
+        if self.records_fluid:
+            self.samples["temperature"].append(sim.temperature())
+            self.samples["momentum"].append(sim.momentum())
+            self.samples["velocity_profile"].append(sim.take_velocity_profile())
+        if self.records_bodies:
             for name, value in sim.bodies.sample().items():
                 self.samples[name].append(value)
 
@@ -76,7 +76,8 @@ class Runner:
         self.cost = {"resumed_at_step": sim.step, "first_step_s": 0.0}
         while sim.step < run.steps and self.stop_requested is None:
             sample = (sim.step + 1) % run.sample_every == 0
-            sim.do_step(sample=sample)
+            # the step measures the fluid's observables only where a sample records them
+            sim.do_step(sample=sample and self.records_fluid)
             if first_step:
                 first_step = False
                 # the first step compiles the kernels (or loads them from numba's cache): it is
@@ -116,14 +117,15 @@ class Runner:
     def cost_record(self):
         """What this process's run cost, as `python -m engine run --cost` writes it: the first
         step (compiling or loading the kernels) apart, then the timed steps' wall and CPU
-        seconds and wall ns per particle-step, the process's peak memory, with the scene's
-        labels, the machine and the engine that ran. A resumed run's record covers its last
-        attempt (resumed_at_step)."""
+        seconds and wall ns per particle-step, the process's peak memory and the engine's
+        arrays (Simulation.memory_bytes, MiB), with the scene's labels, the machine and the
+        engine that ran. A resumed run's record covers its last attempt (resumed_at_step)."""
         # ru_maxrss is in KiB on Linux (bytes on macOS, where this reads 1024 times too high)
         peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
         return {"scene_sha256": self.scene.fingerprint(), "labels": dict(self.scene.labels),
                 "steps": self.scene.run.steps, **self.cost,
-                "max_rss_mb": peak_mb, "host": platform.node(), "engine_version": provenance.engine_version(),
+                "max_rss_mb": peak_mb, "engine_array_mb": self.sim.memory_bytes() / 2**20,
+                "host": platform.node(), "engine_version": provenance.engine_version(),
                 "engine_source_hash": SOURCE_HASH}
 
     def sample_arrays(self):

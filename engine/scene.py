@@ -113,11 +113,23 @@ class Fluid:
         return self.dt * math.sqrt(self.kT)
 
 
+RECORD_ALL = ("fluid", "bodies")  # what a sample records, in this order (schema run.record)
+
+
 @dataclass(frozen=True)
 class Run:
     steps: int
     seed: int
     sample_every: int
+    record: tuple[str, ...] = RECORD_ALL  # sample groups: "fluid", "bodies"
+
+    @property
+    def records_fluid(self) -> bool:
+        return "fluid" in self.record
+
+    @property
+    def records_bodies(self) -> bool:
+        return "bodies" in self.record
 
 
 @dataclass(frozen=True)
@@ -200,7 +212,9 @@ class Scene:
                 # only when present, so that the scenes without it keep their fingerprints
                 **({"kolmogorov": dataclasses.asdict(self.fluid.kolmogorov)} if self.fluid.kolmogorov else {}),
             },
-            "run": dataclasses.asdict(self.run),
+            "run": {"steps": self.run.steps, "seed": self.run.seed, "sample_every": self.run.sample_every,
+                    # only when not the default, so that the scenes without it keep their fingerprints
+                    **({"record": list(self.run.record)} if self.run.record != RECORD_ALL else {})},
             "bodies": [
                 {
                     "bz": b.bz,

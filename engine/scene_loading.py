@@ -23,7 +23,7 @@ import numpy as np
 import yaml
 
 from .regimes import scene_warnings
-from .scene import Body, Fluid, Kolmogorov, MPCWarning, Run, Scene, SceneError, Steric, _key_path, _show
+from .scene import RECORD_ALL, Body, Fluid, Kolmogorov, MPCWarning, Run, Scene, SceneError, Steric, _key_path, _show
 from .scene_checks import semantic_problems
 
 
@@ -223,6 +223,11 @@ def _schema_error_messages(err: jsonschema.ValidationError) -> list[str]:
         return [f"{where} = {_show(value)}: must have {schema['minItems']} entries"]
     if kind == "pattern" and "propertyNames" in err.schema_path:  # a key's name
         return [f"{where}: the name {_show(value)} must be letters, digits and '_', not starting with a digit"]
+    if kind == "minItems":
+        return [f"{where} = {_show(value)}: must have at least {schema['minItems']} "
+                f"entr{'y' if schema['minItems'] == 1 else 'ies'}"]
+    if kind == "uniqueItems":
+        return [f"{where} = {_show(value)}: names an entry twice"]
     if kind == "maxItems":  # a long list is not shown
         return [f"{where} has {len(value)} entries: at most {schema['maxItems']} allowed"]
     return [f"{where} = {_show(value)}: {err.message}"]
@@ -314,6 +319,10 @@ def scene_from_dict(data: Mapping[str, Any]) -> Scene:
     if run["sample_every"] > run["steps"]:
         default = "" if "sample_every" in data["run"] else " (the default; set run.sample_every)"
         problems.append(f"run.sample_every = {run['sample_every']}{default}: must lie in [1, run.steps = {run['steps']}]")
+    record = tuple(name for name in RECORD_ALL if name in run["record"])  # in the canonical order
+    if "fluid" not in record and not bodies_data:
+        problems.append(f"run.record = {_show(run['record'])}: the scene has no bodies to record "
+                        "(record 'fluid', or add bodies)")
     bodies = []
     for i, raw in enumerate(bodies_data):
         b = {**_defaults("body"), **raw}
@@ -350,7 +359,7 @@ def scene_from_dict(data: Mapping[str, Any]) -> Scene:
             force=_floats(fluid["force"]),
             kolmogorov=_kolmogorov(fluid.get("kolmogorov")),
         ),
-        run=Run(steps=int(run["steps"]), seed=int(run["seed"]), sample_every=int(run["sample_every"])),
+        run=Run(steps=int(run["steps"]), seed=int(run["seed"]), sample_every=int(run["sample_every"]), record=record),
         bodies=tuple(bodies),
         steric=Steric(safety_distance=float(steric["safety_distance"]), walls=bool(steric["walls"])),
         labels=tuple((data.get("labels") or {}).items()),

@@ -49,6 +49,25 @@ def test_the_analysis_does_not_import_snakemake_or_the_workflow(path):
     assert not forbidden, f"{path.relative_to(REPO)} imports {sorted(forbidden)}"
 
 
+WORKFLOW_SOURCES = sorted((REPO / "workflow").rglob("*.py")) + sorted((REPO / "workflow").rglob("*.smk")) + [
+    REPO / "Snakefile"]
+
+
+@pytest.mark.parametrize("path", WORKFLOW_SOURCES, ids=lambda p: str(p.relative_to(REPO)))
+def test_the_workflow_runs_the_engine_only_through_engine_run(path):
+    """Every run of the workflow is `python -m engine run SCENE --out RUN.nc`: no rule or script
+    steps a Simulation in its own process (Snakefile and .smk files are Python with rules, so
+    their imports are read from the text)."""
+    text = path.read_text()
+    drivers = {"engine.simulation", "engine.runner"}
+    if path.suffix == ".py":
+        found = imported_modules(text, "workflow") & drivers
+    else:
+        found = {name for name in drivers if f"import {name}" in text or f"from {name} import" in text
+                 or f"from {name.rsplit('.', 1)[0]} import {name.rsplit('.', 1)[1]}" in text}
+    assert not found, f"{path.relative_to(REPO)} imports {sorted(found)}"
+
+
 def test_the_check_sees_imports_inside_functions_and_relative_ones():
     source = "import numpy as np\ndef f():\n    from analysis.theory import swim_speed\n    from . import rng\n"
     assert imported_packages(source, "engine") == {"numpy", "analysis", "engine"}

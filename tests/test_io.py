@@ -217,7 +217,7 @@ def test_write_goes_through_the_temporary_name(tmp_path, monkeypatch):
 @pytest.mark.parametrize(
     "change, message",
     [
-        (lambda s: s.pop("temperature"), r"lack the required variables \['temperature'\]"),
+        (lambda s: s.pop("temperature"), r"lack the variables \['temperature'\] that the scene's run.record"),
         (lambda s: s.update(pressure=np.zeros(3)), r"unknown samples \['pressure'\]: declare them"),
         (lambda s: s.update(momentum=np.zeros((3, 2))), r"samples\['momentum'\] has shape \(3, 2\); expected \(time=3, component=3\)"),
         (lambda s: s.update(velocity_profile=np.zeros((3, 6, 3))), r"expected \(time=3, y=5, component=3\)"),

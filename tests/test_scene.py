@@ -74,7 +74,7 @@ def test_minimal_scene_gets_the_documented_defaults():
     assert (f.density, f.collision, f.angle, f.dt, f.kT, f.thermostat, f.force) == (
         10.0, "srd+a", 130.0, 0.02, 1.0, "mbs", (0.0, 0.0, 0.0)
     )
-    assert (s.run.steps, s.run.seed, s.run.sample_every) == (100, 1, 100)
+    assert (s.run.steps, s.run.seed, s.run.sample_every, s.run.record) == (100, 1, 100, ("fluid", "bodies"))
     assert s.bodies == () and not s.has_bodies
     assert (s.steric.safety_distance, s.steric.walls) == (0.05, False)
 
@@ -197,6 +197,17 @@ def test_fingerprint_is_stable_and_sees_every_change():
         assert quiet(with_changes(PAPER_PAIR, **change)).fingerprint() != a.fingerprint()
 
 
+def test_run_record_is_kept_in_canonical_order_and_written_only_when_not_the_default():
+    a = quiet(PAPER_PAIR)
+    # the default, spelled out in either order, is the scene without the key
+    for record in (["fluid", "bodies"], ["bodies", "fluid"]):
+        assert quiet(with_changes(PAPER_PAIR, **{"run.record": record})).fingerprint() == a.fingerprint()
+    bodies_only = quiet(with_changes(PAPER_PAIR, **{"run.record": ["bodies"]}))
+    assert bodies_only.run.record == ("bodies",) and bodies_only.fingerprint() != a.fingerprint()
+    assert bodies_only.to_dict()["run"]["record"] == ["bodies"] and "record" not in a.to_dict()["run"]
+    assert quiet(yaml.safe_load(bodies_only.to_yaml())) == bodies_only
+
+
 def test_labels_change_the_fingerprint_only_when_given_and_round_trip():
     a = quiet(PAPER_PAIR)
     assert quiet(with_changes(PAPER_PAIR, labels={})).fingerprint() == a.fingerprint()  # empty: absent
@@ -282,6 +293,10 @@ ERRORS = [
     ({"run.sample_every": 0}, "run.sample_every = 0: must be >= 1"),
     ({"run.sample_every": 101}, "run.sample_every = 101: must lie in [1, run.steps = 100]"),
     ({"run.steps": 50}, "run.sample_every = 100 (the default; set run.sample_every): must lie in [1, run.steps = 50]"),
+    ({"run.record": ["fluids"]}, "run.record[0] = 'fluids': must be one of 'fluid', 'bodies' (did you mean 'fluid'?)"),
+    ({"run.record": []}, "run.record = []: must have at least 1 entry"),
+    ({"run.record": ["fluid", "fluid"]}, "run.record = [\"fluid\", \"fluid\"]: names an entry twice"),
+    ({"run.record": ["bodies"]}, "run.record = [\"bodies\"]: the scene has no bodies to record"),
     ({"steric.safety_distance": 0}, "steric.safety_distance = 0: must be > 0"),
     ({"steric.walls": "yes"}, "steric.walls = 'yes': must be true or false"),
     ({"bodies": {"bz": 1}}, "bodies = {\"bz\": 1}: must be a list or empty"),
@@ -816,5 +831,5 @@ def test_schema_defaults_match_the_docs():
             cell = rows[prefix + key]
             assert cell.startswith("`") and yaml.safe_load(cell.strip("`")) == default, (prefix + key, cell)
             checked += 1
-    assert checked == 14
+    assert checked == 15
     assert rows["box"] == rows["run.steps"] == rows["bodies[i].bz"] == "required"

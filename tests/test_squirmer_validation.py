@@ -356,10 +356,13 @@ def test_smoke_squirmer_swims_forward_and_carries_its_fluid():
     assert cmp.n_bins > 50 and 0.2 < cmp.amplitude < 1.8, cmp
 
 
-def test_a_run_file_gives_the_trace_record_body_trace_records(tmp_path):
+@pytest.mark.parametrize("sample_every, record", [(5, ("fluid", "bodies")), (1, ("bodies",))])
+def test_a_run_file_gives_the_trace_record_body_trace_records(tmp_path, sample_every, record):
     """The road (scene -> engine Runner -> run file -> trace_of_run) and the in-process
-    recorder give the same trace, bit for bit; the squirmer starts 0.3 cells from the face
-    x = 0 and swims across it, so the unwrapping is exercised."""
+    recorder give the same trace, bit for bit, whether the run records the fluid too or only
+    the bodies (run.record, as the speed-accuracy study's body runs do, every step); the
+    squirmer starts 0.3 cells from the face x = 0 and swims across it, so the unwrapping is
+    exercised."""
     import dataclasses
 
     import xarray as xr
@@ -369,13 +372,14 @@ def test_a_run_file_gives_the_trace_record_body_trace_records(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a small body in a small box: resolution is not tested here
         scene = _scene(box=10, bz=2.0, bx=1.0, steps=60, seed=3, B1=0.5, orientation=(-1.0, 0.0, 0.2))
-    scene = dataclasses.replace(scene, run=dataclasses.replace(scene.run, sample_every=5),
+    scene = dataclasses.replace(scene, run=dataclasses.replace(scene.run, sample_every=sample_every, record=record),
                                 bodies=(dataclasses.replace(scene.bodies[0], position=(0.3, 5.0, 5.0)),))
-    recorded = bv.record_body_trace(_simulation_of(scene), 60, 5)
+    recorded = bv.record_body_trace(_simulation_of(scene), 60, sample_every)
     runner = Runner(scene, threads=1)
     runner.run(progress=False)
     runner.write(tmp_path / "run.nc")
     with xr.open_dataset(tmp_path / "run.nc") as run:
+        assert ("temperature" in run) == ("fluid" in record) and ("velocity_profile" in run) == ("fluid" in record)
         from_file = bv.trace_of_run(run.load())
     for field in dataclasses.fields(bv.BodyTrace):
         a, b = getattr(recorded, field.name), getattr(from_file, field.name)

@@ -2,14 +2,17 @@
 #   python -m snakemake --cores 2 speed_accuracy          quick grid  -> results/speed_accuracy/
 #   python -m snakemake --cores 2 speed_accuracy_large    large grid  -> results/speed_accuracy/large/
 #   python -m snakemake --cores 2 speed_accuracy --config speed_accuracy_config=FILE   another grids file
-#   python -m snakemake --cores 2 speed_accuracy --forcerun speed_accuracy_job         rerun the grid's jobs
+#   python -m snakemake --cores 2 speed_accuracy --forcerun speed_accuracy_run         rerun the grid's runs
 #   python -m snakemake --cores 1 speed_accuracy_reference    copy fresh jobs + figures into the reference
 # Not part of `rule all`. The grids live in config/speed_accuracy.yaml (the default of the config
 # key speed_accuracy_config, workflow/schemas/config.schema.yaml), validated against
 # workflow/schemas/speed_accuracy.schema.yaml. Not through --configfile: that replaces the sweep's
 # config, which common.smk validates against the sweep schema.
 #
-#   results/speed_accuracy/jobs/<kind>/<setting>.csv    one job per setting, shared by all grids (+ .log)
+#   results/speed_accuracy/runs/<kind>/<setting>/       its scene.yaml, run.nc, run.cost.json, engine.log
+#                                                       (python -m engine run, as the sweep's runs)
+#   results/speed_accuracy/jobs/<kind>/<setting>.csv    one job per setting, shared by all grids (+ .log):
+#                                                       the run's observables, their errors and its cost
 #   results/speed_accuracy[/<grid>]/table.csv           one row per job and observable
 #   results/speed_accuracy[/<grid>]/pareto_<observable>.{png,pdf}, recommendations.md
 #   results/reference/speed_accuracy/...                (in git) the same layout, PNGs only: the stored
@@ -19,8 +22,8 @@
 #
 # Which job CSV a grid's table reads: one function decides per job (speed_accuracy_job_csv):
 #   1. results/speed_accuracy/jobs/<job>.csv, the job rule's output, when the job is forced
-#      (--forcerun speed_accuracy_job, --forcerun that file, or --forceall), when that file exists
-#      (a job run here, kept and used from then on; the rule reruns it when its code or the engine
+#      (--forcerun speed_accuracy_run or speed_accuracy_job, --forcerun that file, or --forceall),
+#      when that file exists (a job run here, kept and used from then on; the rule reruns it when its code or the engine
 #      changed, as before), or when the reference has no such job (a new setting: it runs);
 #   2. else results/reference/speed_accuracy/jobs/<job>.csv, the stored job (no rule makes it).
 # So `snakemake speed_accuracy` on a fresh clone redraws the tables, figures and recommendations
@@ -54,13 +57,14 @@ for _grid, _jobs in SPEED_ACCURACY_GRIDS.items():
         if SPEED_ACCURACY_JOBS.setdefault(_job, _setting) != _setting:
             raise ValueError(f"speed_accuracy: job {_job} of grid {_grid!r} differs from the same job of another "
                              f"grid (a bug: equal names must mean equal runs)")
-# every setting must be a scene the engine accepts, before any job starts (as the sweep does)
+# every setting must be a scene the engine accepts, before any job starts (as the sweep does);
+# its normalised text is what the job's scene file holds
+SPEED_ACCURACY_SCENES = {}  # job -> scene YAML
 for _job, _setting in SPEED_ACCURACY_JOBS.items():
-    _scene = (speed_accuracy_lib.poiseuille_scene if _setting["kind"] == "poiseuille" else speed_accuracy_lib.body_scene)(_setting)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # regime warnings (bx < 3 is coarse) are what the study measures
-            scene_from_dict(_scene)
+            SPEED_ACCURACY_SCENES[_job] = scene_from_dict(speed_accuracy_lib.setting_scene(_setting)).to_yaml()
     except ValueError as err:
         raise ValueError(f"speed_accuracy: setting {_job} is not a valid scene: {err}") from err
 
@@ -75,7 +79,7 @@ def speed_accuracy_job_forced(fresh):
     if settings is None:
         return False
     forcerun = {str(target) for target in (settings.forcerun or ())}
-    return bool(settings.forceall) or "speed_accuracy_job" in forcerun or fresh in forcerun
+    return bool(settings.forceall) or bool({"speed_accuracy_run", "speed_accuracy_job", fresh} & forcerun)
 
 
 def speed_accuracy_job_csv(job):
@@ -98,18 +102,47 @@ wildcard_constraints:
     job=r"(poiseuille|swim|passive)/[^/]+",
 
 
+rule speed_accuracy_scene:
+    output:
+        f"{SPEED_ACCURACY_DIR}/runs/{{job}}/scene.yaml",
+    params:
+        scene=lambda wildcards: SPEED_ACCURACY_SCENES[wildcards.job],
+    localrule: True
+    shell:
+        "printf '%s' {params.scene:q} > {output}"
+
+
+rule speed_accuracy_run:
+    input:
+        f"{SPEED_ACCURACY_DIR}/runs/{{job}}/scene.yaml",
+    output:
+        run=f"{SPEED_ACCURACY_DIR}/runs/{{job}}/run.nc",
+        cost=f"{SPEED_ACCURACY_DIR}/runs/{{job}}/run.cost.json",
+    log:
+        f"{SPEED_ACCURACY_DIR}/runs/{{job}}/engine.log",
+    params:
+        # an engine change reruns every job (the same fingerprint as the sweep's runs, common.smk)
+        engine=ENGINE_FINGERPRINT,
+    threads: lambda wildcards: SPEED_ACCURACY_JOBS[wildcards.job]["threads"]
+    resources:
+        runtime=speed_accuracy_runtime,
+    shell:
+        "exec {ENGINE_PYTHON:q} -m engine run {input} --out {output.run} --cost {output.cost} --threads {threads} "
+        "> {log} 2>&1"
+
+
 rule speed_accuracy_job:
+    input:
+        run=f"{SPEED_ACCURACY_DIR}/runs/{{job}}/run.nc",
+        cost=f"{SPEED_ACCURACY_DIR}/runs/{{job}}/run.cost.json",
     output:
         f"{SPEED_ACCURACY_DIR}/jobs/{{job}}.csv",
     log:
         f"{SPEED_ACCURACY_DIR}/jobs/{{job}}.log",
     params:
         setting=lambda wildcards: SPEED_ACCURACY_JOBS[wildcards.job],
-        # an engine change reruns every job (the same fingerprint as the sweep's runs, common.smk)
         engine=ENGINE_FINGERPRINT,
-    threads: lambda wildcards: SPEED_ACCURACY_JOBS[wildcards.job]["threads"]
-    resources:
-        runtime=speed_accuracy_runtime,
+    localrule: True
     script:
         "../scripts/speed_accuracy_job.py"
 

@@ -1,48 +1,33 @@
-"""Snakemake script: one speed-accuracy setting -> a CSV of its observables, their errors and its cost.
+"""Snakemake script: one speed-accuracy run (python -m engine run) -> a CSV of its observables,
+their errors and its cost.
 
-A Poiseuille setting measures η (analysis.viscosity.poiseuille_viscosity); a swim setting
-⟨e·U⟩ and ⟨Ω_b,z²⟩ I_z/kT; a passive setting the equipartition ratios
-(analysis.bodies_validation). Cost: the wall time of the time-stepping loop only (imports,
-numba's cache load and the fluid's set-up are timed apart as `setup_s`), its CPU time, the
-process's peak resident memory (getrusage ru_maxrss: Python, numba and the arrays) and the
-engine's array bytes (Simulation.memory_bytes).
+A Poiseuille setting measures η (analysis.viscosity.poiseuille_viscosity) from the run's
+velocity profiles; a swim setting ⟨e·U⟩ and ⟨Ω_b,z²⟩ I_z/kT, a passive setting the
+equipartition ratios (analysis.bodies_validation), from the body's trace (recorded every step).
+Cost, from the run's cost record (engine run --cost): the wall and CPU time of the timed steps
+(the first step, which loads or compiles the kernels, apart as `first_step_s`), the process's
+peak resident memory and the engine's array bytes.
 """
 
 import math
-import resource
 import time
-import warnings
 
-import numba
-import numpy as np
 import pandas as pd
 
-started = time.perf_counter()
-
-from analysis import bodies_validation as bv  # noqa: E402
-from analysis import speed_accuracy as sa  # noqa: E402
-from analysis.theory import srd_viscosity, swim_speed  # noqa: E402
-from analysis.viscosity import poiseuille_viscosity  # noqa: E402
-from engine import SOURCE_HASH, provenance  # noqa: E402
-from engine.runner import Runner  # noqa: E402
-from engine.scene import scene_from_dict  # noqa: E402
-from engine.simulation import Simulation  # noqa: E402
+from analysis import bodies_validation as bv
+from analysis import speed_accuracy as sa
+from analysis.theory import srd_viscosity, swim_speed
+from analysis.viscosity import poiseuille_viscosity
+from engine import io
 
 setting = dict(snakemake.params.setting)  # noqa: F821 - set by Snakemake
 job = snakemake.wildcards.job  # noqa: F821
-threads = int(setting["threads"])
-numba.set_num_threads(threads)  # Snakemake sets OMP_NUM_THREADS, not NUMBA_NUM_THREADS (numba would use every core)
+run = io.read_run(snakemake.input.run)  # noqa: F821
+cost = io.read_cost(snakemake.input.cost)  # noqa: F821
 
 
-def measure_poiseuille():
-    scene = scene_from_dict(sa.poiseuille_scene(setting))
-    runner = Runner(scene, threads=threads)
-    runner.sim.do_step()  # compile / load the kernels outside the timed loop (one step of the run)
-    setup = time.perf_counter() - started
-    wall, cpu = time.perf_counter(), time.process_time()
-    runner.run(progress=False)
-    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    result = poiseuille_viscosity(runner.sample_arrays(), scene=scene)
+def poiseuille_rows():
+    result = poiseuille_viscosity(run)
     observable = "viscosity_srd" if setting["collision"] == "srd" else "viscosity_srda"
     row = {"observable": observable, "value": result.viscosity, "value_error": result.viscosity_error,
            "wall_slip": result.wall_slip, "mach": abs(result.max_velocity) / math.sqrt(5.0 * setting["kT"] / 3.0),
@@ -53,21 +38,11 @@ def measure_poiseuille():
         row.update(reference_value=theory, reference_error=0.0, reference=sa.OBSERVABLES[observable][1],
                    error=float(error), error_uncertainty=float(spread))
     # SRD+a: the reference (the grid's finest setting) is filled in by the table rule
-    return [row], runner.sim, setup, wall, cpu, scene.run.steps - 1  # the first step ran before the clock
+    return [row]
 
 
-def measure_bodies():
-    scene_dict = sa.body_scene(setting)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the engine warns that bx < 3 is coarse: that is what we measure
-        sim = Simulation(scene_from_dict(scene_dict))
-    sim.do_step()
-    setup = time.perf_counter() - started
-    steps = int(setting["steps"]) - 1
-    wall, cpu = time.perf_counter(), time.process_time()
-    trace = bv.record_body_trace(sim, steps, sample_every=1)
-    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    trace = trace.after(setting["discard_time"])
+def body_rows():
+    trace = bv.trace_of_run(run).after(setting["discard_time"])
     rows = []
     if setting["kind"] == "swim":
         u, u_error = bv.swim_speed_measured(trace, n_blocks=20)
@@ -86,7 +61,7 @@ def measure_bodies():
             rows.append(_ratio_row(observable, *pooled[key]))
     for row in rows:
         row["analysed_time"] = float(trace.time[-1] - trace.time[0])
-    return rows, sim, setup, wall, cpu, steps
+    return rows
 
 
 def _ratio_row(observable, ratio, ratio_error):
@@ -95,27 +70,28 @@ def _ratio_row(observable, ratio, ratio_error):
             "error_uncertainty": ratio_error}
 
 
-rows, sim, setup, wall, cpu, timed_steps = measure_poiseuille() if setting["kind"] == "poiseuille" else measure_bodies()
-cost = {
-    "particles": sim.n_particles,
-    "wall_s": wall,
-    "cpu_s": cpu,
-    "setup_s": setup,
-    "core_s_per_time_unit": sa.core_seconds_per_time_unit(threads, wall, timed_steps, setting["dt"]),
-    "cpu_s_per_time_unit": cpu / (timed_steps * setting["dt"]),
-    "ns_per_particle_step": sa.ns_per_particle_step(threads, wall, timed_steps, sim.n_particles),
-    "maxrss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,  # KiB on Linux
-    "engine_array_mb": sim.memory_bytes() / 2**20,
+rows = poiseuille_rows() if setting["kind"] == "poiseuille" else body_rows()
+threads, steps, particles = int(cost["threads"]), int(cost["steps_timed"]), int(cost["particles"])
+job_cost = {
+    "particles": particles,
+    "wall_s": cost["wall_s"],
+    "cpu_s": cost["cpu_s"],
+    "first_step_s": cost["first_step_s"],
+    "core_s_per_time_unit": sa.core_seconds_per_time_unit(threads, cost["wall_s"], steps, setting["dt"]),
+    "cpu_s_per_time_unit": cost["cpu_s"] / (steps * setting["dt"]),
+    "ns_per_particle_step": sa.ns_per_particle_step(threads, cost["wall_s"], steps, particles),
+    "maxrss_mb": cost["max_rss_mb"],
+    "engine_array_mb": cost["engine_array_mb"],
     "engine": snakemake.params.engine,  # noqa: F821 - the fingerprint when the workflow was parsed
-    # the engine this process imported: others may edit engine/ while a long study runs
-    "engine_at_run": f"{provenance.engine_version()}+{SOURCE_HASH}",
-    "git_revision": provenance.git_revision(),
+    # the engine that ran: others may edit engine/ while a long study runs
+    "engine_at_run": f"{cost['engine_version']}+{cost['engine_source_hash']}",
+    "git_revision": run.attrs["git_revision"],
     "date": time.strftime("%Y-%m-%d %H:%M"),
 }
-knobs = {key: setting.get(key, np.nan) for key in
+knobs = {key: setting.get(key, math.nan) for key in
          ("kind", "collision", "density", "dt", "bx", "bz", "threads", "steps", "target_error")}
 knobs["box"] = "x".join(str(n) for n in setting["box"])
-table = pd.DataFrame([{"job": job, **knobs, **row, **cost} for row in rows])
+table = pd.DataFrame([{"job": job, **knobs, **row, **job_cost} for row in rows])
 table.to_csv(snakemake.output[0], index=False)  # noqa: F821
 with open(snakemake.log[0], "w") as log:  # noqa: F821
     log.write(table.T.to_string() + "\n")
