@@ -4,7 +4,7 @@ docs/records/validation_bodies.md and keeps the raw samples in results/validatio
     python benchmarks/validate_bodies.py equipartition --bx 2 --box 24 --steps 20000
     python benchmarks/validate_bodies.py orientation --bz 2 --bx 1 --box 12 --steps 100000
     python benchmarks/validate_bodies.py orientation --bz 6 --bx 3 --box 26 --steps 1000000 \
-        --sample-every 10 --chunk-steps 20000                 # resumable: rerun to continue
+        --sample-every 10 --chunk-steps 20000                 # checkpointed: rerun to continue
     python benchmarks/validate_bodies.py swim --bz 6 --bx 3 --B1 0.05 --beta 0 --box 26 --steps 10000
     python benchmarks/validate_bodies.py flow --bz 6 --bx 3 --B1 0.05 --beta 0 --box 30 --steps 10000
     python benchmarks/validate_bodies.py report NAME [NAME ...] # re-analyse saved runs
@@ -13,6 +13,13 @@ docs/records/validation_bodies.md and keeps the raw samples in results/validatio
                                                               # <e(t).e(0)> of saved runs (Fig. 4)
     python benchmarks/validate_bodies.py figure5 NAME [NAME ...]   # <e.U>/B1 against e of swim runs (Fig. 5)
     python benchmarks/validate_bodies.py figure6 NAME [NAME ...] --bin 1   # flow field of runs (Fig. 6)
+
+Each run (but flow) is `python -m engine run` of a scene file written beside its results
+(results/validation_bodies/TAG.scene.yaml -> TAG.nc, TAG.cost.json; the body recorded every
+--sample-every steps, nothing of the fluid); its trace is read from the run file and saved as
+TAG.npz with TAG.json for the reports and figures. With --chunk-steps the engine checkpoints
+(TAG.ckpt.npz) and the same command continues an interrupted run. The flow kind steps a
+Simulation in this process: its field needs the fluid, which no run file holds.
 
 `--threads 1` is the default: on the loaded 2-core machine one thread ran 2-4 times faster
 than two (a parallel region stalls whenever another process holds a core).
@@ -23,6 +30,7 @@ import dataclasses
 import json
 import math
 import pathlib
+import subprocess
 import sys
 import time
 import warnings
@@ -35,95 +43,89 @@ from analysis import bodies_validation as bv  # noqa: E402
 from analysis.theory import srd_viscosity, swim_speed  # noqa: E402
 from engine import provenance  # noqa: E402
 
-OUT = pathlib.Path(__file__).resolve().parents[1] / "results" / "validation_bodies"
+REPO = pathlib.Path(__file__).resolve().parents[1]
+OUT = REPO / "results" / "validation_bodies"
 
 
 def make_scene(args, B1=0.0, beta=0.0, orientation=(0.0, 0.0, 1.0)):
+    """The run's scene: one body at the centre of a periodic box, recorded every
+    --sample-every steps, nothing of the fluid (`run.record`)."""
     from engine.scene import scene_from_dict
 
     L = args.box
     body = {"bz": args.bz, "bx": args.bx, "B1": B1, "beta": beta, "position": [L / 2] * 3,
             "orientation": list(orientation)}
-    return scene_from_dict({"box": [L, L, L], "walls": "none",
-                            "fluid": {"density": 10, "collision": args.collision, "angle": 130, "dt": 0.02,
-                                      "thermostat": "mbs"},
-                            "run": {"steps": args.steps, "seed": args.seed, "sample_every": args.steps},
-                            "bodies": [body]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # bx < 3 warns about resolution: that is what we measure
+        return scene_from_dict({"box": [L, L, L], "walls": "none",
+                                "fluid": {"density": 10, "collision": args.collision, "angle": 130, "dt": 0.02,
+                                          "thermostat": "mbs"},
+                                "run": {"steps": args.steps, "seed": args.seed, "sample_every": args.sample_every,
+                                        "record": ["bodies"]},
+                                "bodies": [body]})
 
 
-def new_simulation(args, B1=0.0, beta=0.0):
-    """The run's Simulation on `--threads` threads; a squirmer starts along (1, 0, 1)."""
+def body_orientation(B1):
+    """A squirmer starts along (1, 0, 1), off the grid's axes; a passive body along z."""
+    return (1.0, 0.0, 1.0) if B1 else (0.0, 0.0, 1.0)
+
+
+def run(args, tag, B1=0.0, beta=0.0, checkpoint_every=0):
+    """The run as every run of the project is made: the scene file OUT/TAG.scene.yaml, then
+    `python -m engine run` writing OUT/TAG.nc (and TAG.cost.json), and the body's trace read
+    from the run file (analysis.bodies_validation.trace_of_run). With `checkpoint_every` the
+    engine saves its state that often (OUT/TAG.ckpt.npz), and the same command continues an
+    interrupted run from there, to the bytes of the uninterrupted one. Returns the trace and
+    the engine's wall seconds of the (last attempt's) steps."""
+    from engine import io
+
+    OUT.mkdir(parents=True, exist_ok=True)
+    scene = make_scene(args, B1, beta, orientation=body_orientation(B1))
+    paths = {suffix: OUT / f"{tag}.{suffix}" for suffix in ("scene.yaml", "nc", "cost.json", "ckpt.npz")}
+    paths["scene.yaml"].write_text(scene.to_yaml())
+    command = [sys.executable, "-m", "engine", "run", str(paths["scene.yaml"]), "--out", str(paths["nc"]),
+               "--cost", str(paths["cost.json"]), "--threads", str(args.threads), "--checkpoint", str(paths["ckpt.npz"])]
+    if checkpoint_every:
+        command += ["--checkpoint-every", str(checkpoint_every)]
+    if paths["ckpt.npz"].exists():
+        command.append("--resume")
+        print(f"continuing {tag} from {paths['ckpt.npz']}", flush=True)
+    print(f"{args.kind}: bz={args.bz} bx={args.bx} B1={B1} beta={beta} box={args.box}^3 steps={args.steps} "
+          f"seed={args.seed} threads={args.threads}: {' '.join(command[1:])}", flush=True)
+    status = run_engine(command)
+    if status:
+        raise SystemExit(f"python -m engine run {paths['scene.yaml']} failed (exit status {status}): "
+                         "its message is above")
+    cost = io.read_cost(paths["cost.json"])
+    trace = bv.trace_of_run(io.read_run(paths["nc"]))
+    wall = cost["first_step_s"] + cost["wall_s"]
+    print(f"  {wall / 60:.1f} min wall, {cost['ns_per_particle_step']:.1f} ns per particle-step", flush=True)
+    return trace, wall
+
+
+def run_engine(command):
+    """Run the engine's command line from the repository; its exit status."""
+    return subprocess.run(command, cwd=REPO).returncode
+
+
+def run_with_flow_field(args, B1, beta, flow):
+    """The flow kind: its fluid field in the body frame needs the fluid every --fluid-every
+    steps, which no run file holds, so this one run steps a Simulation here."""
     import numba
 
     from engine.simulation import Simulation
 
     numba.set_num_threads(args.threads)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # bx < 3 warns about resolution: that is what we measure
-        return Simulation(make_scene(args, B1, beta, orientation=(1.0, 0.0, 1.0) if B1 else (0, 0, 1)))
-
-
-def run(args, B1=0.0, beta=0.0, flow=None):
-    sim = new_simulation(args, B1, beta)
+    sim = Simulation(make_scene(args, B1, beta, orientation=body_orientation(B1)))
     print(f"{args.kind}: bz={args.bz} bx={args.bx} B1={B1} beta={beta} box={args.box}^3 "
           f"N={sim.n_particles} steps={args.steps} seed={args.seed} threads={args.threads}", flush=True)
     started = time.monotonic()
     trace = bv.record_body_trace(sim, args.steps, args.sample_every,
                                  # the flow field is accumulated after the equilibration only
-                                 on_sample=(lambda s: s.time >= args.discard and flow.add_body(s))
-                                 if flow is not None else None,
+                                 on_sample=lambda s: s.time >= args.discard and flow.add_body(s),
                                  sample_fluid_every=args.fluid_every, progress_seconds=60)
     wall = time.monotonic() - started
     print(f"  {wall / 60:.1f} min wall, {args.steps / wall:.1f} steps/s", flush=True)
-    return trace, wall
-
-
-def run_in_chunks(args, tag):
-    """A long passive run in chunks of `--chunk-steps`: after each chunk the trace so far and
-    the engine's state are saved, so the same command continues an interrupted run (and a
-    partial trace can be reported meanwhile). The continued run is the uninterrupted one:
-    the engine resumes bit-identically, and the trace's samples depend only on the state.
-    """
-    from engine import SOURCE_HASH
-    from engine.checkpoint import load_checkpoint, save_checkpoint
-
-    if args.steps % args.chunk_steps or args.chunk_steps % args.sample_every:
-        raise SystemExit(f"--steps {args.steps} must be a multiple of --chunk-steps {args.chunk_steps}, "
-                         f"and that of --sample-every {args.sample_every}")
-    sim = new_simulation(args)
-    OUT.mkdir(parents=True, exist_ok=True)
-    state_path, trace_path = OUT / f"{tag}.ckpt.npz", OUT / f"{tag}.npz"
-    identity = {"engine_source_hash": SOURCE_HASH, "collision": args.collision, "bz": args.bz, "bx": args.bx,
-                "box": args.box, "seed": args.seed, "steps": args.steps, "sample_every": args.sample_every}
-    trace, wall, end_position = None, 0.0, None
-    if state_path.exists():
-        arrays, saved = load_checkpoint(state_path)
-        if {"collision": "srd+a", **saved["identity"]} != identity:  # runs before --collision were srd+a
-            raise SystemExit(f"{state_path} belongs to another run or engine: {saved['identity']} "
-                             f"(this one: {identity}); delete it to start afresh")
-        sim.restore(arrays)
-        trace, wall = bv.BodyTrace.load(trace_path), saved["wall_s"]
-        end_position = np.asarray(saved["end_position"])
-        print(f"resuming {tag} at step {sim.step}", flush=True)
-    print(f"{args.kind}: bz={args.bz} bx={args.bx} box={args.box}^3 N={sim.n_particles} steps={args.steps} "
-          f"chunks of {args.chunk_steps} seed={args.seed} threads={args.threads}", flush=True)
-    while sim.step < args.steps:
-        started = time.monotonic()
-        start_position = sim.bodies.sample()["position"]  # where record_body_trace starts
-        chunk = bv.record_body_trace(sim, args.chunk_steps, args.sample_every, progress_seconds=300)
-        if trace is not None:  # continue the unwrapped position across the chunk boundary
-            chunk = dataclasses.replace(chunk, position=chunk.position - start_position + end_position)
-            chunk = dataclasses.replace(chunk, **{k: np.concatenate([getattr(trace, k), getattr(chunk, k)])
-                                                  for k in ("time", "position", "velocity", "omega_body",
-                                                            "axis")})
-        trace, end_position = chunk, chunk.position[-1]
-        wall += time.monotonic() - started
-        trace.save(trace_path)
-        save_checkpoint(state_path, sim.state_arrays(),
-                        {"identity": identity, "wall_s": wall, "end_position": end_position.tolist()})
-        info = meta(args, wall, fit_lags=args.fit_lags, steps_done=sim.step)
-        (OUT / f"{tag}.json").write_text(json.dumps(info, indent=1))
-        print(f"  step {sim.step}/{args.steps}: {wall / 60:.1f} min in all, saved {trace_path}", flush=True)
     return trace, wall
 
 
@@ -373,8 +375,8 @@ def main(argv=None):
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--collision", choices=["srd+a", "srd"], default="srd+a",
                    help="the fluid's collision rule (srd: no angular-momentum conservation)")
-    p.add_argument("--chunk-steps", type=int, help="orientation: save the trace and the state this often, "
-                   "and continue a saved run")
+    p.add_argument("--chunk-steps", type=int, help="equipartition, orientation, swim: the engine saves its state "
+                   "this often (a checkpoint), and the same command continues an interrupted run")
     args = p.parse_intermixed_args(argv)
     if args.kind == "report" and args.combine:
         report_combined(args.name)
@@ -400,22 +402,20 @@ def main(argv=None):
     if args.collision != "srd+a":
         tag += f"_{args.collision}"
     if args.kind == "equipartition":
-        trace, wall = run(args)
+        trace, wall = run(args, tag, checkpoint_every=args.chunk_steps or 0)
         save(tag, trace, meta(args, wall))
-    elif args.kind == "orientation" and args.chunk_steps:
-        run_in_chunks(args, tag)
     elif args.kind == "orientation":
-        trace, wall = run(args)
+        trace, wall = run(args, tag, checkpoint_every=args.chunk_steps or 0)
         save(tag, trace, meta(args, wall, fit_lags=args.fit_lags))
     elif args.kind == "swim":
         tag += f"_B{args.B1:g}_beta{args.beta:g}"
-        trace, wall = run(args, args.B1, args.beta)
+        trace, wall = run(args, tag, args.B1, args.beta, checkpoint_every=args.chunk_steps or 0)
         save(tag, trace, meta(args, wall, B1=args.B1, beta=args.beta))
     else:
         tag += f"_B{args.B1:g}_beta{args.beta:g}"
         extent = min(3.0 * args.bz, args.box / 2 - 0.5)  # minimum image: no further than L/2
         flow = bv.BodyFrameFlowField(rho_max=extent, z_max=extent, spacing=0.5, block_samples=50)
-        trace, wall = run(args, args.B1, args.beta, flow=flow)
+        trace, wall = run_with_flow_field(args, args.B1, args.beta, flow)
         save(tag, trace, meta(args, wall, B1=args.B1, beta=args.beta), flow)
     report(tag)
 

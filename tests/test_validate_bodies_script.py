@@ -1,5 +1,5 @@
-"""benchmarks/validate_bodies.py: the resumable long orientation run continues an
-interrupted run to the trace an uninterrupted one records."""
+"""benchmarks/validate_bodies.py: its runs are engine runs of its scene files (an interrupted
+one continues to the trace of the uninterrupted run), its reports and figures read them."""
 
 import importlib.util
 import pathlib
@@ -30,40 +30,47 @@ def _trace(directory):
     return bv.BodyTrace.load(directory / f"{TAG}.npz")
 
 
-def test_interrupted_chunked_run_resumes_to_the_uninterrupted_trace(script, tmp_path, monkeypatch):
-    script.main(ARGS)  # one piece, no checkpoint
+def _interrupted_once_checkpointed(script, monkeypatch):
+    """Make the script's next engine run stop by SIGINT once its first checkpoint is written."""
+    import signal
+    import subprocess
+    import time
+
+    def run_then_interrupt(command):
+        checkpoint = pathlib.Path(command[command.index("--checkpoint") + 1])
+        process = subprocess.Popen(command, cwd=script.REPO)
+        while not checkpoint.exists() and process.poll() is None:
+            time.sleep(0.005)
+        process.send_signal(signal.SIGINT)
+        return process.wait()
+
+    monkeypatch.setattr(script, "run_engine", run_then_interrupt)
+
+
+def test_an_interrupted_run_continues_to_the_uninterrupted_trace_and_refuses_another_scene(
+        script, tmp_path, monkeypatch, capfd):
+    """The runs are `python -m engine run` of the script's scene file: with --chunk-steps the
+    engine checkpoints, an interrupted run leaves its checkpoint, the same command continues it
+    to the trace of the run made in one piece, and a checkpoint of another scene is refused."""
+    long_run = [{"240": "3000"}.get(a, a) for a in ARGS]
+    script.main(long_run)  # one piece, no checkpoint
     whole = _trace(tmp_path)
-    (tmp_path / f"{TAG}.npz").unlink()
-
-    calls = {"n": 0}
-    record = bv.record_body_trace
-
-    def interrupted_after_the_second_chunk(*args, **kwargs):
-        calls["n"] += 1
-        if calls["n"] == 3:
-            raise KeyboardInterrupt
-        return record(*args, **kwargs)
-
-    monkeypatch.setattr(bv, "record_body_trace", interrupted_after_the_second_chunk)
-    with pytest.raises(KeyboardInterrupt):
-        script.main(ARGS + ["--chunk-steps", "80"])
-    assert len(_trace(tmp_path).time) == 40  # two chunks of 20 samples were saved
-    monkeypatch.setattr(bv, "record_body_trace", record)
-    script.main(ARGS + ["--chunk-steps", "80"])  # the same command continues it
+    for suffix in ("npz", "nc", "cost.json", "json"):
+        (tmp_path / f"{TAG}.{suffix}").unlink()
+    with monkeypatch.context() as patch:
+        _interrupted_once_checkpointed(script, patch)
+        with pytest.raises(SystemExit, match="failed"):
+            script.main(long_run + ["--chunk-steps", "80"])
+    assert (tmp_path / f"{TAG}.ckpt.npz").exists() and not (tmp_path / f"{TAG}.nc").exists()
+    capfd.readouterr()
+    with pytest.raises(SystemExit, match="failed"):  # another sampling: another scene
+        script.main([{"4": "8"}.get(a, a) for a in long_run] + ["--chunk-steps", "80"])
+    assert "belongs to another scene" in capfd.readouterr().err
+    script.main(long_run + ["--chunk-steps", "80"])  # the same command continues it
     resumed = _trace(tmp_path)
+    assert not (tmp_path / f"{TAG}.ckpt.npz").exists()
     for name in ("time", "position", "velocity", "omega_body", "axis"):
         assert np.array_equal(getattr(resumed, name), getattr(whole, name)), name
-
-
-def test_chunked_run_refuses_a_checkpoint_of_another_run(script, tmp_path):
-    script.main(ARGS + ["--chunk-steps", "80"])
-    with pytest.raises(SystemExit, match="another run"):
-        script.main([a if a != "240" else "320" for a in ARGS] + ["--chunk-steps", "80"])
-
-
-def test_chunk_length_must_divide_the_run(script):
-    with pytest.raises(SystemExit, match="multiple of --chunk-steps"):
-        script.main(ARGS + ["--chunk-steps", "100"])
 
 
 def test_figure4_draws_data_fit_and_theory_of_a_saved_run(script, tmp_path):
