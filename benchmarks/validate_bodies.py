@@ -30,7 +30,6 @@ import dataclasses
 import json
 import math
 import pathlib
-import subprocess
 import sys
 import time
 import warnings
@@ -41,10 +40,10 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 from analysis import bodies_validation as bv  # noqa: E402
 from analysis.theory import srd_viscosity, swim_speed  # noqa: E402
+from benchmarks.road import launch, run_scene  # noqa: E402
 from engine import provenance  # noqa: E402
 
-REPO = pathlib.Path(__file__).resolve().parents[1]
-OUT = REPO / "results" / "validation_bodies"
+OUT = pathlib.Path(__file__).resolve().parents[1] / "results" / "validation_bodies"
 
 
 def make_scene(args, B1=0.0, beta=0.0, orientation=(0.0, 0.0, 1.0)):
@@ -71,41 +70,22 @@ def body_orientation(B1):
 
 
 def run(args, tag, B1=0.0, beta=0.0, checkpoint_every=0):
-    """The run as every run of the project is made: the scene file OUT/TAG.scene.yaml, then
-    `python -m engine run` writing OUT/TAG.nc (and TAG.cost.json), and the body's trace read
-    from the run file (analysis.bodies_validation.trace_of_run). With `checkpoint_every` the
-    engine saves its state that often (OUT/TAG.ckpt.npz), and the same command continues an
-    interrupted run from there, to the bytes of the uninterrupted one. Returns the trace and
-    the engine's wall seconds of the (last attempt's) steps."""
-    from engine import io
-
-    OUT.mkdir(parents=True, exist_ok=True)
-    scene = make_scene(args, B1, beta, orientation=body_orientation(B1))
-    paths = {suffix: OUT / f"{tag}.{suffix}" for suffix in ("scene.yaml", "nc", "cost.json", "ckpt.npz")}
-    paths["scene.yaml"].write_text(scene.to_yaml())
-    command = [sys.executable, "-m", "engine", "run", str(paths["scene.yaml"]), "--out", str(paths["nc"]),
-               "--cost", str(paths["cost.json"]), "--threads", str(args.threads), "--checkpoint", str(paths["ckpt.npz"])]
-    if checkpoint_every:
-        command += ["--checkpoint-every", str(checkpoint_every)]
-    if paths["ckpt.npz"].exists():
-        command.append("--resume")
-        print(f"continuing {tag} from {paths['ckpt.npz']}", flush=True)
+    """The run through the engine's command line (`benchmarks.road.run_scene`: OUT/TAG.scene.yaml
+    -> TAG.nc, TAG.cost.json; checkpoints every `checkpoint_every` steps, continued by the same
+    command), and the body's trace read from the run file. Returns the trace and the engine's
+    wall seconds of the (last attempt's) steps."""
     print(f"{args.kind}: bz={args.bz} bx={args.bx} B1={B1} beta={beta} box={args.box}^3 steps={args.steps} "
-          f"seed={args.seed} threads={args.threads}: {' '.join(command[1:])}", flush=True)
-    status = run_engine(command)
-    if status:
-        raise SystemExit(f"python -m engine run {paths['scene.yaml']} failed (exit status {status}): "
-                         "its message is above")
-    cost = io.read_cost(paths["cost.json"])
-    trace = bv.trace_of_run(io.read_run(paths["nc"]))
+          f"seed={args.seed} threads={args.threads}", flush=True)
+    scene = make_scene(args, B1, beta, orientation=body_orientation(B1))
+    run_file, cost = run_scene(scene, OUT, tag, args.threads, checkpoint_every, start=run_engine)
     wall = cost["first_step_s"] + cost["wall_s"]
     print(f"  {wall / 60:.1f} min wall, {cost['ns_per_particle_step']:.1f} ns per particle-step", flush=True)
-    return trace, wall
+    return bv.trace_of_run(run_file), wall
 
 
 def run_engine(command):
-    """Run the engine's command line from the repository; its exit status."""
-    return subprocess.run(command, cwd=REPO).returncode
+    """How this script starts the engine (a test interrupts it here)."""
+    return launch(command)
 
 
 def run_with_flow_field(args, B1, beta, flow):

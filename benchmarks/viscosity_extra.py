@@ -3,22 +3,23 @@ slit width and on the mean free path, and SRD+a's viscosity in a wider slit and 
 
     python benchmarks/viscosity_extra.py [CASE ...] [--out DIR] [--threads N]
 
-Each case runs in-process, is written to DIR/CASE.nc (default results/viscosity) and
-analysed with analysis.viscosity.poiseuille_viscosity; one summary line per case.
+Each case is a scene file DIR/CASE.scene.yaml (default results/viscosity) run by `python -m
+engine run` into DIR/CASE.nc (benchmarks.road.run_scene) and analysed with
+analysis.viscosity.poiseuille_viscosity; one summary line per case.
 Without CASE names all run, cheapest first (about 4e9 particle-steps in all).
 """
 
 import argparse
 import math
-import os
-import time
+import pathlib
+import sys
 
-import numba
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
-from analysis.theory import srd_viscosity
-from analysis.viscosity import poiseuille_viscosity
-from engine.runner import Runner
-from engine.scene import scene_from_dict
+from analysis.theory import srd_viscosity  # noqa: E402
+from analysis.viscosity import poiseuille_viscosity  # noqa: E402
+from benchmarks.road import run_scene  # noqa: E402
+from engine.scene import scene_from_dict  # noqa: E402
 
 # name: (box, collision, density, angle, dt, force g, steps, sample_every, seed)
 CASES = {
@@ -51,21 +52,14 @@ def main():
     unknown = [name for name in args.cases if name not in CASES]
     if unknown:
         parser.error(f"unknown case(s) {unknown}; choose from {list(CASES)}")
-    numba.set_num_threads(args.threads)
-    os.makedirs(args.out, exist_ok=True)
     for name in args.cases or list(CASES):
         scene = scene_of(name)
-        runner = Runner(scene, threads=args.threads)
-        start = time.perf_counter()
-        runner.run(progress=False)
-        elapsed = time.perf_counter() - start
-        runner.write(os.path.join(args.out, f"{name}.nc"))
-        result = poiseuille_viscosity(runner.sample_arrays(), scene=scene)
+        run, cost = run_scene(scene, args.out, name, args.threads)
+        result = poiseuille_viscosity(run)
         fl = scene.fluid
         theory = srd_viscosity(fl.density, fl.angle, fl.dt) if fl.collision == "srd" else math.nan
-        print(f"{name}: {result.summary()} | SRD theory {theory:.4g} | {elapsed:.0f} s, "
-              f"{1e9 * elapsed / (scene.run.steps * runner.sim.n_particles):.0f} ns per particle-step",
-              flush=True)
+        print(f"{name}: {result.summary()} | SRD theory {theory:.4g} | {cost['wall_s']:.0f} s, "
+              f"{cost['ns_per_particle_step']:.0f} ns per particle-step", flush=True)
 
 
 if __name__ == "__main__":

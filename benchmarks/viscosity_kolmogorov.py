@@ -9,8 +9,10 @@ amplitude u ≈ 0.05 (0.1 in the linearity check). Two heights, Ly = 16 and 32, 
 wavenumber dependence of η. Each case prints η ± its block-averaging error and the references
 (docs/theory.md): the SRD formula 41.17 and an independent Kolmogorov measurement 40.3 ± 0.2
 for SRD; for SRD+a the independent Kolmogorov 17.59 ± 0.09, the paper's 17.8 and this engine's
-Poiseuille value 18.49 ± 0.09 (docs/records/validation_fluid.md). With --out, each run is written to
-DIR/NAME.nc (re-analyse with ``kolmogorov_viscosity(engine.io.read_run(path))``).
+Poiseuille value 18.49 ± 0.09 (docs/records/validation_fluid.md). Each run is a scene file
+DIR/NAME_THERMOSTAT.scene.yaml run by `python -m engine run` into NAME_THERMOSTAT.nc
+(benchmarks.road.run_scene; DIR from --out, default results/viscosity; re-analyse with
+``kolmogorov_viscosity(engine.io.read_run(path))``).
 
 Run lengths: the noise of u is the thermal fluctuation of the forced mode, variance 2kT/(ρV)
 per sample and correlation time τ_k = ρ/(η k²), so P particle-steps give a relative error of
@@ -18,12 +20,11 @@ about sqrt(4 kT τ_k/(P h u²)); the lengths below aim at 0.4-0.85 %.
 """
 
 import argparse
-import logging
 import math
-import os
-import time
+import pathlib
+import sys
 
-import numba
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 # name: (collision, Ly, target velocity amplitude u, steps, sample_every)
 CASES = {
@@ -58,27 +59,21 @@ def scene_of(name, seed, thermostat="mbs", steps=None):
     })
 
 
-def measure(name, seed, out, thermostat="mbs", steps=None):
+def measure(name, seed, out, threads, thermostat="mbs", steps=None):
     from analysis.theory import srd_viscosity
     from analysis.viscosity import kolmogorov_viscosity
-    from engine.runner import Runner
+    from benchmarks.road import run_scene
 
     scene = scene_of(name, seed, thermostat, steps)
-    runner = Runner(scene, threads=numba.get_num_threads())
-    start = time.perf_counter()
-    runner.run(progress=True)
-    wall = time.perf_counter() - start
-    if out:
-        runner.write(os.path.join(out, f"{name}_{thermostat}.nc"))
-    result = kolmogorov_viscosity(runner.sample_arrays(), scene=scene)
+    run, cost = run_scene(scene, out, f"{name}_{thermostat}", threads)
+    result = kolmogorov_viscosity(run)
     fl = scene.fluid
-    temperature = runner.sample_arrays()["temperature"]
+    temperature = run["temperature"].values[1:]  # the first sample is t = 0, before any collision
     print(f"{name}: thermostat {thermostat}; kT from {temperature[0]:.4f} to {temperature[-1]:.4f}")
     print(f"{name}: {result.summary()}")
-    print(f"{name}: A = {fl.kolmogorov.amplitude}, box {list(scene.box)}, {runner.sim.n_particles} particles, "
-          f"{scene.run.steps} steps, seed {seed}, {wall:.0f} s wall "
-          f"({1e9 * wall / (scene.run.steps * runner.sim.n_particles):.0f} ns per particle-step, "
-          f"{numba.get_num_threads()} thread(s))")
+    print(f"{name}: A = {fl.kolmogorov.amplitude}, box {list(scene.box)}, {cost['particles']} particles, "
+          f"{scene.run.steps} steps, seed {seed}, {cost['wall_s']:.0f} s wall "
+          f"({cost['ns_per_particle_step']:.0f} ns per particle-step, {cost['threads']} thread(s))")
     print(f"{name}: ETA = {result.viscosity:.4f} +- {result.viscosity_error:.4f}   references: "
           + REFERENCES[fl.collision].format(formula=srd_viscosity(fl.density, fl.angle, fl.dt)), flush=True)
     return result
@@ -89,7 +84,7 @@ def main():
     p.add_argument("cases", nargs="*", help="case names (default: all)")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--out", help="directory for NAME_THERMOSTAT.nc run files")
+    p.add_argument("--out", default="results/viscosity", help="directory of the scene and run files")
     p.add_argument("--thermostat", choices=["mbs", "none"], default="mbs",
                    help="none: the fluid heats viscously (the script prints kT at start and end)")
     p.add_argument("--steps", type=int, default=None, help="override the case's run length")
@@ -102,12 +97,8 @@ def main():
     unknown = [c for c in args.cases if c not in CASES]
     if unknown:
         p.error(f"unknown case(s) {unknown}; known: {list(CASES)}")
-    numba.set_num_threads(args.threads)
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")
-    if args.out:
-        os.makedirs(args.out, exist_ok=True)
     for name in args.cases or list(CASES):
-        measure(name, args.seed, args.out, args.thermostat, args.steps)
+        measure(name, args.seed, args.out, args.threads, args.thermostat, args.steps)
 
 
 if __name__ == "__main__":

@@ -38,7 +38,7 @@ def _interrupted_once_checkpointed(script, monkeypatch):
 
     def run_then_interrupt(command):
         checkpoint = pathlib.Path(command[command.index("--checkpoint") + 1])
-        process = subprocess.Popen(command, cwd=script.REPO)
+        process = subprocess.Popen(command, cwd=pathlib.Path(__file__).resolve().parents[1])
         while not checkpoint.exists() and process.poll() is None:
             time.sleep(0.005)
         process.send_signal(signal.SIGINT)
