@@ -1,13 +1,12 @@
 """Operations that keep a numba loop vectorisable: sqrt, floor and trunc as LLVM intrinsics,
-max and min as selects, a logarithm from bit operations and a polynomial, and float/int bit
-casts.
+max as a select, a logarithm from bit operations and a polynomial, and float/int bit casts.
 
 numba lowers `math.sqrt` and `math.floor` to calls that keep LLVM's loop vectoriser away
 (checked with LLVM's loop-vectorize remarks, numba 0.68); `llvm.sqrt` and `llvm.floor` are
-the same correctly rounded operations, known to the vectoriser. The builtins `max` and `min`
-of two floats lower to a generic loop with a switch that the vectoriser refuses too:
-`maximum` and `minimum` return the same values as selects. numba here has no vector math
-library (SVML), so `math.log` never vectorises: `log_approx` does, with a stated error.
+the same correctly rounded operations, known to the vectoriser. The builtin `max` of two
+floats lowers to a generic loop with a switch that the vectoriser refuses too: `maximum`
+returns the same value as a select. numba here has no vector math library (SVML), so
+`math.log` never vectorises: `log_approx` does, with a stated error.
 """
 
 from llvmlite import ir
@@ -40,12 +39,6 @@ trunc = _unary("llvm.trunc")  # the integer part, as a float
 def maximum(a, b):
     """max(a, b) as Python returns it (b if b > a, else a; -0.0 and NaN included), as a select."""
     return b if b > a else a
-
-
-@njit(cache=True, inline="always")
-def minimum(a, b):
-    """min(a, b) as Python returns it (b if b < a, else a), as a select."""
-    return b if b < a else a
 
 
 @intrinsic

@@ -40,6 +40,7 @@ __all__ = [
     "VariableSpec",
     "VARIABLES",
     "RECORDED",
+    "recorded_groups",
     "recorded_samples",
     "register_variable",
     "write_run",
@@ -148,15 +149,15 @@ RECORDED = {
 }
 
 
+def recorded_groups(scene: Scene) -> tuple[str, ...]:
+    """The groups of RECORDED a run of `scene` samples: those of its run.record, the bodies'
+    only where the scene has bodies."""
+    return tuple(group for group in scene.run.record if group != "bodies" or scene.has_bodies)
+
+
 def recorded_samples(scene: Scene) -> tuple[str, ...]:
-    """The variables a run of `scene` samples: the time, then those of its run.record groups
-    (the bodies' only where the scene has bodies)."""
-    names = ("time",)
-    if scene.run.records_fluid:
-        names += RECORDED["fluid"]
-    if scene.run.records_bodies and scene.has_bodies:
-        names += RECORDED["bodies"]
-    return names
+    """The variables a run of `scene` samples: the time, then those of its recorded groups."""
+    return ("time",) + tuple(name for group in recorded_groups(scene) for name in RECORDED[group])
 
 
 def _dimension_sizes(scene: Scene, n_samples: int) -> dict[str, int]:

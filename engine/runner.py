@@ -29,9 +29,8 @@ class Runner:
         self.threads = threads
         self.sim = Simulation(scene)
         self.samples = {name: [] for name in io.recorded_samples(scene)}
-        # what a sample records (the scene's run.record; bodies only where there are some)
-        self.records_fluid = scene.run.records_fluid
-        self.records_bodies = scene.run.records_bodies and self.sim.bodies is not None
+        groups = io.recorded_groups(scene)  # what a sample records
+        self.records_fluid, self.records_bodies = "fluid" in groups, "bodies" in groups
         # the state at t = 0, the run file's first sample (a resumed run builds the same one:
         # the initial state follows from the scene and its seed)
         self.initial = self._initial_sample()
