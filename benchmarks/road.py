@@ -20,14 +20,14 @@ def launch(command):
     return subprocess.run(command, cwd=REPO).returncode
 
 
-def run_scene(scene, directory, name, threads=1, checkpoint_every=0, start=launch):
+def run_scene(scene, directory, name, threads=1, checkpoint_every=0):
     """Run `scene` (an engine Scene) as DIRECTORY/NAME.scene.yaml -> NAME.nc and NAME.cost.json.
 
     With `checkpoint_every` the engine saves its state that often (NAME.ckpt.npz); a checkpoint
     that exists is continued (the engine refuses one of another scene or engine), so the same
-    call finishes an interrupted run to the bytes of the uninterrupted one. `start(command)`
-    runs the command and returns its exit status. Returns (the run file as an xarray Dataset,
-    the cost record); raises SystemExit when the engine fails (its message is on stderr).
+    call finishes an interrupted run to the bytes of the uninterrupted one. The command runs
+    through `launch`. Returns (the run file as an xarray Dataset, the cost record); raises
+    SystemExit when the engine fails (its message is on stderr).
     """
     from engine import io
 
@@ -43,7 +43,7 @@ def run_scene(scene, directory, name, threads=1, checkpoint_every=0, start=launc
         command.append("--resume")
         print(f"continuing {name} from {paths['ckpt.npz']}", flush=True)
     print(f"{name}: python {' '.join(command[1:])}", flush=True)
-    status = start(command)
+    status = launch(command)
     if status:
         raise SystemExit(f"python -m engine run {paths['scene.yaml']} failed (exit status {status}): "
                          "its message is above")

@@ -40,7 +40,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 from analysis import bodies_validation as bv  # noqa: E402
 from analysis.theory import srd_viscosity, swim_speed  # noqa: E402
-from benchmarks.road import launch, run_scene  # noqa: E402
+from benchmarks.road import run_scene  # noqa: E402
 from engine import provenance  # noqa: E402
 
 OUT = pathlib.Path(__file__).resolve().parents[1] / "results" / "validation_bodies"
@@ -77,15 +77,10 @@ def run(args, tag, B1=0.0, beta=0.0, checkpoint_every=0):
     print(f"{args.kind}: bz={args.bz} bx={args.bx} B1={B1} beta={beta} box={args.box}^3 steps={args.steps} "
           f"seed={args.seed} threads={args.threads}", flush=True)
     scene = make_scene(args, B1, beta, orientation=body_orientation(B1))
-    run_file, cost = run_scene(scene, OUT, tag, args.threads, checkpoint_every, start=run_engine)
+    run_file, cost = run_scene(scene, OUT, tag, args.threads, checkpoint_every)
     wall = cost["first_step_s"] + cost["wall_s"]
     print(f"  {wall / 60:.1f} min wall, {cost['ns_per_particle_step']:.1f} ns per particle-step", flush=True)
     return bv.trace_of_run(run_file), wall
-
-
-def run_engine(command):
-    """How this script starts the engine (a test interrupts it here)."""
-    return launch(command)
 
 
 def run_with_flow_field(args, B1, beta, flow):

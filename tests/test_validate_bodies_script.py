@@ -30,21 +30,24 @@ def _trace(directory):
     return bv.BodyTrace.load(directory / f"{TAG}.npz")
 
 
-def _interrupted_once_checkpointed(script, monkeypatch):
-    """Make the script's next engine run stop by SIGINT once its first checkpoint is written."""
+def _interrupted_once_checkpointed(monkeypatch):
+    """Make the next engine run (benchmarks.road.launch) stop by SIGINT once its first
+    checkpoint is written."""
     import signal
     import subprocess
     import time
 
+    from benchmarks import road
+
     def run_then_interrupt(command):
         checkpoint = pathlib.Path(command[command.index("--checkpoint") + 1])
-        process = subprocess.Popen(command, cwd=pathlib.Path(__file__).resolve().parents[1])
+        process = subprocess.Popen(command, cwd=road.REPO)
         while not checkpoint.exists() and process.poll() is None:
             time.sleep(0.005)
         process.send_signal(signal.SIGINT)
         return process.wait()
 
-    monkeypatch.setattr(script, "run_engine", run_then_interrupt)
+    monkeypatch.setattr(road, "launch", run_then_interrupt)
 
 
 def test_an_interrupted_run_continues_to_the_uninterrupted_trace_and_refuses_another_scene(
@@ -58,7 +61,7 @@ def test_an_interrupted_run_continues_to_the_uninterrupted_trace_and_refuses_ano
     for suffix in ("npz", "nc", "cost.json", "json"):
         (tmp_path / f"{TAG}.{suffix}").unlink()
     with monkeypatch.context() as patch:
-        _interrupted_once_checkpointed(script, patch)
+        _interrupted_once_checkpointed(patch)
         with pytest.raises(SystemExit, match="failed"):
             script.main(long_run + ["--chunk-steps", "80"])
     assert (tmp_path / f"{TAG}.ckpt.npz").exists() and not (tmp_path / f"{TAG}.nc").exists()
