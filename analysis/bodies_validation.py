@@ -30,10 +30,11 @@ import math
 import time as _time
 import warnings
 
-import numba
 import numpy as np
 
 from analysis.theory import flow_field, rotational_friction
+from engine.flow_field import accumulate_in_body_frame
+from engine.geometry import make_geometry
 from engine.rigid_body import rotation_matrix
 
 # SRD+a viscosity at the paper's parameters (density 10, 130°, h = 0.02): the paper quotes
@@ -394,12 +395,14 @@ class BodyFrameFlowField:
         return 0.5 * (self.z_edges[1:] + self.z_edges[:-1])
 
     def add(self, x, v, centre, frame, box):
-        """Accumulate one snapshot: fluid x, v (N, 3), body centre (3,), D (lab -> body)."""
-        _accumulate_in_body_frame(np.ascontiguousarray(x, dtype=np.float64),
-                                  np.ascontiguousarray(v, dtype=np.float64),
-                                  np.asarray(centre, dtype=np.float64), np.asarray(frame, dtype=np.float64),
-                                  np.ascontiguousarray(np.broadcast_to(np.asarray(box, dtype=np.float64), (3,))),
-                                  self.spacing, self.z_min, self._current)
+        """Accumulate one snapshot: fluid x, v (N, 3) in a periodic box (a side or three),
+        body centre (3,), D (lab -> body); the engine's sampler (engine.flow_field) does the
+        binning."""
+        state = np.empty((6, len(x)))
+        state[0:3], state[3:6] = np.asarray(x, dtype=np.float64).T, np.asarray(v, dtype=np.float64).T
+        geom = make_geometry(np.broadcast_to(np.asarray(box, dtype=np.float64), (3,)), walls=False)
+        accumulate_in_body_frame(state, np.asarray(centre, dtype=np.float64), np.asarray(frame, dtype=np.float64),
+                                 geom, self.spacing, self.z_min, self._current)
         self.samples += 1
         self._in_block += 1
         if self._in_block == self.block_samples:
@@ -407,10 +410,20 @@ class BodyFrameFlowField:
             self._current = np.zeros_like(self._current)
             self._in_block = 0
 
-    def add_body(self, sim, body=0):
-        """Accumulate one snapshot of a Simulation around its body `body`."""
-        b = sim.bodies
-        self.add(sim.x, sim.v, b.C[body], b.frames()[body], sim.box)
+    @classmethod
+    def from_run(cls, run):
+        """The field a run recorded (its scene's run.flow_field): the run file's complete
+        blocks (variables flow_count, flow_v_rho_sum, flow_v_z_sum)."""
+        from engine.io import scene_of_run
+
+        flow = scene_of_run(run).run.flow_field
+        if flow is None:
+            raise ValidationInputError("the run recorded no flow field (its scene has no run.flow_field)")
+        field = cls(flow.extent, flow.extent, flow.spacing, flow.block_samples)
+        sums = np.stack([run[name].values for name in ("flow_count", "flow_v_rho_sum", "flow_v_z_sum")], axis=1)
+        field.blocks = list(sums)
+        field.samples = len(field.blocks) * field.block_samples
+        return field
 
     def mean(self):
         """(v_rho, v_z, their standard errors, particle counts), each (n_rho, n_z).
@@ -474,39 +487,6 @@ class BodyFrameFlowField:
             field.blocks = list(data["blocks"])
             field.samples = len(field.blocks) * field.block_samples
         return field
-
-
-@numba.njit(cache=True)
-def _accumulate_in_body_frame(x, v, centre, frame, box, spacing, z_min, sums):
-    """Add every particle's (1, v_ρ, v_z) to its (ρ, z) bin of `sums` (3, n_rho, n_z).
-
-    Compiled: a snapshot of a 30³ box is 270 000 particles, and numpy's version (minimum
-    image, two rotations, bincount) took ~0.25 s, ten times an MPC step.
-    """
-    n_rho, n_z = sums.shape[1], sums.shape[2]
-    for i in range(x.shape[0]):
-        d0 = x[i, 0] - centre[0]
-        d1 = x[i, 1] - centre[1]
-        d2 = x[i, 2] - centre[2]
-        d0 -= box[0] * np.round(d0 / box[0])  # minimum image
-        d1 -= box[1] * np.round(d1 / box[1])
-        d2 -= box[2] * np.round(d2 / box[2])
-        pz = frame[2, 0] * d0 + frame[2, 1] * d1 + frame[2, 2] * d2
-        iz = int(math.floor((pz - z_min) / spacing))
-        if iz < 0 or iz >= n_z:
-            continue
-        px = frame[0, 0] * d0 + frame[0, 1] * d1 + frame[0, 2] * d2
-        py = frame[1, 0] * d0 + frame[1, 1] * d1 + frame[1, 2] * d2
-        rho = math.hypot(px, py)
-        ir = int(rho / spacing)
-        if ir >= n_rho:
-            continue
-        ux = frame[0, 0] * v[i, 0] + frame[0, 1] * v[i, 1] + frame[0, 2] * v[i, 2]
-        uy = frame[1, 0] * v[i, 0] + frame[1, 1] * v[i, 1] + frame[1, 2] * v[i, 2]
-        uz = frame[2, 0] * v[i, 0] + frame[2, 1] * v[i, 1] + frame[2, 2] * v[i, 2]
-        sums[0, ir, iz] += 1.0
-        sums[1, ir, iz] += (px * ux + py * uy) / rho if rho > 0.0 else 0.0
-        sums[2, ir, iz] += uz
 
 
 def relative_error(v_theory, v_simulation):

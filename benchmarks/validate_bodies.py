@@ -14,12 +14,13 @@ docs/records/validation_bodies.md and keeps the raw samples in results/validatio
     python benchmarks/validate_bodies.py figure5 NAME [NAME ...]   # <e.U>/B1 against e of swim runs (Fig. 5)
     python benchmarks/validate_bodies.py figure6 NAME [NAME ...] --bin 1   # flow field of runs (Fig. 6)
 
-Each run (but flow) is `python -m engine run` of a scene file written beside its results
+Each run is `python -m engine run` of a scene file written beside its results
 (results/validation_bodies/TAG.scene.yaml -> TAG.nc, TAG.cost.json; the body recorded every
---sample-every steps, nothing of the fluid); its trace is read from the run file and saved as
-TAG.npz with TAG.json for the reports and figures. With --chunk-steps the engine checkpoints
-(TAG.ckpt.npz) and the same command continues an interrupted run. The flow kind steps a
-Simulation in this process: its field needs the fluid, which no run file holds.
+--sample-every steps, nothing of the fluid but, for the flow kind, the body-frame flow field
+of the scene's run.flow_field: a snapshot every --fluid-every steps after --discard); its
+trace is read from the run file and saved as TAG.npz (and TAG_flow.npz) with TAG.json for the
+reports and figures. With --chunk-steps the engine checkpoints (TAG.ckpt.npz) and the same
+command continues an interrupted run.
 
 `--threads 1` is the default: on the loaded 2-core machine one thread ran 2-4 times faster
 than two (a parallel region stalls whenever another process holds a core).
@@ -46,21 +47,25 @@ from engine import provenance  # noqa: E402
 OUT = pathlib.Path(__file__).resolve().parents[1] / "results" / "validation_bodies"
 
 
-def make_scene(args, B1=0.0, beta=0.0, orientation=(0.0, 0.0, 1.0)):
+def make_scene(args, B1=0.0, beta=0.0, orientation=(0.0, 0.0, 1.0), flow_extent=None):
     """The run's scene: one body at the centre of a periodic box, recorded every
-    --sample-every steps, nothing of the fluid (`run.record`)."""
+    --sample-every steps, nothing of the fluid (`run.record`) but, with `flow_extent`, its
+    flow field on a grid of that extent (`run.flow_field`)."""
     from engine.scene import scene_from_dict
 
     L = args.box
     body = {"bz": args.bz, "bx": args.bx, "B1": B1, "beta": beta, "position": [L / 2] * 3,
             "orientation": list(orientation)}
+    run = {"steps": args.steps, "seed": args.seed, "sample_every": args.sample_every, "record": ["bodies"]}
+    if flow_extent is not None:
+        run["flow_field"] = {"extent": flow_extent, "spacing": 0.5, "every": args.fluid_every,
+                             "after": args.discard, "block_samples": 50}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # bx < 3 warns about resolution: that is what we measure
         return scene_from_dict({"box": [L, L, L], "walls": "none",
                                 "fluid": {"density": 10, "collision": args.collision, "angle": 130, "dt": 0.02,
                                           "thermostat": "mbs"},
-                                "run": {"steps": args.steps, "seed": args.seed, "sample_every": args.sample_every,
-                                        "record": ["bodies"]},
+                                "run": run,
                                 "bodies": [body]})
 
 
@@ -69,39 +74,19 @@ def body_orientation(B1):
     return (1.0, 0.0, 1.0) if B1 else (0.0, 0.0, 1.0)
 
 
-def run(args, tag, B1=0.0, beta=0.0, checkpoint_every=0):
+def run(args, tag, B1=0.0, beta=0.0, checkpoint_every=0, flow_extent=None):
     """The run through the engine's command line (`benchmarks.road.run_scene`: OUT/TAG.scene.yaml
     -> TAG.nc, TAG.cost.json; checkpoints every `checkpoint_every` steps, continued by the same
-    command), and the body's trace read from the run file. Returns the trace and the engine's
-    wall seconds of the (last attempt's) steps."""
+    command), and the body's trace read from the run file. Returns the trace, the engine's
+    wall seconds of the (last attempt's) steps and the flow field (with `flow_extent`, else None)."""
     print(f"{args.kind}: bz={args.bz} bx={args.bx} B1={B1} beta={beta} box={args.box}^3 steps={args.steps} "
           f"seed={args.seed} threads={args.threads}", flush=True)
-    scene = make_scene(args, B1, beta, orientation=body_orientation(B1))
+    scene = make_scene(args, B1, beta, orientation=body_orientation(B1), flow_extent=flow_extent)
     run_file, cost = run_scene(scene, OUT, tag, args.threads, checkpoint_every)
     wall = cost["first_step_s"] + cost["wall_s"]
     print(f"  {wall / 60:.1f} min wall, {cost['ns_per_particle_step']:.1f} ns per particle-step", flush=True)
-    return bv.trace_of_run(run_file), wall
-
-
-def run_with_flow_field(args, B1, beta, flow):
-    """The flow kind: its fluid field in the body frame needs the fluid every --fluid-every
-    steps, which no run file holds, so this one run steps a Simulation here."""
-    import numba
-
-    from engine.simulation import Simulation
-
-    numba.set_num_threads(args.threads)
-    sim = Simulation(make_scene(args, B1, beta, orientation=body_orientation(B1)))
-    print(f"{args.kind}: bz={args.bz} bx={args.bx} B1={B1} beta={beta} box={args.box}^3 "
-          f"N={sim.n_particles} steps={args.steps} seed={args.seed} threads={args.threads}", flush=True)
-    started = time.monotonic()
-    trace = bv.record_body_trace(sim, args.steps, args.sample_every,
-                                 # the flow field is accumulated after the equilibration only
-                                 on_sample=lambda s: s.time >= args.discard and flow.add_body(s),
-                                 sample_fluid_every=args.fluid_every, progress_seconds=60)
-    wall = time.monotonic() - started
-    print(f"  {wall / 60:.1f} min wall, {args.steps / wall:.1f} steps/s", flush=True)
-    return trace, wall
+    flow = bv.BodyFrameFlowField.from_run(run_file) if flow_extent is not None else None
+    return bv.trace_of_run(run_file), wall, flow
 
 
 def meta(args, wall, **extra):
@@ -190,7 +175,11 @@ def report_flow_field(field, info):
     for factor in (1, 2, 4):
         grid = field.coarsened(factor)
         for gap, window in ((0.5, (1.5 * bz, 1.5 * bz)), (0.5, (2.0 * bz, 2.0 * bz)), (1.0, (2.0 * bz, 2.0 * bz))):
-            cmp = bv.flow_field_comparison(grid, bz, info["bx"], info["B1"], B2, gap=gap, window=window)
+            try:
+                cmp = bv.flow_field_comparison(grid, bz, info["bx"], info["B1"], B2, gap=gap, window=window)
+            except bv.ValidationInputError as err:  # a small body: no coarse bin outside it in the window
+                print(f"  flow: bins {grid.spacing:g}, gap {gap:g}: {err}")
+                continue
             print(f"  flow: bins {grid.spacing:g}, gap {cmp.gap:g}, window rho,|z| < {cmp.window}, {cmp.n_bins} bins:"
                   f" median dv = {cmp.median_error:.3f} (rho {cmp.median_error_rho:.3f}, z {cmp.median_error_z:.3f}),"
                   f" median stat.err/|v| = {cmp.median_statistical_error:.3f}, amplitude = {cmp.amplitude:.3f}"
@@ -350,7 +339,7 @@ def main(argv=None):
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--collision", choices=["srd+a", "srd"], default="srd+a",
                    help="the fluid's collision rule (srd: no angular-momentum conservation)")
-    p.add_argument("--chunk-steps", type=int, help="equipartition, orientation, swim: the engine saves its state "
+    p.add_argument("--chunk-steps", type=int, help="the engine saves its state "
                    "this often (a checkpoint), and the same command continues an interrupted run")
     args = p.parse_intermixed_args(argv)
     if args.kind == "report" and args.combine:
@@ -376,21 +365,21 @@ def main(argv=None):
     tag = f"{args.kind}_bz{args.bz:g}_bx{args.bx:g}_L{args.box}_s{args.seed}"
     if args.collision != "srd+a":
         tag += f"_{args.collision}"
+    checkpoint_every = args.chunk_steps or 0
     if args.kind == "equipartition":
-        trace, wall = run(args, tag, checkpoint_every=args.chunk_steps or 0)
+        trace, wall, _ = run(args, tag, checkpoint_every=checkpoint_every)
         save(tag, trace, meta(args, wall))
     elif args.kind == "orientation":
-        trace, wall = run(args, tag, checkpoint_every=args.chunk_steps or 0)
+        trace, wall, _ = run(args, tag, checkpoint_every=checkpoint_every)
         save(tag, trace, meta(args, wall, fit_lags=args.fit_lags))
     elif args.kind == "swim":
         tag += f"_B{args.B1:g}_beta{args.beta:g}"
-        trace, wall = run(args, tag, args.B1, args.beta, checkpoint_every=args.chunk_steps or 0)
+        trace, wall, _ = run(args, tag, args.B1, args.beta, checkpoint_every=checkpoint_every)
         save(tag, trace, meta(args, wall, B1=args.B1, beta=args.beta))
     else:
         tag += f"_B{args.B1:g}_beta{args.beta:g}"
         extent = min(3.0 * args.bz, args.box / 2 - 0.5)  # minimum image: no further than L/2
-        flow = bv.BodyFrameFlowField(rho_max=extent, z_max=extent, spacing=0.5, block_samples=50)
-        trace, wall = run_with_flow_field(args, args.B1, args.beta, flow)
+        trace, wall, flow = run(args, tag, args.B1, args.beta, checkpoint_every=checkpoint_every, flow_extent=extent)
         save(tag, trace, meta(args, wall, B1=args.B1, beta=args.beta), flow)
     report(tag)
 

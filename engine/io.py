@@ -296,7 +296,38 @@ def _netcdf_attr(key: str, value) -> Any:
     raise ValueError(f"attribute {key!r} = {value!r}: netCDF attributes must be str, int, float or 1-D numeric arrays")
 
 
-def _dataset(scene, arrays, engine_version, git_revision, source_hash, extra_attrs) -> xr.Dataset:
+def _flow_field_variables(scene: Scene, blocks) -> tuple[dict[str, xr.Variable], dict[str, xr.Variable]]:
+    """The body-frame flow field's block sums (engine.flow_field) as variables on
+    (flow_block, flow_rho, flow_z), and their bin-centre coordinates with CF bounds."""
+    flow = scene.run.flow_field
+    shape = (flow.n_rho, flow.n_z)
+    blocks = np.asarray(blocks, dtype=np.float64)
+    if blocks.ndim != 4 or blocks.shape[1:] != (3, *shape):
+        raise ValueError(f"flow_field has shape {blocks.shape}; expected (blocks, 3, {shape[0]}, {shape[1]})")
+    rho_edges = np.arange(flow.n_rho + 1) * flow.spacing
+    z_edges = flow.z_min + np.arange(flow.n_z + 1) * flow.spacing
+    coords = {}
+    for name, edges, what in (("flow_rho", rho_edges, "distance from the body axis"),
+                              ("flow_z", z_edges, "position along the body axis from its centre")):
+        centres = 0.5 * (edges[1:] + edges[:-1])
+        coords[name] = xr.Variable(name, centres, {**_cf_attrs(LENGTH, f"bin centre: {what}"),
+                                                   "bounds": f"{name}_bounds"})
+    dims = ("flow_block", "flow_rho", "flow_z")
+    follows = (f"body {flow.body}, a snapshot every {flow.every} steps from time {flow.after:g}, "
+               f"summed over the {flow.block_samples} snapshots of a block")
+    data = {
+        "flow_count": xr.Variable(dims, blocks[:, 0], _cf_attrs(DIMENSIONLESS, f"fluid particles found in the bin; {follows}")),
+        "flow_v_rho_sum": xr.Variable(dims, blocks[:, 1], _cf_attrs(
+            VELOCITY, f"sum of the particles' velocity component away from the body axis; {follows}")),
+        "flow_v_z_sum": xr.Variable(dims, blocks[:, 2], _cf_attrs(
+            VELOCITY, f"sum of the particles' velocity component along the body axis; {follows}")),
+        "flow_rho_bounds": xr.Variable(("flow_rho", "nv"), np.stack([rho_edges[:-1], rho_edges[1:]], axis=1)),
+        "flow_z_bounds": xr.Variable(("flow_z", "nv"), np.stack([z_edges[:-1], z_edges[1:]], axis=1)),
+    }
+    return data, coords
+
+
+def _dataset(scene, arrays, engine_version, git_revision, source_hash, extra_attrs, flow_field=None) -> xr.Dataset:
     data_vars = {}
     for name, array in arrays.items():
         spec = VARIABLES[name]
@@ -311,9 +342,18 @@ def _dataset(scene, arrays, engine_version, git_revision, source_hash, extra_att
         # no attributes of its own: CF bounds inherit those of their coordinate (CF 7.1)
         data_vars["time_bounds"] = xr.Variable(("time", "nv"), np.stack([start, time.values], axis=1))
     data_vars |= _body_variables(scene)
+    flow_coords = {}
+    if scene.run.flow_field is not None:
+        if flow_field is None:
+            raise ValueError("the scene records run.flow_field: write_run needs its blocks (flow_field=...)")
+        flow_vars, flow_coords = _flow_field_variables(scene, flow_field)
+        data_vars |= flow_vars
+    elif flow_field is not None:
+        raise ValueError("flow_field given but the scene's run.flow_field is not set")
     used_dims = {dim for var in data_vars.values() for dim in var.dims}
     coords = {"time": time}
     coords |= {dim: _coordinate(dim, scene) for dim in sorted(used_dims & set(_dimension_sizes(scene, 0)) - {"time"})}
+    coords |= flow_coords
 
     walls = "slit" if scene.has_walls else "periodic box"
     attrs = {
@@ -349,6 +389,7 @@ def write_run(
     git_revision: str,
     source_hash: str = "",
     extra_attrs: Mapping[str, Any] | None = None,
+    flow_field: np.ndarray | None = None,
 ) -> None:
     """Write a run's samples and provenance to `path`, atomically (a temporary beside it, then os.replace).
 
@@ -356,10 +397,12 @@ def write_run(
     the initial state at time 0 (NaN where a variable is not defined_at_start); see VARIABLES
     for their dims; `source_hash` (engine.SOURCE_HASH of the process that ran)
     becomes the attribute engine_source_hash. Raises ValueError for missing, unknown or
-    misshapen samples.
+    misshapen samples. `flow_field`: the complete blocks of the scene's run.flow_field
+    (engine.flow_field.FlowFieldSampler.blocks), written as the variables flow_count,
+    flow_v_rho_sum and flow_v_z_sum on (flow_block, flow_rho, flow_z).
     """
     arrays = _checked_samples(scene, samples)
-    dataset = _dataset(scene, arrays, engine_version, git_revision, source_hash, extra_attrs)
+    dataset = _dataset(scene, arrays, engine_version, git_revision, source_hash, extra_attrs, flow_field)
     # a _FillValue only where values are missing (the t = 0 sample of variables undefined there)
     encoding = {name: {"_FillValue": None} for name in dataset.variables}
     for name in arrays:

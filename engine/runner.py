@@ -10,6 +10,7 @@ import time
 import numpy as np
 
 from . import SOURCE_HASH, checkpoint, io, provenance
+from .flow_field import FlowFieldSampler
 from .simulation import Simulation
 
 log = logging.getLogger("engine")
@@ -31,6 +32,8 @@ class Runner:
         self.samples = {name: [] for name in io.recorded_samples(scene)}
         groups = io.recorded_groups(scene)  # what a sample records
         self.records_fluid, self.records_bodies = "fluid" in groups, "bodies" in groups
+        flow = scene.run.flow_field
+        self.flow_field = FlowFieldSampler(flow) if flow is not None else None
         # the state at t = 0, the run file's first sample (a resumed run builds the same one:
         # the initial state follows from the scene and its seed)
         self.initial = self._initial_sample()
@@ -92,6 +95,8 @@ class Runner:
                 last_log = t_start
             if sample:
                 self._take_sample()
+            if self.flow_field is not None:
+                self.flow_field.after_step(sim)
             if checkpoint_every and sim.step % checkpoint_every == 0 and sim.step < run.steps:
                 self.save_checkpoint(checkpoint_path)
             if bar is not None:
@@ -139,18 +144,24 @@ class Runner:
         arrays = dict(self.sim.state_arrays())
         for name, values in self.samples.items():
             arrays["sample_" + name] = np.asarray(values)
+        if self.flow_field is not None:
+            arrays |= self.flow_field.state_arrays()
         meta = {"scene_fingerprint": self.scene.fingerprint(), "step": self.sim.step,
                 "scene_fingerprint_but_steps": fingerprint_but_steps(self.scene),
                 "engine_version": provenance.engine_version(), "engine_source_hash": SOURCE_HASH}
         checkpoint.save_checkpoint(path, arrays, meta)
 
     def restore(self, arrays, meta):
-        self.sim.restore({k: v for k, v in arrays.items() if not k.startswith("sample_")})
+        self.sim.restore({k: v for k, v in arrays.items() if not k.startswith(("sample_", "flow_"))})
+        if self.flow_field is not None:
+            self.flow_field.restore(arrays)
         for name in self.samples:
             stored = arrays["sample_" + name]
             self.samples[name] = list(stored) if stored.size else []
 
     def write(self, path):
-        io.write_run(path, self.scene, self.run_arrays(), engine_version=provenance.engine_version(),
+        flow_blocks = self.flow_field.blocks() if self.flow_field is not None else None
+        io.write_run(path, self.scene, self.run_arrays(), flow_field=flow_blocks,
+                     engine_version=provenance.engine_version(),
                      git_revision=provenance.git_revision(), source_hash=SOURCE_HASH,
                      extra_attrs={"fluid_particles": int(self.sim.n_particles)})

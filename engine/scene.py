@@ -37,6 +37,7 @@ __all__ = [
     "Fluid",
     "Kolmogorov",
     "Run",
+    "FlowField",
     "Body",
     "Steric",
     "Scene",
@@ -117,11 +118,40 @@ RECORD_ALL = ("fluid", "bodies")  # what a sample records, in this order (schema
 
 
 @dataclass(frozen=True)
+class FlowField:
+    """The fluid's velocity around body `body` in its frame, φ-averaged on a (ρ, z) grid of
+    bins of side `spacing` covering ρ ∈ [0, extent), z ∈ [−extent, extent): a snapshot every
+    `every` steps from time `after` on, summed per block of `block_samples` snapshots
+    (engine.flow_field)."""
+
+    body: int
+    extent: float
+    spacing: float
+    every: int
+    after: float
+    block_samples: int
+
+    @property
+    def n_rho(self) -> int:
+        return int(round(self.extent / self.spacing))
+
+    @property
+    def n_z(self) -> int:
+        return int(round(2.0 * self.extent / self.spacing))
+
+    @property
+    def z_min(self) -> float:
+        """The lower edge of the first z bin (the grid is symmetric about the body's centre)."""
+        return -0.5 * self.n_z * self.spacing
+
+
+@dataclass(frozen=True)
 class Run:
     steps: int
     seed: int
     sample_every: int
     record: tuple[str, ...] = RECORD_ALL  # sample groups: "fluid", "bodies"
+    flow_field: FlowField | None = None  # the body-frame flow field; None: not recorded
 
     @property
     def records_fluid(self) -> bool:
@@ -214,7 +244,8 @@ class Scene:
             },
             "run": {"steps": self.run.steps, "seed": self.run.seed, "sample_every": self.run.sample_every,
                     # only when not the default, so that the scenes without it keep their fingerprints
-                    **({"record": list(self.run.record)} if self.run.record != RECORD_ALL else {})},
+                    **({"record": list(self.run.record)} if self.run.record != RECORD_ALL else {}),
+                    **({"flow_field": dataclasses.asdict(self.run.flow_field)} if self.run.flow_field else {})},
             "bodies": [
                 {
                     "bz": b.bz,

@@ -39,6 +39,28 @@ def _body_separations(scene: Scene, separation) -> np.ndarray:
     return minimum_image(separation, scene.box, [k in _body_periodic_axes(scene) for k in range(3)])
 
 
+def _flow_field_problems(scene: Scene) -> list[str]:
+    """run.flow_field: a body to follow, and a grid the minimum image can fill."""
+    flow = scene.run.flow_field
+    if flow is None:
+        return []
+    if flow.body >= len(scene.bodies):
+        return [f"run.flow_field.body = {flow.body}: the scene has {len(scene.bodies)} bodies "
+                f"(indices 0 .. {len(scene.bodies) - 1})" if scene.bodies else
+                f"run.flow_field.body = {flow.body}: the scene has no bodies (add one to follow)"]
+    problems = []
+    fluid_periodic = (0, 2) if scene.has_walls else (0, 1, 2)
+    for k in fluid_periodic:
+        if flow.extent > 0.5 * scene.box[k]:
+            problems.append(f"run.flow_field.extent = {flow.extent:g}: beyond half the box side "
+                            f"L{AXES[k]} / 2 = {0.5 * scene.box[k]:g}, where the minimum image would "
+                            "mix the body's periodic images into its field")
+    if flow.n_rho < 1:
+        problems.append(f"run.flow_field.spacing = {flow.spacing:g}: larger than the extent "
+                        f"{flow.extent:g}, the grid would have no bin")
+    return problems
+
+
 def semantic_problems(scene: Scene) -> list[str]:
     problems = []
     box = scene.box
@@ -54,6 +76,7 @@ def semantic_problems(scene: Scene) -> list[str]:
             f"fluid.force = {list(force)} with walls: {scene.walls}: the walls are normal to y, and a "
             "force along y is not supported there (fluid.force[1] must be 0)"
         )
+    problems += _flow_field_problems(scene)
     dv = scene.steric.safety_distance
     lj_range = _LJ_RANGE_PER_DV * dv
     partner = _largest_partners(scene.bodies)

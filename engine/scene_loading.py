@@ -23,7 +23,7 @@ import numpy as np
 import yaml
 
 from .regimes import scene_warnings
-from .scene import RECORD_ALL, Body, Fluid, Kolmogorov, MPCWarning, Run, Scene, SceneError, Steric, _key_path, _show
+from .scene import RECORD_ALL, Body, FlowField, Fluid, Kolmogorov, MPCWarning, Run, Scene, SceneError, Steric, _key_path, _show
 from .scene_checks import semantic_problems
 
 
@@ -297,6 +297,14 @@ def _kolmogorov(data) -> Kolmogorov | None:
     return Kolmogorov(amplitude=float(k["amplitude"]), mode=int(k["mode"]))
 
 
+def _flow_field(data) -> FlowField | None:
+    if data is None:  # absent or an empty key
+        return None
+    f = {**_defaults("run", "flow_field"), **data}
+    return FlowField(body=int(f["body"]), extent=float(f["extent"]), spacing=float(f["spacing"]),
+                     every=int(f["every"]), after=float(f["after"]), block_samples=int(f["block_samples"]))
+
+
 def scene_from_dict(data: Mapping[str, Any]) -> Scene:
     """Validate a scene given as plain data (e.g. parsed YAML) and return it normalised.
 
@@ -359,7 +367,8 @@ def scene_from_dict(data: Mapping[str, Any]) -> Scene:
             force=_floats(fluid["force"]),
             kolmogorov=_kolmogorov(fluid.get("kolmogorov")),
         ),
-        run=Run(steps=int(run["steps"]), seed=int(run["seed"]), sample_every=int(run["sample_every"]), record=record),
+        run=Run(steps=int(run["steps"]), seed=int(run["seed"]), sample_every=int(run["sample_every"]), record=record,
+                flow_field=_flow_field(run.get("flow_field"))),
         bodies=tuple(bodies),
         steric=Steric(safety_distance=float(steric["safety_distance"]), walls=bool(steric["walls"])),
         labels=tuple((data.get("labels") or {}).items()),

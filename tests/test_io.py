@@ -400,14 +400,54 @@ def test_two_writers_of_one_path_use_different_temporaries(tmp_path):
     assert sorted(os.listdir(tmp_path)) == ["run.nc"]
 
 
-def test_a_cf_checker_accepts_the_run_file(tmp_path):
+SLIT_PAIR_FLOW = scene_from_dict({**SLIT_PAIR.to_dict(), "run": {
+    **SLIT_PAIR.to_dict()["run"], "flow_field": {"extent": 3, "spacing": 1, "body": 1, "block_samples": 4}}})
+
+
+def flow_blocks(n_blocks=2, seed=2):
+    """Block sums (blocks, 3, n_rho = 3, n_z = 6) of SLIT_PAIR_FLOW's run.flow_field."""
+    return np.random.default_rng(seed).uniform(0, 5, (n_blocks, 3, 3, 6))
+
+
+def test_the_flow_field_is_three_variables_on_its_grid_with_bounds(tmp_path):
+    path = tmp_path / "run.nc"
+    blocks = flow_blocks()
+    write(path, SLIT_PAIR_FLOW, body_samples(SLIT_PAIR_FLOW), flow_field=blocks)
+    ds = io.read_run(path)
+    for k, name in enumerate(("flow_count", "flow_v_rho_sum", "flow_v_z_sum")):
+        assert ds[name].dims == ("flow_block", "flow_rho", "flow_z") and np.array_equal(ds[name].values, blocks[:, k])
+        assert "body 1, a snapshot every 10 steps" in ds[name].attrs["long_name"]
+    assert list(ds["flow_rho"].values) == [0.5, 1.5, 2.5] and list(ds["flow_z"].values) == [-2.5, -1.5, -0.5, 0.5, 1.5, 2.5]
+    assert ds["flow_z"].attrs["bounds"] == "flow_z_bounds" and list(ds["flow_z_bounds"].values[0]) == [-3.0, -2.0]
+    write(tmp_path / "none.nc", SLIT_PAIR_FLOW, body_samples(SLIT_PAIR_FLOW), flow_field=flow_blocks(0))
+    assert io.read_run(tmp_path / "none.nc")["flow_count"].shape == (0, 3, 6)  # no complete block yet
+    write(tmp_path / "plain.nc", SLIT_PAIR, body_samples(SLIT_PAIR))
+    assert "flow_count" not in io.read_run(tmp_path / "plain.nc")  # the scene did not ask for it
+
+
+@pytest.mark.parametrize("scene, blocks, message", [
+    (SLIT_PAIR_FLOW, None, "the scene records run.flow_field: write_run needs its blocks"),
+    (SLIT_PAIR, flow_blocks(), "flow_field given but the scene's run.flow_field is not set"),
+    (SLIT_PAIR_FLOW, np.zeros((2, 3, 6, 3)), "flow_field has shape (2, 3, 6, 3); expected (blocks, 3, 3, 6)"),
+])
+def test_a_flow_field_that_does_not_match_the_scene_is_refused(tmp_path, scene, blocks, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        write(tmp_path / "run.nc", scene, body_samples(scene), flow_field=blocks)
+    assert not (tmp_path / "run.nc").exists()
+
+
+@pytest.mark.parametrize("scene", ["slit pair", "with a flow field"])
+def test_a_cf_checker_accepts_the_run_file(tmp_path, scene):
     """The IOOS compliance checker (CF 1.10) finds nothing but one named exception: the time
     coordinate is in MPC time units, not a calendar time ("<unit> since <epoch>"), so it
     carries no standard_name "time" (which would demand calendar units)."""
     from compliance_checker.runner import CheckSuite, ComplianceChecker
 
     path = tmp_path / "run.nc"
-    write(path, SLIT_PAIR, body_samples(SLIT_PAIR))
+    if scene == "slit pair":
+        write(path, SLIT_PAIR, body_samples(SLIT_PAIR))
+    else:
+        write(path, SLIT_PAIR_FLOW, body_samples(SLIT_PAIR_FLOW), flow_field=flow_blocks())
     CheckSuite.load_all_available_checkers()
     report = tmp_path / "report.json"
     ComplianceChecker.run_checker(str(path), ["cf:1.10"], 0, "normal", output_filename=str(report),

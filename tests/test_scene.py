@@ -208,6 +208,36 @@ def test_run_record_is_kept_in_canonical_order_and_written_only_when_not_the_def
     assert quiet(yaml.safe_load(bodies_only.to_yaml())) == bodies_only
 
 
+def test_run_flow_field_fills_its_defaults_round_trips_and_is_written_only_when_asked_for():
+    a = quiet(PAPER_PAIR)
+    flowing = quiet(with_changes(PAPER_PAIR, **{"run.flow_field": {"extent": 12, "body": 1}}))
+    flow = flowing.run.flow_field
+    assert (flow.body, flow.extent, flow.spacing, flow.every, flow.after, flow.block_samples) == (1, 12.0, 0.5, 10, 0.0, 50)
+    assert (flow.n_rho, flow.n_z, flow.z_min) == (24, 48, -12.0)
+    assert a.run.flow_field is None and "flow_field" not in a.to_dict()["run"]
+    assert quiet(with_changes(PAPER_PAIR, **{"run.flow_field": None})).fingerprint() == a.fingerprint()
+    assert flowing.fingerprint() != a.fingerprint() and quiet(yaml.safe_load(flowing.to_yaml())) == flowing
+
+
+@pytest.mark.parametrize("flow, message", [
+    ({"extent": 5, "body": 2}, "run.flow_field.body = 2: the scene has 2 bodies (indices 0 .. 1)"),
+    # along x and z the box is 90 wide: 45 is the limit; y is walled, not periodic
+    ({"extent": 45.5}, "run.flow_field.extent = 45.5: beyond half the box side Lx / 2 = 45"),
+    ({"extent": 1, "spacing": 3}, "run.flow_field.spacing = 3: larger than the extent 1"),
+    ({"spacing": 0.5}, "missing required key 'run.flow_field.extent'"),
+    ({"extent": 5, "every": 0}, "run.flow_field.every = 0"),
+])
+def test_run_flow_field_refuses_what_it_cannot_record(flow, message):
+    with pytest.raises(SceneError, match=re.escape(message)):
+        scene_from_dict(with_changes(PAPER_PAIR, **{"run.flow_field": flow}))
+
+
+def test_run_flow_field_needs_a_body():
+    fluid_only = {"box": [10, 10, 10], "run": {"steps": 10, "sample_every": 10, "flow_field": {"extent": 4}}}
+    with pytest.raises(SceneError, match=re.escape("run.flow_field.body = 0: the scene has no bodies")):
+        scene_from_dict(fluid_only)
+
+
 def test_labels_change_the_fingerprint_only_when_given_and_round_trip():
     a = quiet(PAPER_PAIR)
     assert quiet(with_changes(PAPER_PAIR, labels={})).fingerprint() == a.fingerprint()  # empty: absent

@@ -22,27 +22,49 @@ from analysis.theory import flow_field, swim_speed
 # ---------------------------------------------------------------------------
 
 
-def _scene(box, bz, bx, steps, seed=1, B1=0.0, beta=0.0, orientation=(0.0, 0.0, 1.0)):
+def _scene(box, bz, bx, steps, seed=1, B1=0.0, beta=0.0, orientation=(0.0, 0.0, 1.0), sample_every=None,
+           flow_field=None):
+    """One body at the centre of a periodic box; with `sample_every`, a run that records the
+    body only (run.record), and with `flow_field` (the run.flow_field keys) its flow field."""
     from engine.scene import scene_from_dict
 
     L = box
-    return scene_from_dict({
-        "box": [L, L, L], "walls": "none",
-        "fluid": {"density": 10, "collision": "srd+a", "angle": 130, "dt": 0.02, "thermostat": "mbs"},
-        "run": {"steps": steps, "seed": seed, "sample_every": steps},
-        "bodies": [{"bz": bz, "bx": bx, "B1": B1, "beta": beta, "position": [L / 2] * 3,
-                    "orientation": list(orientation)}]})
-
-
-def _simulation(*args, **kwargs):
-    import numba
-
-    from engine.simulation import Simulation
-
-    numba.set_num_threads(1)  # on a loaded 2-core machine one thread is the faster
+    run = {"steps": steps, "seed": seed, "sample_every": steps}
+    if sample_every is not None:
+        run |= {"sample_every": sample_every, "record": ["bodies"]}
+    if flow_field is not None:
+        run["flow_field"] = flow_field
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # bodies with bx < 3 warn: resolution is what we test
-        return Simulation(_scene(*args, **kwargs))
+        return scene_from_dict({
+            "box": [L, L, L], "walls": "none",
+            "fluid": {"density": 10, "collision": "srd+a", "angle": 130, "dt": 0.02, "thermostat": "mbs"},
+            "run": run,
+            "bodies": [{"bz": bz, "bx": bx, "B1": B1, "beta": beta, "position": [L / 2] * 3,
+                        "orientation": list(orientation)}]})
+
+
+def _run_file(scene):
+    """The run file of `scene`, made as `python -m engine run` makes it (the engine's Runner,
+    one thread: on a loaded 2-core machine one thread is the faster), read back."""
+    import tempfile
+
+    import numba
+
+    from engine import io
+    from engine.runner import Runner
+
+    numba.set_num_threads(1)
+    runner = Runner(scene, threads=1)
+    runner.run(progress=False)
+    with tempfile.TemporaryDirectory() as folder:
+        runner.write(f"{folder}/run.nc")
+        return io.read_run(f"{folder}/run.nc")
+
+
+def _trace(*args, sample_every=1, **kwargs):
+    """The body's trace of a run of `_scene(*args, **kwargs)` recorded every `sample_every` steps."""
+    return bv.trace_of_run(_run_file(_scene(*args, sample_every=sample_every, **kwargs)))
 
 
 def _ar1(rng, n, components, correlation):
@@ -325,8 +347,7 @@ def test_flow_field_rejects_bad_grid_and_empty_use():
 
 
 def test_smoke_passive_body_trace_equipartition_and_orientation():
-    sim = _simulation(box=10, bz=2.0, bx=1.0, steps=600, seed=5)
-    trace = bv.record_body_trace(sim, 600, sample_every=1)
+    trace = _trace(box=10, bz=2.0, bx=1.0, steps=600, seed=5)
     assert trace.velocity.shape == (600, 1, 3) and np.allclose(np.linalg.norm(trace.axis, axis=2), 1)
     eq = bv.equipartition(trace.after(2.0), n_blocks=10)
     # 500 samples with correlation times of a few steps: ±20 %; a factor 2 would be a bug
@@ -342,9 +363,10 @@ def test_smoke_squirmer_swims_forward_and_carries_its_fluid():
     # a fast squirmer (B1 = 0.5, Re ≈ 0.5) so that its swimming beats the thermal noise in 800 steps
     bz, bx, B1 = 2.0, 1.0, 0.5
     # 800 steps: at 400 the amplitude's error (±0.18) let one realisation fall to 0.4
-    sim = _simulation(box=10, bz=bz, bx=bx, steps=800, seed=6, B1=B1, orientation=(1.0, 0.0, 1.0))
-    field = bv.BodyFrameFlowField(rho_max=4.5, z_max=4.5, spacing=0.5, block_samples=10)
-    trace = bv.record_body_trace(sim, 800, 2, on_sample=field.add_body, sample_fluid_every=5)
+    run = _run_file(_scene(box=10, bz=bz, bx=bx, steps=800, seed=6, B1=B1, orientation=(1.0, 0.0, 1.0),
+                           sample_every=2, flow_field={"extent": 4.5, "spacing": 0.5, "every": 5,
+                                                       "block_samples": 10}))
+    trace, field = bv.trace_of_run(run), bv.BodyFrameFlowField.from_run(run)
     speed, error = bv.swim_speed_measured(trace.after(2.0), n_blocks=5)
     u0 = float(swim_speed(bz, bx, B1))
     assert 0.5 * u0 < speed < 1.5 * u0, (speed, error, u0)
@@ -387,6 +409,41 @@ def test_a_run_file_gives_the_trace_record_body_trace_records(tmp_path, sample_e
     assert recorded.position[-1, 0, 0] < 0.0 < recorded.position[0, 0, 0]  # it crossed x = 0
 
 
+def test_a_run_files_flow_field_is_the_field_of_its_snapshots_and_survives_a_checkpoint(tmp_path):
+    """The engine's sampler (run.flow_field) against the same binning fed, in this process,
+    the snapshots of a Simulation of the same scene (the path validate_bodies took before):
+    the same complete blocks, bit for bit; the incomplete last block is left out; a run
+    continued from a checkpoint taken inside a block writes the same field."""
+    from engine import io
+    from engine.checkpoint import load_checkpoint
+    from engine.runner import Runner
+
+    flow = {"extent": 4.5, "spacing": 0.5, "every": 5, "after": 0.1, "block_samples": 3}
+    scene = _scene(box=10, bz=2.0, bx=1.0, steps=70, seed=6, B1=0.5, orientation=(1.0, 0.0, 1.0),
+                   sample_every=2, flow_field=flow)
+    runner = Runner(scene, threads=1)
+    runner.run(progress=False, checkpoint_every=50, checkpoint_path=tmp_path / "run.ckpt.npz")
+    runner.write(tmp_path / "run.nc")
+    field = bv.BodyFrameFlowField.from_run(io.read_run(tmp_path / "run.nc"))
+
+    sim = _simulation_of(scene)
+    expected = bv.BodyFrameFlowField(4.5, 4.5, 0.5, 3)
+    for _ in range(70):
+        sim.do_step()
+        if sim.step % 5 == 0 and sim.time >= 0.1:  # steps 5, 10, ..., 70: 14 snapshots
+            expected.add(sim.x, sim.v, sim.bodies.C[0], sim.bodies.frames()[0], sim.box)
+    assert len(field.blocks) == len(expected.blocks) == 4 and field.samples == 12
+    for a, b in zip(field.blocks, expected.blocks):
+        assert np.array_equal(a, b)
+    assert field.blocks[0][0].sum() > 1000  # particles were binned
+
+    resumed = Runner(scene, threads=1)  # from step 50: 10 snapshots, one in the open block
+    resumed.restore(*load_checkpoint(tmp_path / "run.ckpt.npz"))
+    resumed.run(progress=False)
+    resumed.write(tmp_path / "resumed.nc")
+    assert (tmp_path / "resumed.nc").read_bytes() == (tmp_path / "run.nc").read_bytes()
+
+
 def _simulation_of(scene):
     import numba
 
@@ -418,8 +475,7 @@ VISCOSITY = bv.PAPER_VISCOSITY
 ])
 def test_equipartition_of_a_passive_spheroid(bx, box, steps, paper_error, max_error):
     # aspect ratio bz/bx = 2; the first 10 time units (≥ 6 velocity relaxation times) dropped
-    sim = _simulation(box=box, bz=2 * bx, bx=bx, steps=steps, seed=1)
-    eq = bv.equipartition(bv.record_body_trace(sim, steps).after(10.0), n_blocks=20)
+    eq = bv.equipartition(_trace(box=box, bz=2 * bx, bx=bx, steps=steps, seed=1).after(10.0), n_blocks=20)
     # the paper's largest error at this bx, plus three standard errors
     for ratio, error in ((eq.velocity, eq.velocity_error), (eq.angular, eq.angular_error)):
         assert np.all(np.abs(ratio - 1) < paper_error + 3 * error), eq
@@ -428,9 +484,8 @@ def test_equipartition_of_a_passive_spheroid(bx, box, steps, paper_error, max_er
 
 @functools.lru_cache(maxsize=None)  # the β = 0 sphere serves two tests: run it once
 def _swim_speed_ratio(bz, bx, box, steps, beta=0.0, seed=1, B1=0.05):
-    sim = _simulation(box=box, bz=bz, bx=bx, steps=steps, seed=seed, B1=B1, beta=beta,
-                      orientation=(1.0, 0.0, 1.0))
-    trace = bv.record_body_trace(sim, steps).after(20.0)  # one viscous time ρ bz²/η ≈ 5 dropped
+    trace = _trace(box=box, bz=bz, bx=bx, steps=steps, seed=seed, B1=B1, beta=beta,
+                   orientation=(1.0, 0.0, 1.0)).after(20.0)  # one viscous time ρ bz²/η ≈ 5 dropped
     speed, error = bv.swim_speed_measured(trace, n_blocks=20)
     u0 = float(swim_speed(bz, bx, B1))
     return speed / u0, error / u0
@@ -456,8 +511,7 @@ def test_force_dipole_leaves_the_swimming_speed_unchanged():
 @pytest.mark.slow
 def test_orientation_correlation_of_a_small_passive_spheroid():
     # bz = 2, bx = 1 in a 10³ box, 50000 steps (1000 time units, 1.5 decay times of Eq. 55).
-    sim = _simulation(box=10, bz=2.0, bx=1.0, steps=50_000, seed=1)
-    trace = bv.record_body_trace(sim, 50_000, sample_every=5).after(2.0)
+    trace = _trace(box=10, bz=2.0, bx=1.0, steps=50_000, seed=1, sample_every=5).after(2.0)
     dt = float(trace.time[1] - trace.time[0])
     theory = bv.rotational_decay_rate_theory(2.0, 1.0, VISCOSITY)
     rate5, error5, _, _ = bv.fit_decay_rate(trace.axis, dt, max_lag=int(5 / dt))
@@ -481,10 +535,10 @@ def test_flow_field_around_a_neutral_squirmer_in_its_frame():
     # the measured field on the theory and χ²/bin. Snapshots two steps apart share the slow
     # fluctuations, so A is known only to ±0.25 here (±0.1 from 10000 steps in the benchmark).
     bz, bx, B1 = 6.0, 3.0, 0.05
-    sim = _simulation(box=30, bz=bz, bx=bx, steps=3000, seed=2, B1=B1, orientation=(1.0, 0.0, 1.0))
-    field = bv.BodyFrameFlowField(rho_max=14.5, z_max=14.5, spacing=0.5, block_samples=50)
-    trace = bv.record_body_trace(sim, 3000, on_sample=lambda s: s.time >= 20.0 and field.add_body(s),
-                                 sample_fluid_every=2)
+    run = _run_file(_scene(box=30, bz=bz, bx=bx, steps=3000, seed=2, B1=B1, orientation=(1.0, 0.0, 1.0),
+                           sample_every=1, flow_field={"extent": 14.5, "spacing": 0.5, "every": 2,
+                                                       "after": 20.0, "block_samples": 50}))
+    trace, field = bv.trace_of_run(run), bv.BodyFrameFlowField.from_run(run)
     speed, _ = bv.swim_speed_measured(trace.after(20.0), n_blocks=10)
     assert speed > 0.5 * float(swim_speed(bz, bx, B1))
     cmp = bv.flow_field_comparison(field.coarsened(2), bz, bx, B1, 0.0, gap=0.5, window=(1.5 * bz, 1.5 * bz))
