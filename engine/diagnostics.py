@@ -37,3 +37,38 @@ def reduce_profile(profile_partial):
         if total[b, 3] > 0:
             out[b] = total[b, :3] / total[b, 3]
     return out
+
+
+@njit(cache=True, parallel=True)
+def kinetic_temperature(p, geom):
+    """sum |v - u|^2 / (3 (N - n_bins)) over the fluid particles p (6, n; m = 1), u the mean
+    velocity of a particle's bin: in a slit the layers across y one cell wide (the walls and
+    the forces make a flow profile u(y)), in a periodic box one bin (the mean velocity: the
+    sum an energy-conserving collision keeps fixed). From per-chunk sums of v, |v|^2 and counts
+    per bin, reduced in a fixed order: sum |v - u|^2 = sum |v|^2 - n |u|^2 per bin."""
+    n = p.shape[1]
+    nbins = int(geom.ly) if geom.walls else 1
+    nchunks = (n + CHUNK - 1) // CHUNK
+    partial = np.zeros((nchunks, nbins, 5))  # sum v_x, v_y, v_z, sum |v|^2, count
+    for ch in prange(nchunks):
+        for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
+            b = 0
+            if nbins > 1:
+                b = min(max(int(p[1, i]), 0), nbins - 1)  # y in (0, Ly) between the walls
+            vx, vy, vz = p[3, i], p[4, i], p[5, i]
+            partial[ch, b, 0] += vx
+            partial[ch, b, 1] += vy
+            partial[ch, b, 2] += vz
+            partial[ch, b, 3] += vx * vx + vy * vy + vz * vz
+            partial[ch, b, 4] += 1.0
+    total = np.zeros((nbins, 5))
+    for ch in range(nchunks):
+        total += partial[ch]
+    deviation, filled = 0.0, 0
+    for b in range(nbins):
+        count = total[b, 4]
+        if count > 0.0:
+            filled += 1
+            deviation += total[b, 3] - (total[b, 0] ** 2 + total[b, 1] ** 2 + total[b, 2] ** 2) / count
+    dof = 3.0 * (n - filled)
+    return deviation / dof if dof > 0.0 else np.nan

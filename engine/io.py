@@ -120,6 +120,14 @@ register_variable(
 )
 register_variable("momentum", ("time", "component"), MOMENTUM, "total momentum of fluid plus bodies")
 register_variable(
+    "kinetic_temperature",
+    ("time",),
+    ENERGY,
+    "fluid kinetic temperature, kT units: sum |v - u|^2 / (3 (N - n_bins)) over the fluid particles, u "
+    "the mean velocity of the particle's layer across y (layers one cell wide) in a slit and the fluid's "
+    "mean velocity in a periodic box (one bin), after the sample's step",
+)
+register_variable(
     "velocity_profile",
     ("time", "y", "component"),
     VELOCITY,
@@ -142,10 +150,11 @@ register_variable(
     "body orientation quaternion (q0, q1, q2, q3); D(q) maps lab to body frame",
 )
 
-# the variables each group of the scene's run.record samples (engine.scene.RECORD_ALL)
+# the variables each group of the scene's run.record samples (engine.scene.RECORD_GROUPS)
 RECORDED = {
     "fluid": ("temperature", "momentum", "velocity_profile"),
     "bodies": ("position", "orientation", "velocity", "angular_velocity", "quaternion"),
+    "kinetic_temperature": ("kinetic_temperature",),
 }
 
 

@@ -36,7 +36,9 @@ def _bytes_per_sample(scene):
     time = 8
     fluid = 8 * (1 + 3 + 4 * scene.box[1])  # temperature, momentum, velocity profile
     bodies = 8 * 16 * len(scene.bodies)  # position, orientation, velocity, angular velocity, quaternion
-    return time + fluid * scene.run.records_fluid + bodies * scene.run.records_bodies
+    kinetic = 8  # the kinetic temperature
+    return (time + fluid * scene.run.records_fluid + bodies * scene.run.records_bodies
+            + kinetic * scene.run.records_kinetic_temperature)
 
 
 def output_bytes(scene):

@@ -32,6 +32,7 @@ class Runner:
         self.samples = {name: [] for name in io.recorded_samples(scene)}
         groups = io.recorded_groups(scene)  # what a sample records
         self.records_fluid, self.records_bodies = "fluid" in groups, "bodies" in groups
+        self.records_kinetic_temperature = "kinetic_temperature" in groups
         flow = scene.run.flow_field
         self.flow_field = FlowFieldSampler(flow) if flow is not None else None
         # the state at t = 0, the run file's first sample (a resumed run builds the same one:
@@ -49,6 +50,8 @@ class Runner:
                         "velocity_profile": np.full((self.scene.box[1], 3), np.nan)}
         if self.records_bodies:
             initial |= sim.bodies.sample()
+        if self.records_kinetic_temperature:
+            initial["kinetic_temperature"] = sim.kinetic_temperature()
         return initial
 
     def _take_sample(self):
@@ -61,6 +64,8 @@ class Runner:
         if self.records_bodies:
             for name, value in sim.bodies.sample().items():
                 self.samples[name].append(value)
+        if self.records_kinetic_temperature:
+            self.samples["kinetic_temperature"].append(sim.kinetic_temperature())
 
     def run(self, progress=True, checkpoint_every=0, checkpoint_path=None):
         run = self.scene.run

@@ -114,7 +114,8 @@ class Fluid:
         return self.dt * math.sqrt(self.kT)
 
 
-RECORD_ALL = ("fluid", "bodies")  # what a sample records, in this order (schema run.record)
+RECORD_ALL = ("fluid", "bodies")  # what a sample records by default (schema run.record)
+RECORD_GROUPS = ("fluid", "bodies", "kinetic_temperature")  # every group, in the canonical order
 
 
 @dataclass(frozen=True)
@@ -150,7 +151,7 @@ class Run:
     steps: int
     seed: int
     sample_every: int
-    record: tuple[str, ...] = RECORD_ALL  # sample groups: "fluid", "bodies"
+    record: tuple[str, ...] = RECORD_ALL  # sample groups of RECORD_GROUPS
     flow_field: FlowField | None = None  # the body-frame flow field; None: not recorded
 
     @property
@@ -160,6 +161,10 @@ class Run:
     @property
     def records_bodies(self) -> bool:
         return "bodies" in self.record
+
+    @property
+    def records_kinetic_temperature(self) -> bool:
+        return "kinetic_temperature" in self.record
 
 
 @dataclass(frozen=True)

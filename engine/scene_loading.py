@@ -23,7 +23,7 @@ import numpy as np
 import yaml
 
 from .regimes import scene_warnings
-from .scene import RECORD_ALL, Body, FlowField, Fluid, Kolmogorov, MPCWarning, Run, Scene, SceneError, Steric, _key_path, _show
+from .scene import RECORD_GROUPS, Body, FlowField, Fluid, Kolmogorov, MPCWarning, Run, Scene, SceneError, Steric, _key_path, _show
 from .scene_checks import semantic_problems
 
 
@@ -327,8 +327,8 @@ def scene_from_dict(data: Mapping[str, Any]) -> Scene:
     if run["sample_every"] > run["steps"]:
         default = "" if "sample_every" in data["run"] else " (the default; set run.sample_every)"
         problems.append(f"run.sample_every = {run['sample_every']}{default}: must lie in [1, run.steps = {run['steps']}]")
-    record = tuple(name for name in RECORD_ALL if name in run["record"])  # in the canonical order
-    if "fluid" not in record and not bodies_data:
+    record = tuple(name for name in RECORD_GROUPS if name in run["record"])  # in the canonical order
+    if record == ("bodies",) and not bodies_data:
         problems.append(f"run.record = {_show(run['record'])}: the scene has no bodies to record "
                         "(record 'fluid', or add bodies)")
     bodies = []

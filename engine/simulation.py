@@ -363,6 +363,12 @@ class Simulation:
         e2, dof = self._sampled["heat"]
         return e2 / dof if dof > 0.0 else np.nan
 
+    def kinetic_temperature(self):
+        """The fluid's kinetic temperature in the current state: sum |v - u|^2 / (3 (N - n_bins)),
+        u the mean velocity of the particle's y layer in a slit, the mean velocity in a
+        periodic box (`diagnostics.kinetic_temperature`)."""
+        return diagnostics.kinetic_temperature(self.state, self.geometry)
+
     def sampled_momentum(self):
         """Total momentum of the fluid and the bodies after the last sampled step's collision."""
         return None if self._sampled is None else self._sampled["momentum"].copy()

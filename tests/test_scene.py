@@ -206,6 +206,11 @@ def test_run_record_is_kept_in_canonical_order_and_written_only_when_not_the_def
     assert bodies_only.run.record == ("bodies",) and bodies_only.fingerprint() != a.fingerprint()
     assert bodies_only.to_dict()["run"]["record"] == ["bodies"] and "record" not in a.to_dict()["run"]
     assert quiet(yaml.safe_load(bodies_only.to_yaml())) == bodies_only
+    kinetic = quiet(with_changes(PAPER_PAIR, **{"run.record": ["kinetic_temperature", "bodies"]}))
+    assert kinetic.run.record == ("bodies", "kinetic_temperature") and kinetic.run.records_kinetic_temperature
+    # a fluid alone may record its kinetic temperature without the fluid group
+    fluid_only = {"box": [10, 10, 10], "run": {"steps": 10, "sample_every": 10, "record": ["kinetic_temperature"]}}
+    assert quiet(fluid_only).run.record == ("kinetic_temperature",)
 
 
 def test_run_flow_field_fills_its_defaults_round_trips_and_is_written_only_when_asked_for():
@@ -323,7 +328,7 @@ ERRORS = [
     ({"run.sample_every": 0}, "run.sample_every = 0: must be >= 1"),
     ({"run.sample_every": 101}, "run.sample_every = 101: must lie in [1, run.steps = 100]"),
     ({"run.steps": 50}, "run.sample_every = 100 (the default; set run.sample_every): must lie in [1, run.steps = 50]"),
-    ({"run.record": ["fluids"]}, "run.record[0] = 'fluids': must be one of 'fluid', 'bodies' (did you mean 'fluid'?)"),
+    ({"run.record": ["fluids"]}, "run.record[0] = 'fluids': must be one of 'fluid', 'bodies', 'kinetic_temperature' (did you mean 'fluid'?)"),
     ({"run.record": []}, "run.record = []: must have at least 1 entry"),
     ({"run.record": ["fluid", "fluid"]}, "run.record = [\"fluid\", \"fluid\"]: names an entry twice"),
     ({"run.record": ["bodies"]}, "run.record = [\"bodies\"]: the scene has no bodies to record"),
@@ -851,7 +856,8 @@ def test_schema_defaults_match_the_docs():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) == 4 and cells[0].startswith("`") and cells[0].endswith("`"):
             rows[cells[0].strip("`")] = cells[1]
-    sections = {"": (), "fluid.": ("fluid",), "run.": ("run",), "steric.": ("steric",), "bodies[i].": ("body",)}
+    sections = {"": (), "fluid.": ("fluid",), "run.": ("run",), "run.flow_field.": ("run", "flow_field"),
+                "steric.": ("steric",), "bodies[i].": ("body",)}
     checked = 0
     for prefix, where in sections.items():
         properties = scene_loading._defaults(*where)
@@ -861,5 +867,5 @@ def test_schema_defaults_match_the_docs():
             cell = rows[prefix + key]
             assert cell.startswith("`") and yaml.safe_load(cell.strip("`")) == default, (prefix + key, cell)
             checked += 1
-    assert checked == 15
+    assert checked == 20
     assert rows["box"] == rows["run.steps"] == rows["bodies[i].bz"] == "required"
