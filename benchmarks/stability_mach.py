@@ -11,7 +11,9 @@ tell the Mach number (the same at equal B1) from the Reynolds number (∝ B1 R).
     python benchmarks/stability_mach.py --plot-only    # redo the fit and figure from the CSV
     python benchmarks/stability_mach.py --plot-only --data results/reference/stability   # from the stored CSV
 
-Writes results/stability/mach.csv and mach.png. One thread (the machine is shared).
+Writes results/stability/mach.csv and mach.png. One thread (the machine is shared). Each run is
+a scene file run by `python -m engine run` (results/stability/mach_runs/NAME.scene.yaml ->
+NAME.nc: the body every step, the fluid's kinetic temperature with it).
 """
 
 import argparse
@@ -19,7 +21,6 @@ import csv
 import math
 import pathlib
 import sys
-import time
 import warnings
 
 import numpy as np
@@ -28,7 +29,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from analysis import stability  # noqa: E402
-from analysis.bodies_validation import PAPER_VISCOSITY, block_mean, record_body_trace  # noqa: E402
+from analysis.bodies_validation import PAPER_VISCOSITY, block_mean, trace_of_run  # noqa: E402
 from analysis.theory import reynolds_number, swim_speed  # noqa: E402
 
 OUT = ROOT / "results" / "stability"
@@ -44,7 +45,7 @@ def scene(radius, B1, steps, seed):
     return scene_from_dict({
         "box": [L, L, L], "walls": "none",
         "fluid": {"density": 10, "collision": "srd+a", "angle": 130, "dt": 0.02, "thermostat": "mbs"},
-        "run": {"steps": steps, "seed": seed, "sample_every": steps},
+        "run": {"steps": steps, "seed": seed, "sample_every": 1, "record": ["bodies", "kinetic_temperature"]},
         "bodies": [{"bz": radius, "bx": radius, "B1": B1, "beta": 0.0, "position": [L / 2] * 3,
                     "orientation": [1.0, 1.0, 1.0]}]})
 
@@ -52,20 +53,19 @@ def scene(radius, B1, steps, seed):
 def measure(radius, B1, steps, seed, discard):
     """(⟨e·U⟩, its block error, mean kinetic kT of the fluid, wall seconds) of one run.
 
-    The kinetic kT = ⟨|v − v̄|²⟩/3 over the fluid particles includes the squirmer's own flow
-    (a fraction of a percent at the largest B1): it shows whether the thermostat keeps up.
+    The kinetic kT = Σ|v − v̄|²/3(N − 1) over the fluid particles (run.record:
+    kinetic_temperature, every step) includes the squirmer's own flow (a fraction of a percent
+    at the largest B1): it shows whether the thermostat keeps up.
     """
-    from engine.simulation import Simulation
+    from benchmarks.road import run_scene
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the fast end warns (Re, Ma, bx = 2): that is what we measure
-        sim = Simulation(scene(radius, B1, steps, seed))
-    temperatures = []
-    started = time.monotonic()
-    trace = record_body_trace(sim, steps, 1, on_sample=lambda s: temperatures.append(float(np.var(s.v, axis=0).sum() / 3.0)),
-                              sample_fluid_every=50)
-    wall = time.monotonic() - started
-    trace = trace.after(discard)
+        the_scene = scene(radius, B1, steps, seed)
+    run, cost = run_scene(the_scene, OUT / "mach_runs", f"R{radius:g}_B{B1:g}_steps{steps}_s{seed}")
+    wall = cost["first_step_s"] + cost["wall_s"]
+    temperatures = run["kinetic_temperature"].values[1:]
+    trace = trace_of_run(run).after(discard)
     along = np.einsum("tbk,tbk->tb", trace.axis, trace.velocity)[:, 0]
     mean, error = block_mean(along, 10)
     return mean, error, float(np.mean(temperatures)), wall

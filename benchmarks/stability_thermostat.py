@@ -13,11 +13,13 @@ the paper's fluid (ρ = 10, α = 130°, h = 0.02, kT = 1):
   paper) and B1 = 0.2, β = 0; B1 = 0.2 also with plain SRD; passive: the same with B1 = 0;
 * slit: config/scenes/slit_poiseuille.yaml (20 × 10 × 10, g = 0.005), and g = 0.02 (also srd).
 
-Two temperatures, sampled every 10 steps: the cell estimator the thermostat would control
-(Σ|v − v_cell|² / Σ3(N_c − 1); flow does not bias it, but it fluctuates by ~1e-3 as particles
-regroup into cells), and the kinetic temperature ⟨|v − u(y)|²⟩/3 about the mean flow profile u(y)
-(bins of one cell in y), which for an isolated fluid is conserved exactly and so shows the
-energy exchange with little noise. The drift rate is the slope of a straight line through the
+Two temperatures, sampled every 10 steps (run.record: fluid, kinetic_temperature): the cell
+estimator the thermostat would control (Σ|v − v_cell|² / Σ3(N_c − 1); flow does not bias it,
+but it fluctuates by ~1e-3 as particles regroup into cells), and the kinetic temperature
+⟨|v − u|²⟩/3 about the mean flow (the profile u(y), bins of one cell in y, in a slit; the mean
+velocity in a periodic box), which for an isolated fluid is conserved exactly and so shows the
+energy exchange with little noise. Each scene is a scene file run by `python -m engine run`
+(results/stability/thermostat_runs/NAME.scene.yaml -> NAME.nc). The drift rate is the slope of a straight line through the
 kinetic temperature after the first DISCARD time units, its error from 8 block slopes.
 
     python benchmarks/stability_thermostat.py                # ~2.5 min (one thread, shared machine)
@@ -31,8 +33,8 @@ import argparse
 import csv
 import math
 import pathlib
+import re
 import sys
-import time
 import warnings
 
 import numpy as np
@@ -52,7 +54,7 @@ def _body(B1, L):
 
 
 def scenes(steps):
-    run = {"steps": steps, "seed": 7, "sample_every": steps}
+    run = {"steps": steps, "seed": 7, "sample_every": SAMPLE_EVERY, "record": ["fluid", "kinetic_temperature"]}
     srd = {**FLUID, "collision": "srd"}
     periodic = {"walls": "none", "fluid": FLUID, "run": run}
     slit = {"box": [20, 10, 10], "walls": "slit", "run": run}
@@ -70,37 +72,24 @@ def scenes(steps):
     }
 
 
-def trace(scene_dict):
-    """(times, cell kT, kinetic kT) every SAMPLE_EVERY steps of one run, and its wall seconds.
-
-    The kinetic kT is taken about the mean flow profile u(y) in a slit and about the mean
-    velocity in a periodic box (where Σ|v − v̄|² is what an energy-conserving rule keeps fixed).
-    """
+def trace(name, scene_dict):
+    """(times, cell kT, kinetic kT) every SAMPLE_EVERY steps of one run, and its wall seconds:
+    the scene run by `python -m engine run` (benchmarks.road.run_scene), its samples read from
+    the run file (the t = 0 state left out: no collision has measured the cell kT there)."""
+    from benchmarks.road import run_scene
     from engine.scene import scene_from_dict
-    from engine.simulation import Simulation
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # "thermostat none ... heats up" is what is measured here
-        sim = Simulation(scene_from_dict(scene_dict))
-    times, temperature, kinetic = [], [], []
-    ny = int(scene_dict["box"][1]) if scene_dict["walls"] == "slit" else 1
-    started = time.monotonic()
-    for step in range(scene_dict["run"]["steps"]):
-        sample = (step + 1) % SAMPLE_EVERY == 0
-        sim.do_step(sample=sample)
-        if sample:
-            times.append(sim.time)
-            temperature.append(sim.temperature())
-            kinetic.append(kinetic_temperature(sim.x[:, 1] * ny / scene_dict["box"][1], sim.v, ny))
-    return np.array(times), np.array(temperature), np.array(kinetic), time.monotonic() - started
+        scene = scene_from_dict(scene_dict)
+    run, cost = run_scene(scene, OUT / "thermostat_runs", file_name(name))
+    return (run["time"].values[1:], run["temperature"].values[1:], run["kinetic_temperature"].values[1:],
+            cost["first_step_s"] + cost["wall_s"])
 
 
-def kinetic_temperature(bin_coordinate, v, nbins):
-    """⟨|v − u|²⟩/3 with u the mean velocity per bin (bin = integer part of the coordinate), m = 1."""
-    bins = np.clip(bin_coordinate.astype(np.int64), 0, nbins - 1)
-    count = np.bincount(bins, minlength=nbins)
-    u = np.stack([np.bincount(bins, weights=v[:, k], minlength=nbins) for k in range(3)], axis=1) / count[:, None]
-    return float(np.sum((v - u[bins]) ** 2) / (3.0 * (v.shape[0] - nbins)))
+def file_name(name):
+    """A scene's name as a file name: 'fluid 16³, srd+a' -> 'fluid_16_srd_a'."""
+    return re.sub(r"[^A-Za-z0-9.]+", "_", name).strip("_")
 
 
 def drift(t, kT, lag=1.0):
@@ -129,7 +118,7 @@ def sweep(steps):
     numba.set_num_threads(1)
     rates, traces = [], []
     for name, scene_dict in scenes(steps).items():
-        t, cell_kT, kT, wall = trace(scene_dict)
+        t, cell_kT, kT, wall = trace(name, scene_dict)
         rate, error, intercept, diffusivity = drift(t, kT)
         rates.append(dict(scene=name, steps=steps, duration=float(t[-1]), kT_start=float(kT[0]), kT_end=float(kT[-1]),
                           rate_per_time=rate, rate_error=error, intercept=intercept, diffusivity=diffusivity,

@@ -4,33 +4,32 @@
 
 For SRD and SRD+a, in a slit with and without the Poiseuille force and in a periodic box,
 10 × 10 × 10 cells at density 10, 130°, dt 0.02, MBS thermostat: after 3000 steps, every
-second step, (i) kT from the particles, sum |v − u_bin|² / (3 (N − nbins)) with u_bin the mean
-velocity of the particle's y bin, and (ii) the engine's `temperature()` (relative velocities
-in the collision cells after the thermostat, ghosts included). Prints means ± standard errors
-(successive snapshots are nearly independent: the thermostat redraws every cell's energy).
+second step, (i) the kinetic temperature of the particles (run.record: kinetic_temperature,
+Σ|v − u|² / 3(N − n_bins) with u the mean velocity of the particle's y layer in a slit and
+the mean velocity in the periodic box) and (ii) the engine's cell estimator `temperature`
+(relative velocities in the collision cells after the thermostat, ghosts included). Each
+setup is a scene file run by `python -m engine run`
+(results/viscosity_kinetic_temperature/NAME.scene.yaml -> NAME.nc). Prints means ± standard
+errors (successive snapshots are nearly independent: the thermostat redraws every cell's
+energy).
 """
 
 import argparse
+import pathlib
+import sys
 
-import numba
 import numpy as np
 
-from engine.scene import scene_from_dict
-from engine.simulation import Simulation
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
 
+from benchmarks.road import run_scene  # noqa: E402
+from engine.scene import scene_from_dict  # noqa: E402
+
+OUT = ROOT / "results" / "viscosity_kinetic_temperature"
 SETUPS = [("srd+a", "slit", 0.016), ("srd+a", "slit", 0.0), ("srd+a", "none", 0.0),
           ("srd", "slit", 0.036), ("srd", "none", 0.0)]
-
-
-def kinetic_temperature(sim):
-    nbins = int(sim.box[1])
-    b = np.minimum(sim.x[:, 1].astype(np.int64), nbins - 1)
-    count = np.bincount(b, minlength=nbins)
-    total = 0.0
-    for a in range(3):
-        mean = np.bincount(b, weights=sim.v[:, a], minlength=nbins) / count
-        total += np.sum((sim.v[:, a] - mean[b]) ** 2)
-    return total / (3.0 * (sim.n_particles - nbins))
+EQUILIBRATION_STEPS = 3000
 
 
 def main():
@@ -38,24 +37,19 @@ def main():
     parser.add_argument("--snapshots", type=int, default=1000)
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
-    numba.set_num_threads(args.threads)
     for collision, walls, force in SETUPS:
         scene = scene_from_dict({
             "box": [10, 10, 10], "walls": walls,
             "fluid": {"density": 10, "collision": collision, "angle": 130, "dt": 0.02, "kT": 1.0,
                       "thermostat": "mbs", "force": [force, 0.0, 0.0]},
-            "run": {"steps": 1, "seed": 5, "sample_every": 1},
+            "run": {"steps": EQUILIBRATION_STEPS + 2 * args.snapshots, "seed": 5, "sample_every": 2,
+                    "record": ["fluid", "kinetic_temperature"]},
         })
-        sim = Simulation(scene)
-        for _ in range(3000):
-            sim.do_step()
-        kinetic, cell = [], []
-        for _ in range(args.snapshots):
-            sim.do_step()
-            sim.do_step(sample=True)
-            kinetic.append(kinetic_temperature(sim))
-            cell.append(sim.temperature())
-        root_n = np.sqrt(args.snapshots)
+        name = f"{collision.replace('+', '')}_{walls}_force{force:g}_n{args.snapshots}"
+        run, _ = run_scene(scene, OUT, name, threads=args.threads)
+        after = run["time"].values > EQUILIBRATION_STEPS * scene.fluid.dt
+        kinetic, cell = run["kinetic_temperature"].values[after], run["temperature"].values[after]
+        root_n = np.sqrt(kinetic.size)
         print(f"{collision:6s} walls {walls:5s} force {force:5.3f}: kinetic {np.mean(kinetic):.5f} ± "
               f"{np.std(kinetic) / root_n:.5f}, cell estimator {np.mean(cell):.5f} ± {np.std(cell) / root_n:.5f}",
               flush=True)

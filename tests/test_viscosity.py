@@ -220,12 +220,12 @@ class TestBadInput:
 # --- engine runs ---------------------------------------------------------------------------
 
 
-def slit_scene(box, collision, density, angle, dt, force, steps, sample_every, seed=11):
+def slit_scene(box, collision, density, angle, dt, force, steps, sample_every, seed=11, record=("fluid",)):
     return scene_from_dict({
         "box": list(box), "walls": "slit",
         "fluid": {"density": density, "collision": collision, "angle": angle, "dt": dt,
                   "kT": 1.0, "thermostat": "mbs", "force": [force, 0.0, 0.0]},
-        "run": {"steps": steps, "seed": seed, "sample_every": sample_every},
+        "run": {"steps": steps, "seed": seed, "sample_every": sample_every, "record": list(record)},
     })
 
 
@@ -300,7 +300,6 @@ CASES = {
     "srda_n10_a130_dt0.02": ("srd+a", 10, 130, 0.02, 0.016, 100000, 50),
 }
 SRD_CASES = [name for name in CASES if CASES[name][0] == "srd"]
-KINETIC_SNAPSHOTS = 100  # after the run: snapshots of the particle velocities, every 5 steps
 
 _runs = {}
 
@@ -313,32 +312,16 @@ def measured(name):
     """
     if name not in _runs:
         collision, density, angle, dt, force, steps, every = CASES[name]
-        scene = slit_scene((10, 10, 10), collision, density, angle, dt, force, steps, every)
+        # the kinetic temperature about the flow (run.record), independent of the thermostat's estimator
+        scene = slit_scene((10, 10, 10), collision, density, angle, dt, force, steps, every,
+                           record=("fluid", "kinetic_temperature"))
         runner = run_slit(scene)
         if os.environ.get("VISCOSITY_RUN_DIR"):
             runner.write(os.path.join(os.environ["VISCOSITY_RUN_DIR"], f"{name}.nc"))
         result = poiseuille_viscosity(runner.sample_arrays(), scene=scene)
-        _runs[name] = (scene, runner, result, kinetic_temperatures(runner.sim, KINETIC_SNAPSHOTS))
+        _runs[name] = (scene, runner, result, runner.sample_arrays()["kinetic_temperature"])
         print(f"\n{name}: {result.summary()}")
     return _runs[name]
-
-
-def kinetic_temperatures(sim, snapshots, every=5):
-    """kT from the particles' velocities relative to the mean flow of their y bin, continuing
-    the run: sum |v − u_bin|² / (3 (N − nbins)); independent of the thermostat's estimator."""
-    values = []
-    nbins = int(sim.box[1])
-    for _ in range(snapshots):
-        for _ in range(every):
-            sim.do_step()
-        b = np.minimum(sim.x[:, 1].astype(np.int64), nbins - 1)
-        count = np.bincount(b, minlength=nbins)
-        total = 0.0
-        for a in range(3):
-            mean = np.bincount(b, weights=sim.v[:, a], minlength=nbins) / count
-            total += np.sum((sim.v[:, a] - mean[b]) ** 2)
-        values.append(total / (3.0 * (sim.n_particles - nbins)))
-    return np.array(values)
 
 
 @pytest.mark.slow
@@ -423,5 +406,5 @@ def test_thermostat_holds_kT_in_poiseuille_run(name):
     print(f"{name}: <T> sampled {np.mean(sampled):.5f} ± {np.std(sampled) / math.sqrt(len(sampled)):.1g}, "
           f"kinetic {np.mean(kinetic):.5f} ± {np.std(kinetic) / math.sqrt(len(kinetic)):.1g}")
     assert np.mean(sampled) == pytest.approx(1.0, abs=0.005)
-    # 100 snapshots of 10 000 particles: 0.8 % noise each, 0.1 % for the mean
+    # 2000 samples or more of 10 000 particles: 0.8 % noise each, < 0.1 % for the mean
     assert np.mean(kinetic) == pytest.approx(1.0, abs=0.005)
