@@ -1,7 +1,7 @@
 """Validation of the engine's embedded spheroids against theory (paper Sec. V, Eqs. 29, 53–58).
 
-Four measurements of the paper's Sec. V (Theers et al. 2016), each a function of recorded
-data, plus the thin driver that records them from a running `engine.simulation.Simulation`:
+Four measurements of the paper's Sec. V (Theers et al. 2016), each a function of the data an
+engine run file records (`trace_of_run`, `BodyFrameFlowField.from_run`):
 
 * equipartition of a passive spheroid, ⟨U_α²⟩ = kT/M and ⟨Ω_b,α²⟩ = kT/I_α (Eqs. 53-54):
   `equipartition`;
@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time as _time
 import warnings
 
 import numpy as np
@@ -127,8 +126,8 @@ def body_frame_angular_velocity(sample):
 def trace_of_run(run) -> BodyTrace:
     """The BodyTrace of an engine run file (`python -m engine run`, an xarray Dataset): its
     samples after t = 0, the positions unwrapped from the initial state on. These are the
-    arrays, bit for bit, that `record_body_trace` records from a Simulation of the run's scene
-    for as many steps, every run.sample_every (tests/test_squirmer_validation.py)."""
+    arrays, bit for bit, that a Simulation of the run's scene stepped in-process gives for as
+    many steps, every run.sample_every (tests/test_squirmer_validation.py)."""
     from engine.io import scene_of_run
     from engine.rigid_body import spheroid_mass_inertia
 
@@ -153,55 +152,6 @@ def trace_of_run(run) -> BodyTrace:
                      axis=run["orientation"].values[1:].copy(),
                      mass=np.array([m for m, _ in mass_inertia]), inertia=np.array([i for _, i in mass_inertia]),
                      fluid_mass=float(run.attrs["fluid_particles"]), kT=float(scene.fluid.kT), **out)
-
-
-def record_body_trace(sim, steps, sample_every=1, on_sample=None, sample_fluid_every=None,
-                      progress_seconds=None):
-    """Advance `sim` by `steps` MPC steps and record its bodies every `sample_every` steps.
-
-    `on_sample(sim)` is called every `sample_fluid_every` steps (e.g. to accumulate a flow
-    field). With `progress_seconds`, a progress line is printed that often.
-    """
-    if sim.bodies is None:
-        raise ValidationInputError("the simulation has no bodies to record")
-    steps, sample_every = int(steps), int(sample_every)
-    if steps < 1 or sample_every < 1:
-        raise ValidationInputError(f"steps = {steps} and sample_every = {sample_every} must be >= 1")
-    b = sim.bodies
-    box = np.asarray(sim.box)
-    n = steps // sample_every
-    out = {name: np.empty((n, b.n, 3)) for name in ("position", "velocity", "omega_body", "axis")}
-    times = np.empty(n)
-    unwrapped = b.sample()["position"]
-    last = unwrapped.copy()
-    started = last_print = _time.monotonic()
-    k = 0
-    for step in range(1, steps + 1):
-        sim.do_step()
-        if on_sample is not None and sample_fluid_every and step % sample_fluid_every == 0:
-            on_sample(sim)
-        if step % sample_every:
-            continue
-        state = b.sample()  # at the end of the step's collision
-        jump = state["position"] - last  # the engine wraps C into the box: undo the jumps
-        jump -= box * np.round(jump / box)
-        unwrapped += jump
-        last = state["position"]
-        times[k] = sim.time
-        out["position"][k] = unwrapped
-        out["velocity"][k] = state["velocity"]
-        out["omega_body"][k] = body_frame_angular_velocity(state)
-        out["axis"][k] = state["orientation"]
-        k += 1
-        now = _time.monotonic()
-        if progress_seconds and now - last_print > progress_seconds:
-            last_print = now
-            rate = step / (now - started)
-            print(f"  step {step}/{steps}  {rate:.1f} steps/s  eta {(steps - step) / rate / 60:.1f} min",
-                  flush=True)
-    fluid_mass = float(sim.n_particles)  # particle mass m = 1
-    return BodyTrace(time=times, mass=b.mass.copy(), inertia=b.inertia.copy(), fluid_mass=fluid_mass,
-                     kT=float(sim.kT), **out)
 
 
 # ---------------------------------------------------------------------------

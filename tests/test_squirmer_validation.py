@@ -379,9 +379,9 @@ def test_smoke_squirmer_swims_forward_and_carries_its_fluid():
 
 
 @pytest.mark.parametrize("sample_every, record", [(5, ("fluid", "bodies")), (1, ("bodies",))])
-def test_a_run_file_gives_the_trace_record_body_trace_records(tmp_path, sample_every, record):
-    """The road (scene -> engine Runner -> run file -> trace_of_run) and the in-process
-    recorder give the same trace, bit for bit, whether the run records the fluid too or only
+def test_a_run_file_gives_the_trace_an_in_process_simulation_gives(tmp_path, sample_every, record):
+    """The road (scene -> engine Runner -> run file -> trace_of_run) and a Simulation stepped
+    in this process (the path the studies took before) give the same trace, bit for bit, whether the run records the fluid too or only
     the bodies (run.record, as the speed-accuracy study's body runs do, every step); the
     squirmer starts 0.3 cells from the face x = 0 and swims across it, so the unwrapping is
     exercised."""
@@ -396,7 +396,7 @@ def test_a_run_file_gives_the_trace_record_body_trace_records(tmp_path, sample_e
         scene = _scene(box=10, bz=2.0, bx=1.0, steps=60, seed=3, B1=0.5, orientation=(-1.0, 0.0, 0.2))
     scene = dataclasses.replace(scene, run=dataclasses.replace(scene.run, sample_every=sample_every, record=record),
                                 bodies=(dataclasses.replace(scene.bodies[0], position=(0.3, 5.0, 5.0)),))
-    recorded = bv.record_body_trace(_simulation_of(scene), 60, sample_every)
+    recorded = _in_process_trace(_simulation_of(scene), 60, sample_every)
     runner = Runner(scene, threads=1)
     runner.run(progress=False)
     runner.write(tmp_path / "run.nc")
@@ -442,6 +442,32 @@ def test_a_run_files_flow_field_is_the_field_of_its_snapshots_and_survives_a_che
     resumed.run(progress=False)
     resumed.write(tmp_path / "resumed.nc")
     assert (tmp_path / "resumed.nc").read_bytes() == (tmp_path / "run.nc").read_bytes()
+
+
+def _in_process_trace(sim, steps, sample_every):
+    """The bodies of `sim` every `sample_every` of `steps` steps, as a BodyTrace: the
+    reference the run file's trace is checked against."""
+    b, box = sim.bodies, np.asarray(sim.box)
+    last = b.sample()["position"]
+    unwrapped = last.copy()
+    samples, positions = [], []
+    for step in range(1, steps + 1):
+        sim.do_step()
+        if step % sample_every:
+            continue
+        state = b.sample()  # at the end of the step's collision
+        jump = state["position"] - last  # the engine wraps C into the box: undo the jumps
+        jump -= box * np.round(jump / box)
+        unwrapped = unwrapped + jump
+        last = state["position"]
+        samples.append(state)
+        positions.append(unwrapped)
+    stack = lambda name: np.array([state[name] for state in samples])  # noqa: E731
+    return bv.BodyTrace(time=np.arange(1, len(samples) + 1) * sample_every * sim.dt, position=np.array(positions),
+                        velocity=stack("velocity"), axis=stack("orientation"),
+                        omega_body=np.array([bv.body_frame_angular_velocity(state) for state in samples]),
+                        mass=b.mass.copy(), inertia=b.inertia.copy(), fluid_mass=float(sim.n_particles),
+                        kT=float(sim.kT))
 
 
 def _simulation_of(scene):
