@@ -15,8 +15,9 @@ density 10, α = 130°, with the thermostat, started with a shear wave v_x = A s
     python benchmarks/stability_timestep.py --plot-only --data results/reference/stability   # from the stored CSV
 
 Writes results/stability/timestep.csv and timestep.png. One thread (the machine is shared).
-The engine sorts the particles by cell every step; the mean-square displacement follows each
-particle through its tag (Simulation(track_particles=True)).
+Each run is a scene file run by `python -m engine run` (results/stability/timestep_runs/): the
+shear wave is the scene's fluid.shear_wave, its amplitude and the mean-square displacement
+(every particle followed step by step, run.record: displacement) are recorded every step.
 """
 
 import argparse
@@ -46,38 +47,33 @@ AMPLITUDE = 0.5
 NOISE_FLOOR = 0.05  # the fit stops where A(t) falls below this (7 times the thermal rms)
 
 
-def simulation(collision, dt, seed):
+def scene(collision, dt, seed, steps):
+    """The periodic box with the initial shear wave (fluid.shear_wave), recording every step
+    the wave's amplitude and the particles' mean-square displacement (run.record)."""
     from engine.scene import scene_from_dict
-    from engine.simulation import Simulation
 
-    return Simulation(scene_from_dict({
+    return scene_from_dict({
         "box": [L, L, L], "walls": "none",
-        "fluid": {"density": DENSITY, "collision": collision, "angle": ANGLE, "dt": dt, "thermostat": "mbs"},
-        "run": {"steps": 1, "seed": seed, "sample_every": 1}}), track_particles=True)
+        "fluid": {"density": DENSITY, "collision": collision, "angle": ANGLE, "dt": dt, "thermostat": "mbs",
+                  "shear_wave": {"amplitude": AMPLITUDE, "mode": 1}},
+        "run": {"steps": steps, "seed": seed, "sample_every": 1, "record": ["shear_wave", "displacement"]}})
 
 
 def measure(collision, dt, seed, steps):
-    """(η, its error, D, its error, steps) of one run: shear-wave decay and transverse MSD."""
-    sim = simulation(collision, dt, seed)
+    """(η, its error, D, its error, steps) of one run: shear-wave decay and transverse MSD,
+    from the run file of `python -m engine run` (results/stability/timestep_runs/)."""
+    from benchmarks.road import run_scene
+
     k = 2.0 * math.pi / L
-    sim.v[:, 0] += AMPLITUDE * np.sin(k * sim.x[:, 1])
     # run at least until the wave has decayed to the noise floor, and long enough for the MSD
     decay_time = DENSITY / (srd_viscosity(DENSITY, ANGLE, dt) * (0.5 if collision == "srd+a" else 1.0) * k * k)
     steps = max(steps, int(2.0 * math.log(AMPLITUDE / NOISE_FLOOR) * decay_time / dt))
-    displacement = np.zeros((sim.n_particles, 2))
-    t = np.empty(steps + 1)
-    amplitude = np.empty(steps + 1)
-    msd = np.empty(steps + 1)
-    for step in range(steps + 1):
-        t[step] = sim.time
-        # the projection on sin(k y) measured with the positions streamed next: A = 2⟨v_x sin(k y)⟩
-        amplitude[step] = 2.0 * float(np.mean(sim.v[:, 0] * np.sin(k * sim.x[:, 1])))
-        msd[step] = float(np.mean(np.sum(displacement**2, axis=1)))
-        if step == steps:
-            break
-        # streaming moves each particle by h v (no walls, no bodies); rows follow the cell sort
-        displacement[sim.tags] += dt * sim.v[:, 1:]
-        sim.do_step()
+    run, _ = run_scene(scene(collision, dt, seed, steps), OUT / "timestep_runs",
+                       f"{collision.replace('+', '')}_dt{dt:g}_s{seed}_steps{steps}")
+    t = run["time"].values
+    # the projection on sin(k y) at the end of each step: A = 2⟨v_x sin(k y)⟩
+    amplitude = run["shear_wave_amplitude"].values
+    msd = run["mean_square_displacement"].values[:, 1:].sum(axis=1)  # along y and z, not along the flow
     # skip the first 20 % of the decay: the kinetic stress needs a few free flights to build up
     start = int(np.nonzero(amplitude < 0.8 * AMPLITUDE)[0][0])
     rate, rate_err = stability.exponential_decay_rate(t[start:] - t[start], amplitude[start:], NOISE_FLOOR)

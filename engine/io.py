@@ -120,6 +120,18 @@ register_variable(
 )
 register_variable("momentum", ("time", "component"), MOMENTUM, "total momentum of fluid plus bodies")
 register_variable(
+    "shear_wave_amplitude",
+    ("time",),
+    VELOCITY,
+    "amplitude 2 <v_x sin(k y)> of the scene's fluid.shear_wave over the fluid particles, after the sample's step",
+)
+register_variable(
+    "mean_square_displacement",
+    ("time", "component"),
+    "a^2 (MPC cell size squared)",
+    "fluid particles' mean-square displacement since t = 0 per component (minimum image step by step)",
+)
+register_variable(
     "kinetic_temperature",
     ("time",),
     ENERGY,
@@ -155,6 +167,8 @@ RECORDED = {
     "fluid": ("temperature", "momentum", "velocity_profile"),
     "bodies": ("position", "orientation", "velocity", "angular_velocity", "quaternion"),
     "kinetic_temperature": ("kinetic_temperature",),
+    "shear_wave": ("shear_wave_amplitude",),
+    "displacement": ("mean_square_displacement",),
 }
 
 

@@ -15,6 +15,9 @@ import tempfile
 # particle (measured 98.8-130 B by `python -m engine bench`,
 # the small sweep slit being the largest); a margin for the setup's temporaries.
 BYTES_PER_PARTICLE = 160
+# run.record: displacement: the particle's number in the state and its sorting buffer (2 x 8),
+# its last position and summed displacement (2 x 3 x 8)
+TRACKING_BYTES_PER_PARTICLE = 64
 BYTES_PER_CELL = 64
 # a netCDF file's fixed part (attributes, the scene's YAML, headers), generously
 FILE_OVERHEAD_BYTES = 1 << 20
@@ -29,16 +32,17 @@ def particles_upper_bound(scene):
 def memory_bytes(scene):
     """Memory the run holds at most, in bytes."""
     cells = (scene.box[0] + 1) * (scene.box[1] + 1) * (scene.box[2] + 1)
-    return particles_upper_bound(scene) * BYTES_PER_PARTICLE + cells * BYTES_PER_CELL
+    per_particle = BYTES_PER_PARTICLE + TRACKING_BYTES_PER_PARTICLE * scene.run.records_displacement
+    return particles_upper_bound(scene) * per_particle + cells * BYTES_PER_CELL
 
 
 def _bytes_per_sample(scene):
     time = 8
     fluid = 8 * (1 + 3 + 4 * scene.box[1])  # temperature, momentum, velocity profile
     bodies = 8 * 16 * len(scene.bodies)  # position, orientation, velocity, angular velocity, quaternion
-    kinetic = 8  # the kinetic temperature
-    return (time + fluid * scene.run.records_fluid + bodies * scene.run.records_bodies
-            + kinetic * scene.run.records_kinetic_temperature)
+    scalars = 8 * (scene.run.records_kinetic_temperature + scene.run.records_shear_wave)
+    displacement = 8 * 3 * scene.run.records_displacement
+    return time + fluid * scene.run.records_fluid + bodies * scene.run.records_bodies + scalars + displacement
 
 
 def output_bytes(scene):

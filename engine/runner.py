@@ -10,6 +10,7 @@ import time
 import numpy as np
 
 from . import SOURCE_HASH, checkpoint, io, provenance
+from .displacement import DisplacementTracker
 from .flow_field import FlowFieldSampler
 from .simulation import Simulation
 
@@ -28,11 +29,14 @@ class Runner:
     def __init__(self, scene, threads=1):
         self.scene = scene
         self.threads = threads
-        self.sim = Simulation(scene)
+        # following particles needs their numbers carried along the cell sorts
+        self.sim = Simulation(scene, track_particles=scene.run.records_displacement)
         self.samples = {name: [] for name in io.recorded_samples(scene)}
         groups = io.recorded_groups(scene)  # what a sample records
         self.records_fluid, self.records_bodies = "fluid" in groups, "bodies" in groups
         self.records_kinetic_temperature = "kinetic_temperature" in groups
+        self.records_shear_wave = "shear_wave" in groups
+        self.displacements = DisplacementTracker(self.sim) if "displacement" in groups else None
         flow = scene.run.flow_field
         self.flow_field = FlowFieldSampler(flow) if flow is not None else None
         # the state at t = 0, the run file's first sample (a resumed run builds the same one:
@@ -52,6 +56,10 @@ class Runner:
             initial |= sim.bodies.sample()
         if self.records_kinetic_temperature:
             initial["kinetic_temperature"] = sim.kinetic_temperature()
+        if self.records_shear_wave:
+            initial["shear_wave_amplitude"] = sim.shear_wave_amplitude()
+        if self.displacements is not None:
+            initial["mean_square_displacement"] = np.zeros(3)
         return initial
 
     def _take_sample(self):
@@ -66,6 +74,10 @@ class Runner:
                 self.samples[name].append(value)
         if self.records_kinetic_temperature:
             self.samples["kinetic_temperature"].append(sim.kinetic_temperature())
+        if self.records_shear_wave:
+            self.samples["shear_wave_amplitude"].append(sim.shear_wave_amplitude())
+        if self.displacements is not None:
+            self.samples["mean_square_displacement"].append(self.displacements.mean_square())
 
     def run(self, progress=True, checkpoint_every=0, checkpoint_path=None):
         run = self.scene.run
@@ -98,6 +110,8 @@ class Runner:
                 cpu_start = time.process_time()
                 step_start = sim.step
                 last_log = t_start
+            if self.displacements is not None:  # every step, before a sample reads it
+                self.displacements.after_step(sim)
             if sample:
                 self._take_sample()
             if self.flow_field is not None:
@@ -151,15 +165,19 @@ class Runner:
             arrays["sample_" + name] = np.asarray(values)
         if self.flow_field is not None:
             arrays |= self.flow_field.state_arrays()
+        if self.displacements is not None:
+            arrays |= self.displacements.state_arrays()
         meta = {"scene_fingerprint": self.scene.fingerprint(), "step": self.sim.step,
                 "scene_fingerprint_but_steps": fingerprint_but_steps(self.scene),
                 "engine_version": provenance.engine_version(), "engine_source_hash": SOURCE_HASH}
         checkpoint.save_checkpoint(path, arrays, meta)
 
     def restore(self, arrays, meta):
-        self.sim.restore({k: v for k, v in arrays.items() if not k.startswith(("sample_", "flow_"))})
+        self.sim.restore({k: v for k, v in arrays.items() if not k.startswith(("sample_", "flow_", "displacement_"))})
         if self.flow_field is not None:
             self.flow_field.restore(arrays)
+        if self.displacements is not None:
+            self.displacements.restore(arrays)
         for name in self.samples:
             stored = arrays["sample_" + name]
             self.samples[name] = list(stored) if stored.size else []

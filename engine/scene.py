@@ -36,6 +36,7 @@ __all__ = [
     "MPCWarning",
     "Fluid",
     "Kolmogorov",
+    "ShearWave",
     "Run",
     "FlowField",
     "Body",
@@ -94,6 +95,11 @@ class Kolmogorov:
 
 
 @dataclass(frozen=True)
+class ShearWave(Kolmogorov):
+    """An initial shear wave v_x = amplitude sin(2π mode y / Ly) added to the drawn velocities."""
+
+
+@dataclass(frozen=True)
 class Fluid:
     density: float  # mean particles per cell
     collision: str  # "srd" or "srd+a"
@@ -103,6 +109,7 @@ class Fluid:
     thermostat: str  # "mbs" or "none"
     force: tuple[float, float, float]  # constant body force on every fluid particle
     kolmogorov: Kolmogorov | None = None  # sinusoidal force along x; None: absent
+    shear_wave: ShearWave | None = None  # sinusoidal initial velocity along x; None: absent
 
     @property
     def angle_rad(self) -> float:
@@ -115,7 +122,7 @@ class Fluid:
 
 
 RECORD_ALL = ("fluid", "bodies")  # what a sample records by default (schema run.record)
-RECORD_GROUPS = ("fluid", "bodies", "kinetic_temperature")  # every group, in the canonical order
+RECORD_GROUPS = ("fluid", "bodies", "kinetic_temperature", "shear_wave", "displacement")  # in the canonical order
 
 
 @dataclass(frozen=True)
@@ -165,6 +172,14 @@ class Run:
     @property
     def records_kinetic_temperature(self) -> bool:
         return "kinetic_temperature" in self.record
+
+    @property
+    def records_shear_wave(self) -> bool:
+        return "shear_wave" in self.record
+
+    @property
+    def records_displacement(self) -> bool:
+        return "displacement" in self.record
 
 
 @dataclass(frozen=True)
@@ -246,6 +261,7 @@ class Scene:
                 "force": list(self.fluid.force),
                 # only when present, so that the scenes without it keep their fingerprints
                 **({"kolmogorov": dataclasses.asdict(self.fluid.kolmogorov)} if self.fluid.kolmogorov else {}),
+                **({"shear_wave": dataclasses.asdict(self.fluid.shear_wave)} if self.fluid.shear_wave else {}),
             },
             "run": {"steps": self.run.steps, "seed": self.run.seed, "sample_every": self.run.sample_every,
                     # only when not the default, so that the scenes without it keep their fingerprints

@@ -70,6 +70,15 @@ def semantic_problems(scene: Scene) -> list[str]:
             f"fluid.kolmogorov = {_show(dataclasses.asdict(kolmogorov))} with walls: {scene.walls}: "
             "Kolmogorov forcing needs a periodic y direction (walls: none)"
         )
+    shear_wave = scene.fluid.shear_wave
+    if shear_wave is not None and scene.has_walls:
+        problems.append(
+            f"fluid.shear_wave = {_show(dataclasses.asdict(shear_wave))} with walls: {scene.walls}: "
+            "a shear wave needs a periodic y direction (walls: none)"
+        )
+    if scene.run.records_shear_wave and shear_wave is None:
+        problems.append(f"run.record = {_show(list(scene.run.record))}: 'shear_wave' records the amplitude of "
+                        "the scene's fluid.shear_wave, which it has not (add fluid.shear_wave)")
     force = scene.fluid.force
     if force[1] != 0.0 and scene.has_walls:
         problems.append(

@@ -23,7 +23,7 @@ import numpy as np
 import yaml
 
 from .regimes import scene_warnings
-from .scene import RECORD_GROUPS, Body, FlowField, Fluid, Kolmogorov, MPCWarning, Run, Scene, SceneError, Steric, _key_path, _show
+from .scene import RECORD_GROUPS, Body, FlowField, Fluid, Kolmogorov, ShearWave, MPCWarning, Run, Scene, SceneError, Steric, _key_path, _show
 from .scene_checks import semantic_problems
 
 
@@ -290,11 +290,12 @@ def _floats(v) -> tuple[float, ...]:
     return tuple(float(x) for x in v)
 
 
-def _kolmogorov(data) -> Kolmogorov | None:
+def _sine_along_y(data, key, kind):
+    """fluid.kolmogorov or fluid.shear_wave (`kind`) from its mapping; None where absent."""
     if data is None:  # absent or an empty key
         return None
-    k = {**_defaults("fluid", "kolmogorov"), **data}
-    return Kolmogorov(amplitude=float(k["amplitude"]), mode=int(k["mode"]))
+    k = {**_defaults("fluid", key), **data}
+    return kind(amplitude=float(k["amplitude"]), mode=int(k["mode"]))
 
 
 def _flow_field(data) -> FlowField | None:
@@ -365,7 +366,8 @@ def scene_from_dict(data: Mapping[str, Any]) -> Scene:
             kT=float(fluid["kT"]),
             thermostat=fluid["thermostat"],
             force=_floats(fluid["force"]),
-            kolmogorov=_kolmogorov(fluid.get("kolmogorov")),
+            kolmogorov=_sine_along_y(fluid.get("kolmogorov"), "kolmogorov", Kolmogorov),
+            shear_wave=_sine_along_y(fluid.get("shear_wave"), "shear_wave", ShearWave),
         ),
         run=Run(steps=int(run["steps"]), seed=int(run["seed"]), sample_every=int(run["sample_every"]), record=record,
                 flow_field=_flow_field(run.get("flow_field"))),

@@ -72,6 +72,9 @@ class Simulation:
         excluded = self.bodies.inside if self.bodies is not None else None
         x, v = fluid.initial_fluid(self.box, self.density, self.kT, self.seed, excluded)
         self._set_particles(x, v)
+        if fl.shear_wave is not None:  # on the drawn velocities: its decay measures the viscosity
+            k = fl.shear_wave.wavenumber(self.box[1])
+            self.state[3] += fl.shear_wave.amplitude * np.sin(k * self.state[1])
         self.components = self._component_names()
         log.info("assembled: %s", ", ".join(self.components))
 
@@ -368,6 +371,12 @@ class Simulation:
         u the mean velocity of the particle's y layer in a slit, the mean velocity in a
         periodic box (`diagnostics.kinetic_temperature`)."""
         return diagnostics.kinetic_temperature(self.state, self.geometry)
+
+    def shear_wave_amplitude(self):
+        """2 ⟨v_x sin(k y)⟩ over the fluid particles, k the wavenumber of the scene's
+        fluid.shear_wave: the amplitude of that wave in the current state."""
+        k = self.scene.fluid.shear_wave.wavenumber(self.box[1])
+        return 2.0 * float(np.mean(self.state[3] * np.sin(k * self.state[1])))
 
     def sampled_momentum(self):
         """Total momentum of the fluid and the bodies after the last sampled step's collision."""

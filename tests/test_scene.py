@@ -328,7 +328,7 @@ ERRORS = [
     ({"run.sample_every": 0}, "run.sample_every = 0: must be >= 1"),
     ({"run.sample_every": 101}, "run.sample_every = 101: must lie in [1, run.steps = 100]"),
     ({"run.steps": 50}, "run.sample_every = 100 (the default; set run.sample_every): must lie in [1, run.steps = 50]"),
-    ({"run.record": ["fluids"]}, "run.record[0] = 'fluids': must be one of 'fluid', 'bodies', 'kinetic_temperature' (did you mean 'fluid'?)"),
+    ({"run.record": ["fluids"]}, "run.record[0] = 'fluids': must be one of 'fluid', 'bodies', 'kinetic_temperature', 'shear_wave', 'displacement' (did you mean 'fluid'?)"),
     ({"run.record": []}, "run.record = []: must have at least 1 entry"),
     ({"run.record": ["fluid", "fluid"]}, "run.record = [\"fluid\", \"fluid\"]: names an entry twice"),
     ({"run.record": ["bodies"]}, "run.record = [\"bodies\"]: the scene has no bodies to record"),
