@@ -5,6 +5,7 @@
 #   snakemake --config seeds=1                   the same with one key changed
 #   snakemake --configfile config/paper.yaml     the paper's study
 #   snakemake speed_accuracy / stability         cost against error, where methods break
+#   snakemake validation                         the single-body validations (Figs. 4-6; hours)
 # See docs/pipeline.md.
 
 # The default sweep. A --configfile replaces it instead of being merged into it: a merge would add
@@ -23,6 +24,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/speed_accuracy.smk"
 include: "workflow/rules/stability.smk"
+include: "workflow/rules/validation.smk"
 
 
 rule all:

@@ -44,7 +44,7 @@ from analysis.theory import srd_viscosity, swim_speed  # noqa: E402
 from benchmarks.road import run_scene  # noqa: E402
 from engine import provenance  # noqa: E402
 
-OUT = pathlib.Path(__file__).resolve().parents[1] / "results" / "validation_bodies"
+OUT = pathlib.Path(__file__).resolve().parents[1] / "results" / "validation_bodies"  # --out-dir
 
 
 def make_scene(args, B1=0.0, beta=0.0, orientation=(0.0, 0.0, 1.0), flow_extent=None):
@@ -285,9 +285,9 @@ def figure5(names, stem="figure_5"):
     print("  wrote " + ", ".join(map(str, paths)))
 
 
-def figure6(names, factor, extent):
+def figure6(names, factor, extent, stem=None):
     """The paper's Fig. 6 from saved flow runs (one squirmer; several runs are combined):
-    results/validation_bodies/NAME_figure_6.png (the first run's name)."""
+    results/validation_bodies/STEM.png (default NAME_figure_6, the first run's name)."""
     from analysis import figures
 
     infos = [run_info(name) for name in names]
@@ -307,21 +307,22 @@ def figure6(names, factor, extent):
              f"± {cmp.amplitude_error:.2f}")
     figure = figures.body_frame_flow(rho_edges, z_edges, (t_rho[cut], t_z[cut]), (v_rho[cut], v_z[cut]),
                                      inside[cut], bz, bx, title)
-    paths = figures.save(figure, OUT / f"{names[0]}_figure_6")
+    paths = figures.save(figure, OUT / (stem or f"{names[0]}_figure_6"))
     print("  wrote " + ", ".join(map(str, paths)))
 
 
 ENGINE_VERSION = "unknown"  # taken when a run starts: others edit the tree meanwhile
 
 
-def main(argv=None):
+def parse(argv=None):
+    """The command line's arguments (a run's, a report's or a figure's)."""
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("kind", choices=["equipartition", "orientation", "swim", "flow", "report", "figure4",
                                       "figure5", "figure6"])
     p.add_argument("name", nargs="*", help="report, figure4, figure5, figure6: the saved runs' names")
     p.add_argument("--max-lag-time", type=float, default=2000.0, help="figure4: the longest lag drawn")
-    p.add_argument("--stem", help="figure4, figure5: the file name, without extension "
-                   "(default figure_4, figure_5)")
+    p.add_argument("--stem", help="figure4, figure5, figure6: the file name, without extension "
+                   "(default figure_4, figure_5, NAME_figure_6)")
     p.add_argument("--combine", action="store_true", help="report: pool the named runs of one scene (flow) or one passive body (equipartition)")
     p.add_argument("--bin", type=int, default=2, help="figure6: bins of this many grid spacings (0.5 cells)")
     p.add_argument("--extent", type=float, default=2.0, help="figure6: half-plane drawn up to this many bz")
@@ -337,11 +338,33 @@ def main(argv=None):
     p.add_argument("--discard", type=float, default=10.0, help="equilibration time dropped (MPC units)")
     p.add_argument("--fit-lags", type=float, nargs="+", default=[20.0, 50.0, 100.0])
     p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--out-dir", type=pathlib.Path, help="the folder of the saved runs and figures "
+                   "(default: results/validation_bodies/ of this repository)")
     p.add_argument("--collision", choices=["srd+a", "srd"], default="srd+a",
                    help="the fluid's collision rule (srd: no angular-momentum conservation)")
     p.add_argument("--chunk-steps", type=int, help="the engine saves its state "
                    "this often (a checkpoint), and the same command continues an interrupted run")
     args = p.parse_intermixed_args(argv)
+    if args.bz is None:
+        args.bz = 2.0 * args.bx
+    return args
+
+
+def run_name(args):
+    """The name a run's files take in results/validation_bodies/ (NAME.npz, NAME.json, ...)."""
+    tag = f"{args.kind}_bz{args.bz:g}_bx{args.bx:g}_L{args.box}_s{args.seed}"
+    if args.collision != "srd+a":
+        tag += f"_{args.collision}"
+    if args.kind in ("swim", "flow"):
+        tag += f"_B{args.B1:g}_beta{args.beta:g}"
+    return tag
+
+
+def main(argv=None):
+    global OUT
+    args = parse(argv)
+    if args.out_dir is not None:
+        OUT = args.out_dir.resolve()  # absolute: the engine runs from the repository
     if args.kind == "report" and args.combine:
         report_combined(args.name)
         return
@@ -356,15 +379,11 @@ def main(argv=None):
         figure5(args.name, args.stem or "figure_5")
         return
     if args.kind == "figure6":
-        figure6(args.name, args.bin, args.extent)
+        figure6(args.name, args.bin, args.extent, args.stem)
         return
     global ENGINE_VERSION
     ENGINE_VERSION = provenance.git_revision()  # the commit, "-dirty" if engine/ differs from it
-    if args.bz is None:
-        args.bz = 2.0 * args.bx
-    tag = f"{args.kind}_bz{args.bz:g}_bx{args.bx:g}_L{args.box}_s{args.seed}"
-    if args.collision != "srd+a":
-        tag += f"_{args.collision}"
+    tag = run_name(args)
     checkpoint_every = args.chunk_steps or 0
     if args.kind == "equipartition":
         trace, wall, _ = run(args, tag, checkpoint_every=checkpoint_every)
@@ -373,11 +392,9 @@ def main(argv=None):
         trace, wall, _ = run(args, tag, checkpoint_every=checkpoint_every)
         save(tag, trace, meta(args, wall, fit_lags=args.fit_lags))
     elif args.kind == "swim":
-        tag += f"_B{args.B1:g}_beta{args.beta:g}"
         trace, wall, _ = run(args, tag, args.B1, args.beta, checkpoint_every=checkpoint_every)
         save(tag, trace, meta(args, wall, B1=args.B1, beta=args.beta))
     else:
-        tag += f"_B{args.B1:g}_beta{args.beta:g}"
         extent = min(3.0 * args.bz, args.box / 2 - 0.5)  # minimum image: no further than L/2
         trace, wall, flow = run(args, tag, args.B1, args.beta, checkpoint_every=checkpoint_every, flow_extent=extent)
         save(tag, trace, meta(args, wall, B1=args.B1, beta=args.beta), flow)

@@ -165,6 +165,15 @@ properties:
     type: string
     minLength: 1
     default: config/speed_accuracy.yaml
+  validation_config:
+    description: >
+      The runs and figures of the single-body validations (target validation;
+      docs/records/validation_bodies.md), relative to the repository or absolute; its own schema is
+      workflow/schemas/validation.schema.yaml. Another file: --config validation_config=FILE. The
+      sweep's targets do not read it.
+    type: string
+    minLength: 1
+    default: config/validation.yaml
   stability_full:
     description: >
       Whether the stability target (docs/records/stability.md) reruns its long Mach, time-step and
