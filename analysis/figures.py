@@ -10,11 +10,11 @@
 - ``box_size``: the fixed-point <cos theta> and cooperative speed against the box side Lx/bz
   (the finite-size effect of the periodic images; config/box_size.yaml scans it).
 - ``body_frame_flow``: the phi-averaged flow field around a squirmer in its frame, theory
-  beside measurement (the paper's Fig. 6; benchmarks/validate_bodies.py figure6).
+  beside measurement (the paper's Fig. 6; studies/validate_bodies.py figure6).
 - ``orientation_correlation``: <e(t).e(0)> of passive spheroids with its exponential fit and
-  the theory exp(-2 D_R t) (the paper's Fig. 4; benchmarks/validate_bodies.py figure4).
+  the theory exp(-2 D_R t) (the paper's Fig. 4; studies/validate_bodies.py figure4).
 - ``swim_speed_against_eccentricity``: <e.U>/B1 of squirmers against e beside Eq. 29 (the
-  paper's Fig. 5; benchmarks/validate_bodies.py figure5).
+  paper's Fig. 5; studies/validate_bodies.py figure5).
 
 The sweep's figures (all but the last three, which draw single-body validation runs) take the
 aggregate dataset (analysis.aggregate) and/or the fixed-point table (analysis.fixed_points)

@@ -1,6 +1,6 @@
 """Where a method breaks: the dimensionless numbers of a regime and the threshold fits.
 
-The sweeps `benchmarks/stability_*.py` measure an error against a control parameter; these
+The sweeps `studies/stability_*.py` measure an error against a control parameter; these
 pure functions turn the measurements into a threshold (docs/records/stability.md). The
 formulas (sound speed, surface speed, transport coefficients) are analysis.theory's, shared
 with the engine's warnings (engine/regimes.py).

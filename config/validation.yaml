@@ -1,5 +1,5 @@
 # The single-body validations of docs/records/validation_bodies.md (the paper's Sec. V, Figs. 4-6).
-# Each run is `python benchmarks/validate_bodies.py ARGS`: python -m engine run of a scene file,
+# Each run is `python studies/validate_bodies.py ARGS`: python -m engine run of a scene file,
 # checkpointed where --chunk-steps says (an interrupted run continues from its checkpoint), its
 # trace saved as results/validation_bodies/NAME.npz + NAME.json (flow runs: NAME_flow.npz too),
 # NAME given by the arguments (validate_bodies.run_name). Each figure draws saved runs.

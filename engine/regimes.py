@@ -3,7 +3,7 @@
 Each check takes a validated Scene and returns messages that name the offending number;
 `engine.scene_loading` issues them (with `scene_warnings`, at the end of this file) as
 MPCWarning before any work starts. Thresholds come from
-measurements (docs/records/stability.md, benchmarks/stability_*.py), not from taste; each is covered
+measurements (docs/records/stability.md, studies/stability_*.py), not from taste; each is covered
 by a test just below and just above it (tests/test_regimes.py).
 
 The formulas the checks need (sound speed, surface and swimming speed, plain-SRD transport
@@ -21,12 +21,12 @@ import math
 from .rng import POISSON_MEAN_MAX
 
 # Surface Mach number max|u_sq|/c above which the measured swim speed of a neutral spherical
-# squirmer leaves its low-speed value by more than 5 % (benchmarks/stability_mach.py: +5 % at
+# squirmer leaves its low-speed value by more than 5 % (studies/stability_mach.py: +5 % at
 # Ma = 1.64 for R = 3 and 1.82 for R = 2, i.e. at Re = 2.4 and 1.8: Ma, not Re, sets it).
 MACH_MAX = 1.6
 # Schmidt number eta/(rho D) below which the fluid is gas-like: plain SRD's self-diffusion then
 # exceeds its molecular-chaos value by less than 5 %, i.e. the hydrodynamic (collective) part
-# of the particles' motion has gone (measured 5 % at Sc = 1.9; benchmarks/stability_timestep.py).
+# of the particles' motion has gone (measured 5 % at Sc = 1.9; studies/stability_timestep.py).
 SCHMIDT_MIN = 2.0
 # SRD+a has no closed forms for eta and D; its measured Sc over the plain-SRD formula value at
 # the same parameters is 0.25 at dt = 0.02 and 0.43 at dt = 0.2, where SRD+a crosses SCHMIDT_MIN
@@ -34,7 +34,7 @@ SCHMIDT_MIN = 2.0
 SRDA_SCHMIDT_FACTOR = 0.43
 # 1 − e below which analysis.theory's flow field (the comparison the engine's bodies are judged
 # by) carries a relative error > 1e-10 in double precision: measured ≈ 3.4e-17/(1 − e) against
-# mpmath, i.e. 1e-10 at 1 − e = 3.4e-7, bz/bx ≈ 1200 (benchmarks/stability_theory.py). Towards the
+# mpmath, i.e. 1e-10 at 1 − e = 3.4e-7, bz/bx ≈ 1200 (studies/stability_theory.py). Towards the
 # sphere (e → 0) and for the coefficients (U0, friction) it stays at rounding level.
 THEORY_ONE_MINUS_E_MIN = 3.4e-7
 # Side of a periodic box, in bz of its largest swimmer, below which the swimmer's lab-frame

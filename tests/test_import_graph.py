@@ -37,7 +37,7 @@ def _forbidden(path: Path, names: set[str]) -> set[str]:
 
 @pytest.mark.parametrize("path", sources("engine"), ids=lambda p: str(p.relative_to(REPO)))
 def test_the_engine_imports_neither_the_workflow_nor_the_analysis_beyond_its_formulas(path):
-    forbidden = _forbidden(path, {"workflow", "snakemake", "matplotlib", "benchmarks"})
+    forbidden = _forbidden(path, {"workflow", "snakemake", "matplotlib", "benchmarks", "studies"})
     analysis = {name for name in imported_modules(path.read_text(), "engine")
                 if name.split(".")[0] == "analysis" and not name.startswith("analysis.theory")}
     assert not forbidden | analysis, f"{path.relative_to(REPO)} imports {sorted(forbidden | analysis)}"
@@ -45,7 +45,7 @@ def test_the_engine_imports_neither_the_workflow_nor_the_analysis_beyond_its_for
 
 @pytest.mark.parametrize("path", sources("analysis"), ids=lambda p: str(p.relative_to(REPO)))
 def test_the_analysis_does_not_import_snakemake_or_the_workflow(path):
-    forbidden = _forbidden(path, {"workflow", "snakemake", "benchmarks"})
+    forbidden = _forbidden(path, {"workflow", "snakemake", "benchmarks", "studies"})
     assert not forbidden, f"{path.relative_to(REPO)} imports {sorted(forbidden)}"
 
 

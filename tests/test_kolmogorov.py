@@ -322,7 +322,7 @@ def test_smoke_kolmogorov(smoke_run, tmp_path):
 # Box 16 × 16 × 16 (40 960 particles), mode 1 (wavelength 16 cells), u ≈ 0.05, density 10, 130°,
 # dt 0.02, MBS thermostat, seed 11 (the benchmark's runs use seed 1). Lengths from the estimate
 # of the module docstring: SRD τ_k = 1.6, 0.6 % in 90 000 steps; SRD+a τ_k = 3.6, 0.8 % in
-# 110 000 steps. benchmarks/viscosity_kolmogorov.py has the longer runs and Ly = 32.
+# 110 000 steps. studies/viscosity_kolmogorov.py has the longer runs and Ly = 32.
 SLOW = {"srd": (0.031742, 90_000), "srd+a": (0.013879, 110_000)}
 POISEUILLE_SRD_A = 18.49  # ± 0.09, this engine's slit runs (docs/records/validation_fluid.md)
 INDEPENDENT_KOLMOGOROV = {"srd": 40.3, "srd+a": 17.59}  # docs/theory.md, reference values

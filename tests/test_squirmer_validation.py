@@ -482,7 +482,7 @@ def _simulation_of(scene):
 # ---------------------------------------------------------------------------
 # slow physics validations (minutes each on the loaded 2-core machine, one thread)
 #
-# Each runs the same scene and seed as a longer run of benchmarks/validate_bodies.py, for
+# Each runs the same scene and seed as a longer run of studies/validate_bodies.py, for
 # fewer steps; the engine is deterministic, so with an unchanged engine a test sees exactly
 # the first part of the quoted run. Engine changes that redraw random numbers give another
 # realisation: the tolerances are statistical (three standard errors) plus the paper's or

@@ -26,7 +26,7 @@ SWEEPS = {"stability_mach_sweep", "stability_timestep_sweep", "stability_thermos
 def repo_copy(tmp_path_factory):
     copy = tmp_path_factory.mktemp("stability") / "repo"
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".snakemake")
-    for name in ("workflow", "config", "analysis", "engine", "benchmarks", "tests"):
+    for name in ("workflow", "config", "analysis", "engine", "studies", "tests"):
         shutil.copytree(REPO / name, copy / name, ignore=ignore)
     shutil.copytree(REPO / "results" / "reference" / "stability", copy / "results" / "reference" / "stability")
     shutil.copy(REPO / "Snakefile", copy / "Snakefile")
@@ -83,7 +83,7 @@ def test_the_default_target_reads_the_reference_and_writes_the_ignored_folder(re
 
 def test_fresh_csvs_in_the_ignored_folder_replace_the_reference(tmp_path):
     copy = tmp_path / "repo"
-    for name in ("workflow", "benchmarks", "analysis", "engine"):
+    for name in ("workflow", "studies", "analysis", "engine"):
         shutil.copytree(REPO / name, copy / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     shutil.copytree(REPO / "results" / "reference" / "stability", copy / "results" / "reference" / "stability")
     (copy / "results" / "stability").mkdir()

@@ -1,4 +1,4 @@
-"""benchmarks/validate_bodies.py: its runs are engine runs of its scene files (an interrupted
+"""studies/validate_bodies.py: its runs are engine runs of its scene files (an interrupted
 one continues to the trace of the uninterrupted run), its reports and figures read them."""
 
 import importlib.util
@@ -9,7 +9,7 @@ import pytest
 
 from analysis import bodies_validation as bv
 
-SCRIPT = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "validate_bodies.py"
+SCRIPT = pathlib.Path(__file__).resolve().parents[1] / "studies" / "validate_bodies.py"
 
 
 @pytest.fixture
@@ -31,13 +31,13 @@ def _trace(directory):
 
 
 def _interrupted_once_checkpointed(monkeypatch):
-    """Make the next engine run (benchmarks.road.launch) stop by SIGINT once its first
+    """Make the next engine run (studies.road.launch) stop by SIGINT once its first
     checkpoint is written."""
     import signal
     import subprocess
     import time
 
-    from benchmarks import road
+    from studies import road
 
     def run_then_interrupt(command):
         checkpoint = pathlib.Path(command[command.index("--checkpoint") + 1])

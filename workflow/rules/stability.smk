@@ -55,7 +55,7 @@ rule stability:
 
 rule stability_theory:
     input:
-        script="benchmarks/stability_theory.py",
+        script="studies/stability_theory.py",
         theory=[f"analysis/theory/{module}.py" for module in ("squirmer", "gegenbauer", "spheroid", "friction")],
     output:
         csv=f"{STABILITY_DIR}/theory.csv",
@@ -67,7 +67,7 @@ rule stability_theory:
 
 rule stability_steric:
     input:
-        script="benchmarks/stability_steric.py",
+        script="studies/stability_steric.py",
         steric="engine/steric.py",
     output:
         csv=f"{STABILITY_DIR}/steric.csv",
@@ -101,7 +101,7 @@ for _name, _tables in STABILITY_SWEEPS.items():
         name:
             f"stability_{_name}_plot"
         input:
-            script=f"benchmarks/stability_{_name}.py",
+            script=f"studies/stability_{_name}.py",
             tables=[f"{stability_tables(_name)}/{table}" for table in _tables],
         output:
             report(f"{STABILITY_DIR}/{_name}.png", caption=f"../report/stability_{_name}.rst", category="Stability"),
@@ -118,7 +118,7 @@ for _name, _tables in STABILITY_SWEEPS.items():
             name:
                 f"stability_{_name}_sweep"
             input:
-                script=f"benchmarks/stability_{_name}.py",
+                script=f"studies/stability_{_name}.py",
             output:
                 [f"{STABILITY_DIR}/{table}" for table in _tables],
             threads: 1

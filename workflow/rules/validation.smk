@@ -5,7 +5,7 @@
 #   python -m snakemake --cores 2 validation --config validation_config=FILE   another list of runs and figures
 #   python -m snakemake --cores 1 validation_reference       copy the fresh figures into results/reference/validation/
 # Not part of `rule all`: the listed runs take about 17 core-hours. Each run is one
-# `python benchmarks/validate_bodies.py ARGS` (a scene file, python -m engine run, checkpoints where
+# `python studies/validate_bodies.py ARGS` (a scene file, python -m engine run, checkpoints where
 # --chunk-steps says: a failed or interrupted job leaves its checkpoint, which the rerun continues),
 # saved as results/validation_bodies/NAME.npz + NAME.json (+ NAME_flow.npz for a flow run), NAME
 # given by its arguments (validate_bodies.run_name); each figure draws saved runs into
@@ -17,7 +17,7 @@ import shlex
 import shutil
 import sys
 
-from benchmarks import validate_bodies as validate_bodies_script
+from studies import validate_bodies as validate_bodies_script
 
 VALIDATION_FILE = repo_path(config["validation_config"])
 if not VALIDATION_FILE.is_file():
@@ -34,7 +34,7 @@ for _args in VALIDATION["runs"]:
         _name = validate_bodies_script.run_name(validate_bodies_script.parse(shlex.split(_args)))
     except SystemExit as err:  # argparse's message is on stderr
         raise WorkflowError(f"Invalid validation config ({VALIDATION_FILE.name}): runs: {_args!r} is not a "
-                            "run of benchmarks/validate_bodies.py (its message is above)") from err
+                            "run of studies/validate_bodies.py (its message is above)") from err
     if _name in VALIDATION_RUNS:
         raise WorkflowError(f"Invalid validation config ({VALIDATION_FILE.name}): runs {VALIDATION_RUNS[_name]!r} "
                             f"and {_args!r} are the same run {_name}")
@@ -52,7 +52,7 @@ VALIDATION_FIGURES = [f"{VALIDATION_DIR}/{stem}.png" for stem in VALIDATION["fig
 VALIDATION_PYTHON = sys.executable
 # the script by its absolute path (a --directory elsewhere holds the results, not the code); the
 # runs do not take it as an input: an edit of its reports must not rerun hours of runs
-VALIDATION_SCRIPT = str(REPO / "benchmarks" / "validate_bodies.py")
+VALIDATION_SCRIPT = str(REPO / "studies" / "validate_bodies.py")
 
 
 def validation_run_files(name):

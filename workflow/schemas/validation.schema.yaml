@@ -1,7 +1,7 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: Single-body validations (config/validation.yaml)
 description: >
-  The runs of benchmarks/validate_bodies.py (each the arguments of one command, its name given by
+  The runs of studies/validate_bodies.py (each the arguments of one command, its name given by
   them) and the figures drawn from them (docs/records/validation_bodies.md).
 type: object
 additionalProperties: false

@@ -17,8 +17,8 @@ Configurations: side by side parallel, tip to tip, T-shape, nearly parallel (axe
 apart, side by side), a sphere pair (R = 3), and identical centres ± 1e-12 (no path: one
 separation each, along and across the axis, and exactly zero).
 
-    python benchmarks/stability_steric.py               # ~10 s; CSV + figure
-    python benchmarks/stability_steric.py --plot-only
+    python studies/stability_steric.py               # ~10 s; CSV + figure
+    python studies/stability_steric.py --plot-only
 
 Writes results/stability/steric.csv, steric_points.csv and steric.png.
 """

@@ -1,10 +1,10 @@
 """Extra Poiseuille runs behind docs/records/validation_fluid.md: the wall slip's dependence on the
 slit width and on the mean free path, and SRD+a's viscosity in a wider slit and with another seed.
 
-    python benchmarks/viscosity_extra.py [CASE ...] [--out DIR] [--threads N]
+    python studies/viscosity_extra.py [CASE ...] [--out DIR] [--threads N]
 
 Each case is a scene file DIR/CASE.scene.yaml (default results/viscosity) run by `python -m
-engine run` into DIR/CASE.nc (benchmarks.road.run_scene) and analysed with
+engine run` into DIR/CASE.nc (studies.road.run_scene) and analysed with
 analysis.viscosity.poiseuille_viscosity; one summary line per case.
 Without CASE names all run, cheapest first (about 4e9 particle-steps in all).
 """
@@ -18,7 +18,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 from analysis.theory import srd_viscosity  # noqa: E402
 from analysis.viscosity import poiseuille_viscosity  # noqa: E402
-from benchmarks.road import run_scene  # noqa: E402
+from studies.road import run_scene  # noqa: E402
 from engine.scene import scene_from_dict  # noqa: E402
 
 # name: (box, collision, density, angle, dt, force g, steps, sample_every, seed)

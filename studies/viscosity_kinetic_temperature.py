@@ -1,6 +1,6 @@
 """The particles' kinetic temperature against the thermostat's cell estimator (docs/records/validation_fluid.md).
 
-    python benchmarks/viscosity_kinetic_temperature.py [--snapshots 1000]
+    python studies/viscosity_kinetic_temperature.py [--snapshots 1000]
 
 For SRD and SRD+a, in a slit with and without the Poiseuille force and in a periodic box,
 10 × 10 × 10 cells at density 10, 130°, dt 0.02, MBS thermostat: after 3000 steps, every
@@ -23,7 +23,7 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.road import run_scene  # noqa: E402
+from studies.road import run_scene  # noqa: E402
 from engine.scene import scene_from_dict  # noqa: E402
 
 OUT = ROOT / "results" / "viscosity_kinetic_temperature"

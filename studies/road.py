@@ -1,7 +1,7 @@
 """A study script's run, made as every run of the project is: a scene file, `python -m engine
 run`, a run file (and its cost record) read back.
 
-    from benchmarks.road import run_scene
+    from studies.road import run_scene
     run, cost = run_scene(scene, directory, "name", threads=1)
 
 The script keeps no run loop of its own: checkpoints, signals, progress and the file format

@@ -1,6 +1,6 @@
 """Mean-field model of the slit wall's slip in collision-dominated SRD (no engine involved).
 
-    python benchmarks/viscosity_wall_slip_model.py [Ly ...]
+    python studies/viscosity_wall_slip_model.py [Ly ...]
 
 In the limit of a short mean free path (λ = h sqrt(kT/m) ≪ a) and many particles per cell,
 SRD moves momentum only by its collisions: per step the mean velocity of a particle at y

@@ -22,9 +22,9 @@ energy exchange with little noise. Each scene is a scene file run by `python -m 
 (results/stability/thermostat_runs/NAME.scene.yaml -> NAME.nc). The drift rate is the slope of a straight line through the
 kinetic temperature after the first DISCARD time units, its error from 8 block slopes.
 
-    python benchmarks/stability_thermostat.py                # ~2.5 min (one thread, shared machine)
-    python benchmarks/stability_thermostat.py --plot-only
-    python benchmarks/stability_thermostat.py --plot-only --data results/reference/stability   # from the stored CSVs
+    python studies/stability_thermostat.py                # ~2.5 min (one thread, shared machine)
+    python studies/stability_thermostat.py --plot-only
+    python studies/stability_thermostat.py --plot-only --data results/reference/stability   # from the stored CSVs
 
 Writes results/stability/thermostat.csv (rates), thermostat_traces.csv and thermostat.png.
 """
@@ -74,9 +74,9 @@ def scenes(steps):
 
 def trace(name, scene_dict):
     """(times, cell kT, kinetic kT) every SAMPLE_EVERY steps of one run, and its wall seconds:
-    the scene run by `python -m engine run` (benchmarks.road.run_scene), its samples read from
+    the scene run by `python -m engine run` (studies.road.run_scene), its samples read from
     the run file (the t = 0 state left out: no collision has measured the cell kT there)."""
-    from benchmarks.road import run_scene
+    from studies.road import run_scene
     from engine.scene import scene_from_dict
 
     with warnings.catch_warnings():

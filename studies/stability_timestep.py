@@ -10,9 +10,9 @@ density 10, α = 130°, with the thermostat, started with a shear wave v_x = A s
   compared with the molecular-chaos formula (analysis.theory.srd_self_diffusion);
 * the Schmidt number Sc = η/(ρ D) from the two measured values.
 
-    python benchmarks/stability_timestep.py                # run, write CSV + figure
-    python benchmarks/stability_timestep.py --plot-only
-    python benchmarks/stability_timestep.py --plot-only --data results/reference/stability   # from the stored CSV
+    python studies/stability_timestep.py                # run, write CSV + figure
+    python studies/stability_timestep.py --plot-only
+    python studies/stability_timestep.py --plot-only --data results/reference/stability   # from the stored CSV
 
 Writes results/stability/timestep.csv and timestep.png. One thread (the machine is shared).
 Each run is a scene file run by `python -m engine run` (results/stability/timestep_runs/): the
@@ -62,7 +62,7 @@ def scene(collision, dt, seed, steps):
 def measure(collision, dt, seed, steps):
     """(η, its error, D, its error, steps) of one run: shear-wave decay and transverse MSD,
     from the run file of `python -m engine run` (results/stability/timestep_runs/)."""
-    from benchmarks.road import run_scene
+    from studies.road import run_scene
 
     k = 2.0 * math.pi / L
     # run at least until the wave has decayed to the noise floor, and long enough for the MSD

@@ -1,7 +1,7 @@
 """Viscosity of the MPC fluid from Kolmogorov flow (periodic box, no walls), SRD and SRD+a.
 
-    python benchmarks/viscosity_kolmogorov.py [CASE ...] [--threads 1] [--out DIR] [--seed 1]
-    python benchmarks/viscosity_kolmogorov.py --list
+    python studies/viscosity_kolmogorov.py [CASE ...] [--threads 1] [--out DIR] [--seed 1]
+    python studies/viscosity_kolmogorov.py --list
 
 Every case is the paper's fluid (density 10, α = 130°, h = 0.02, MBS thermostat, kT = 1) in a
 box 16 × Ly × 16 with the force f_x = A sin(2π y/Ly) (mode 1) and A chosen for a velocity
@@ -11,7 +11,7 @@ wavenumber dependence of η. Each case prints η ± its block-averaging error an
 for SRD; for SRD+a the independent Kolmogorov 17.59 ± 0.09, the paper's 17.8 and this engine's
 Poiseuille value 18.49 ± 0.09 (docs/records/validation_fluid.md). Each run is a scene file
 DIR/NAME_THERMOSTAT.scene.yaml run by `python -m engine run` into NAME_THERMOSTAT.nc
-(benchmarks.road.run_scene; DIR from --out, default results/viscosity; re-analyse with
+(studies.road.run_scene; DIR from --out, default results/viscosity; re-analyse with
 ``kolmogorov_viscosity(engine.io.read_run(path))``).
 
 Run lengths: the noise of u is the thermal fluctuation of the forced mode, variance 2kT/(ρV)
@@ -62,7 +62,7 @@ def scene_of(name, seed, thermostat="mbs", steps=None):
 def measure(name, seed, out, threads, thermostat="mbs", steps=None):
     from analysis.theory import srd_viscosity
     from analysis.viscosity import kolmogorov_viscosity
-    from benchmarks.road import run_scene
+    from studies.road import run_scene
 
     scene = scene_of(name, seed, thermostat, steps)
     run, cost = run_scene(scene, out, f"{name}_{thermostat}", threads)

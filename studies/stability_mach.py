@@ -7,9 +7,9 @@ box; what matters here is how it drifts as Ma = B1/c grows (c = sqrt(5kT/3)), so
 threshold is taken relative to the fit's own B1 → 0 limit (analysis.stability). Two radii
 tell the Mach number (the same at equal B1) from the Reynolds number (∝ B1 R).
 
-    python benchmarks/stability_mach.py                # run the sweep, write CSV + figure
-    python benchmarks/stability_mach.py --plot-only    # redo the fit and figure from the CSV
-    python benchmarks/stability_mach.py --plot-only --data results/reference/stability   # from the stored CSV
+    python studies/stability_mach.py                # run the sweep, write CSV + figure
+    python studies/stability_mach.py --plot-only    # redo the fit and figure from the CSV
+    python studies/stability_mach.py --plot-only --data results/reference/stability   # from the stored CSV
 
 Writes results/stability/mach.csv and mach.png. One thread (the machine is shared). Each run is
 a scene file run by `python -m engine run` (results/stability/mach_runs/NAME.scene.yaml ->
@@ -57,7 +57,7 @@ def measure(radius, B1, steps, seed, discard):
     kinetic_temperature, every step) includes the squirmer's own flow (a fraction of a percent
     at the largest B1): it shows whether the thermostat keeps up.
     """
-    from benchmarks.road import run_scene
+    from studies.road import run_scene
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the fast end warns (Re, Ma, bx = 2): that is what we measure

@@ -18,8 +18,8 @@ near the needle); the reference uses the exact float shape, so e is the float sh
 eccentricity. The smallest e > 0 a double resolves is that of bx = nextafter(1, 0), e ≈ 1.5e-8:
 the targets below it use that shape.
 
-    python benchmarks/stability_theory.py              # sweep, CSV + figure (~1 min)
-    python benchmarks/stability_theory.py --plot-only
+    python studies/stability_theory.py              # sweep, CSV + figure (~1 min)
+    python studies/stability_theory.py --plot-only
 
 Writes results/stability/theory.csv and theory.png.
 """

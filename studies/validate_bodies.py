@@ -1,18 +1,18 @@
 """Long validations of the engine's spheroids against theory; prints the numbers of
 docs/records/validation_bodies.md and keeps the raw samples in results/validation_bodies/.
 
-    python benchmarks/validate_bodies.py equipartition --bx 2 --box 24 --steps 20000
-    python benchmarks/validate_bodies.py orientation --bz 2 --bx 1 --box 12 --steps 100000
-    python benchmarks/validate_bodies.py orientation --bz 6 --bx 3 --box 26 --steps 1000000 \
+    python studies/validate_bodies.py equipartition --bx 2 --box 24 --steps 20000
+    python studies/validate_bodies.py orientation --bz 2 --bx 1 --box 12 --steps 100000
+    python studies/validate_bodies.py orientation --bz 6 --bx 3 --box 26 --steps 1000000 \
         --sample-every 10 --chunk-steps 20000                 # checkpointed: rerun to continue
-    python benchmarks/validate_bodies.py swim --bz 6 --bx 3 --B1 0.05 --beta 0 --box 26 --steps 10000
-    python benchmarks/validate_bodies.py flow --bz 6 --bx 3 --B1 0.05 --beta 0 --box 30 --steps 10000
-    python benchmarks/validate_bodies.py report NAME [NAME ...] # re-analyse saved runs
-    python benchmarks/validate_bodies.py report --combine NAME NAME  # runs of one body pooled over seeds
-    python benchmarks/validate_bodies.py figure4 NAME [NAME ...] --fit-lags 100 --max-lag-time 2000
+    python studies/validate_bodies.py swim --bz 6 --bx 3 --B1 0.05 --beta 0 --box 26 --steps 10000
+    python studies/validate_bodies.py flow --bz 6 --bx 3 --B1 0.05 --beta 0 --box 30 --steps 10000
+    python studies/validate_bodies.py report NAME [NAME ...] # re-analyse saved runs
+    python studies/validate_bodies.py report --combine NAME NAME  # runs of one body pooled over seeds
+    python studies/validate_bodies.py figure4 NAME [NAME ...] --fit-lags 100 --max-lag-time 2000
                                                               # <e(t).e(0)> of saved runs (Fig. 4)
-    python benchmarks/validate_bodies.py figure5 NAME [NAME ...]   # <e.U>/B1 against e of swim runs (Fig. 5)
-    python benchmarks/validate_bodies.py figure6 NAME [NAME ...] --bin 1   # flow field of runs (Fig. 6)
+    python studies/validate_bodies.py figure5 NAME [NAME ...]   # <e.U>/B1 against e of swim runs (Fig. 5)
+    python studies/validate_bodies.py figure6 NAME [NAME ...] --bin 1   # flow field of runs (Fig. 6)
 
 Each run is `python -m engine run` of a scene file written beside its results
 (results/validation_bodies/TAG.scene.yaml -> TAG.nc, TAG.cost.json; the body recorded every
@@ -41,7 +41,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 from analysis import bodies_validation as bv  # noqa: E402
 from analysis.theory import srd_viscosity, swim_speed  # noqa: E402
-from benchmarks.road import run_scene  # noqa: E402
+from studies.road import run_scene  # noqa: E402
 from engine import provenance  # noqa: E402
 
 OUT = pathlib.Path(__file__).resolve().parents[1] / "results" / "validation_bodies"  # --out-dir
@@ -75,7 +75,7 @@ def body_orientation(B1):
 
 
 def run(args, tag, B1=0.0, beta=0.0, checkpoint_every=0, flow_extent=None):
-    """The run through the engine's command line (`benchmarks.road.run_scene`: OUT/TAG.scene.yaml
+    """The run through the engine's command line (`studies.road.run_scene`: OUT/TAG.scene.yaml
     -> TAG.nc, TAG.cost.json; checkpoints every `checkpoint_every` steps, continued by the same
     command), and the body's trace read from the run file. Returns the trace, the engine's
     wall seconds of the (last attempt's) steps and the flow field (with `flow_extent`, else None)."""
