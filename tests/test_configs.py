@@ -13,9 +13,11 @@ from analysis import sweep
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
-# speed_accuracy*.yaml (grids files, the config key speed_accuracy_config) have their own schema
-# (workflow/schemas/speed_accuracy.schema.yaml)
-SWEEP_CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml") if not p.name.startswith("speed_accuracy"))
+# speed_accuracy*.yaml (grids files, the config key speed_accuracy_config) and validation.yaml (the
+# config key validation_config) have their own schemas (workflow/schemas/speed_accuracy.schema.yaml,
+# validation.schema.yaml)
+SWEEP_CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml")
+                       if not p.name.startswith("speed_accuracy") and p.name != "validation.yaml")
 
 
 def test_the_sweep_configs_are_found():
@@ -34,10 +36,11 @@ def test_sweep_config_validates_and_every_grid_point_is_an_engine_scene(name):
 
 
 @pytest.mark.parametrize("name", SWEEP_CONFIGS)
-def test_the_keys_of_the_speed_accuracy_and_stability_targets_default_when_left_out(name):
+def test_the_keys_of_the_speed_accuracy_stability_and_validation_targets_default_when_left_out(name):
     config = yaml.safe_load((REPO / "config" / name).read_text())
-    for key in ("speed_accuracy_config", "stability_full"):
+    for key in ("speed_accuracy_config", "stability_full", "validation_config"):
         config.pop(key, None)
     validate(config, str(SCHEMA))
     assert config["speed_accuracy_config"] == "config/speed_accuracy.yaml" and config["stability_full"] is False
-    assert (REPO / config["speed_accuracy_config"]).is_file()
+    assert config["validation_config"] == "config/validation.yaml"
+    assert (REPO / config["speed_accuracy_config"]).is_file() and (REPO / config["validation_config"]).is_file()
