@@ -17,7 +17,6 @@ NAME.nc: the body every step, the fluid's kinetic temperature with it).
 """
 
 import argparse
-import csv
 import math
 import pathlib
 import sys
@@ -31,6 +30,7 @@ sys.path.insert(0, str(ROOT))
 from analysis import stability  # noqa: E402
 from analysis.bodies_validation import PAPER_VISCOSITY, block_mean, trace_of_run  # noqa: E402
 from analysis.theory import reynolds_number, swim_speed  # noqa: E402
+from studies import tables  # noqa: E402
 
 OUT = ROOT / "results" / "stability"
 DATA = OUT  # where the CSV is read from (main: --data)
@@ -90,19 +90,13 @@ def sweep(args):
             rows.append(row)
             print("  ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()),
                   flush=True)
-    OUT.mkdir(parents=True, exist_ok=True)
     if args.append and (OUT / "mach.csv").exists():
         rows = read_rows() + rows
-    with open(OUT / "mach.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    tables.write_rows(OUT / "mach.csv", rows)
 
 
 def read_rows():
-    with open(DATA / "mach.csv") as f:
-        rows = [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
-    return sorted(rows, key=lambda r: (-r["radius"], r["B1"]))
+    return sorted(tables.read_rows(DATA / "mach.csv"), key=lambda r: (-r["radius"], r["B1"]))
 
 
 def analyse_and_plot():
@@ -151,13 +145,10 @@ def main():
     p.add_argument("--discard", type=float, default=10.0, help="start-up time dropped (MPC units)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--append", action="store_true", help="add the rows to an existing mach.csv")
-    p.add_argument("--plot-only", action="store_true")
-    p.add_argument("--data", type=pathlib.Path, default=OUT,
-                   help="with --plot-only: the folder the CSVs are read from (default: results/stability, "
-                        "where the sweep writes them; the stored ones: results/reference/stability)")
+    tables.add_plot_only(p, OUT)
     args = p.parse_args()
     global DATA
-    DATA = args.data if args.plot_only else OUT  # the figure always goes to OUT
+    DATA = tables.data_folder(args, OUT)
     OUT.mkdir(parents=True, exist_ok=True)
     if not args.plot_only:
         sweep(args)

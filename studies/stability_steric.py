@@ -24,7 +24,6 @@ Writes results/stability/steric.csv, steric_points.csv and steric.png.
 """
 
 import argparse
-import csv
 import math
 import pathlib
 import sys
@@ -35,6 +34,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from engine import steric  # noqa: E402
+from studies import tables  # noqa: E402
 
 OUT = ROOT / "results" / "stability"
 BZ, BX, DV = 6.0, 3.0, 0.05
@@ -132,13 +132,8 @@ def sweep():
             row["contact_function_helper"] = steric.contact_function(np.zeros(3), Z, BZ + DV, BX + DV, offset, e2,
                                                                      BZ + DV, BX + DV)
         points.append(row)
-    OUT.mkdir(parents=True, exist_ok=True)
-    for path, table in ((OUT / "steric.csv", rows), (OUT / "steric_points.csv", points)):
-        keys = list(dict.fromkeys(k for r in table for k in r))
-        with open(path, "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=keys)
-            writer.writeheader()
-            writer.writerows(table)
+    tables.write_rows(OUT / "steric.csv", rows)
+    tables.write_rows(OUT / "steric_points.csv", points)
     return rows, points
 
 
@@ -162,9 +157,7 @@ def scene_accepts(gap):
 
 
 def read(path):
-    with open(path) as f:
-        return [{k: (v if k == "config" else (v == "True" if k == "refused" else float(v) if v else math.nan))
-                 for k, v in r.items()} for r in csv.DictReader(f)]
+    return tables.read_rows(path, text=("config",), flags=("refused",))
 
 
 def summarise(rows, points):

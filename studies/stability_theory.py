@@ -25,7 +25,6 @@ Writes results/stability/theory.csv and theory.png.
 """
 
 import argparse
-import csv
 import math
 import pathlib
 import sys
@@ -49,6 +48,7 @@ from analysis.theory import (  # noqa: E402
 )
 from test_theory_coefficients import closed_forms  # noqa: E402
 from test_theory_mpmath import _precision, grid_points, reference_with_gradients  # noqa: E402
+from studies import tables  # noqa: E402
 
 OUT = ROOT / "results" / "stability"
 LEVEL = 1e-10  # relative error taken as "degraded"
@@ -139,16 +139,11 @@ def sweep(per_decade):
         print(f"e = {e:.3e} (1-e = {row['one_minus_e']:.3e}): worst coefficient error {worst:.2e}, "
               f"field err/max(1,cond) {row['field_scaled']:.2e}, cond<=10 {row['field_well_conditioned']:.2e}",
               flush=True)
-    OUT.mkdir(parents=True, exist_ok=True)
-    with open(OUT / "theory.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    tables.write_rows(OUT / "theory.csv", rows)
 
 
 def read_rows():
-    with open(OUT / "theory.csv") as f:
-        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+    return tables.read_rows(OUT / "theory.csv")
 
 
 def crossings(rows, key):

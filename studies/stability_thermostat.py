@@ -30,7 +30,6 @@ Writes results/stability/thermostat.csv (rates), thermostat_traces.csv and therm
 """
 
 import argparse
-import csv
 import math
 import pathlib
 import re
@@ -41,6 +40,8 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+from studies import tables  # noqa: E402
 
 OUT = ROOT / "results" / "stability"
 DATA = OUT  # where the CSVs are read from (main: --data)
@@ -127,17 +128,12 @@ def sweep(steps):
         print(f"{name:34s} dkT/dt = {rate:+.2e} ± {error:.1e} per time unit; random walk D_T = {diffusivity:.2e} "
               f"(rms {math.sqrt(100 * diffusivity):.3f} per 100 time units); kT {kT[0]:.5f} -> {kT[-1]:.5f}; {wall:.0f} s",
               flush=True)
-    OUT.mkdir(parents=True, exist_ok=True)
-    for path, table in ((OUT / "thermostat.csv", rates), (OUT / "thermostat_traces.csv", traces)):
-        with open(path, "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=list(table[0]))
-            writer.writeheader()
-            writer.writerows(table)
+    tables.write_rows(OUT / "thermostat.csv", rates)
+    tables.write_rows(OUT / "thermostat_traces.csv", traces)
 
 
 def read(path):
-    with open(path) as f:
-        return [{k: (v if k == "scene" else float(v)) for k, v in r.items()} for r in csv.DictReader(f)]
+    return tables.read_rows(path, text=("scene",))
 
 
 def plot():
@@ -169,13 +165,10 @@ def plot():
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=1000, help="steps per scene (time = 0.02 * steps)")
-    p.add_argument("--plot-only", action="store_true")
-    p.add_argument("--data", type=pathlib.Path, default=OUT,
-                   help="with --plot-only: the folder the CSVs are read from (default: results/stability, "
-                        "where the sweep writes them; the stored ones: results/reference/stability)")
+    tables.add_plot_only(p, OUT)
     args = p.parse_args()
     global DATA
-    DATA = args.data if args.plot_only else OUT  # the figure always goes to OUT
+    DATA = tables.data_folder(args, OUT)
     OUT.mkdir(parents=True, exist_ok=True)
     if not args.plot_only:
         sweep(args.steps)

@@ -21,7 +21,6 @@ shear wave is the scene's fluid.shear_wave, its amplitude and the mean-square di
 """
 
 import argparse
-import csv
 import math
 import pathlib
 import sys
@@ -34,6 +33,7 @@ sys.path.insert(0, str(ROOT))
 
 from analysis import stability  # noqa: E402
 from analysis.theory import srd_self_diffusion, srd_viscosity  # noqa: E402
+from studies import tables  # noqa: E402
 
 OUT = ROOT / "results" / "stability"
 DATA = OUT  # where the CSV is read from (main: --data)
@@ -108,16 +108,11 @@ def sweep(args):
                 rows.append(row)
                 print("  ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()),
                       flush=True)
-    OUT.mkdir(parents=True, exist_ok=True)
-    with open(OUT / "timestep.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    tables.write_rows(OUT / "timestep.csv", rows)
 
 
 def read_rows():
-    with open(DATA / "timestep.csv") as f:
-        return [{k: (v if k == "collision" else float(v)) for k, v in row.items()} for row in csv.DictReader(f)]
+    return tables.read_rows(DATA / "timestep.csv", text=("collision",))
 
 
 def seed_means(rows, key):
@@ -177,13 +172,10 @@ def main():
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--steps", type=int, default=300, help="minimum steps per run")
     p.add_argument("--sc-threshold", type=float, default=5.0, help="drawn on the figure (engine/regimes.py)")
-    p.add_argument("--plot-only", action="store_true")
-    p.add_argument("--data", type=pathlib.Path, default=OUT,
-                   help="with --plot-only: the folder the CSVs are read from (default: results/stability, "
-                        "where the sweep writes them; the stored ones: results/reference/stability)")
+    tables.add_plot_only(p, OUT)
     args = p.parse_args()
     global DATA
-    DATA = args.data if args.plot_only else OUT  # the figure always goes to OUT
+    DATA = tables.data_folder(args, OUT)
     OUT.mkdir(parents=True, exist_ok=True)
     if not args.plot_only:
         sweep(args)
