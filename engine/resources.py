@@ -32,7 +32,7 @@ def particles_upper_bound(scene):
 def memory_bytes(scene):
     """Memory the run holds at most, in bytes."""
     cells = (scene.box[0] + 1) * (scene.box[1] + 1) * (scene.box[2] + 1)
-    per_particle = BYTES_PER_PARTICLE + TRACKING_BYTES_PER_PARTICLE * scene.run.records_displacement
+    per_particle = BYTES_PER_PARTICLE + TRACKING_BYTES_PER_PARTICLE * scene.run.records("displacement")
     return particles_upper_bound(scene) * per_particle + cells * BYTES_PER_CELL
 
 
@@ -40,9 +40,10 @@ def _bytes_per_sample(scene):
     time = 8
     fluid = 8 * (1 + 3 + 4 * scene.box[1])  # temperature, momentum, velocity profile
     bodies = 8 * 16 * len(scene.bodies)  # position, orientation, velocity, angular velocity, quaternion
-    scalars = 8 * (scene.run.records_kinetic_temperature + scene.run.records_shear_wave)
-    displacement = 8 * 3 * scene.run.records_displacement
-    return time + fluid * scene.run.records_fluid + bodies * scene.run.records_bodies + scalars + displacement
+    run = scene.run
+    scalars = 8 * (run.records("kinetic_temperature") + run.records("shear_wave"))
+    displacement = 8 * 3 * run.records("displacement")
+    return time + fluid * run.records("fluid") + bodies * run.records("bodies") + scalars + displacement
 
 
 def output_bytes(scene):

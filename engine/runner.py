@@ -30,7 +30,7 @@ class Runner:
         self.scene = scene
         self.threads = threads
         # following particles needs their numbers carried along the cell sorts
-        self.sim = Simulation(scene, track_particles=scene.run.records_displacement)
+        self.sim = Simulation(scene, track_particles=scene.run.records("displacement"))
         self.samples = {name: [] for name in io.recorded_samples(scene)}
         groups = io.recorded_groups(scene)  # what a sample records
         self.records_fluid, self.records_bodies = "fluid" in groups, "bodies" in groups

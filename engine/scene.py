@@ -161,25 +161,11 @@ class Run:
     record: tuple[str, ...] = RECORD_ALL  # sample groups of RECORD_GROUPS
     flow_field: FlowField | None = None  # the body-frame flow field; None: not recorded
 
-    @property
-    def records_fluid(self) -> bool:
-        return "fluid" in self.record
-
-    @property
-    def records_bodies(self) -> bool:
-        return "bodies" in self.record
-
-    @property
-    def records_kinetic_temperature(self) -> bool:
-        return "kinetic_temperature" in self.record
-
-    @property
-    def records_shear_wave(self) -> bool:
-        return "shear_wave" in self.record
-
-    @property
-    def records_displacement(self) -> bool:
-        return "displacement" in self.record
+    def records(self, group: str) -> bool:
+        """Whether a sample records `group` (one of RECORD_GROUPS)."""
+        if group not in RECORD_GROUPS:
+            raise ValueError(f"record group {group!r}: must be one of {RECORD_GROUPS}")
+        return group in self.record
 
 
 @dataclass(frozen=True)

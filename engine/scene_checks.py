@@ -76,7 +76,7 @@ def semantic_problems(scene: Scene) -> list[str]:
             f"fluid.shear_wave = {_show(dataclasses.asdict(shear_wave))} with walls: {scene.walls}: "
             "a shear wave needs a periodic y direction (walls: none)"
         )
-    if scene.run.records_shear_wave and shear_wave is None:
+    if scene.run.records("shear_wave") and shear_wave is None:
         problems.append(f"run.record = {_show(list(scene.run.record))}: 'shear_wave' records the amplitude of "
                         "the scene's fluid.shear_wave, which it has not (add fluid.shear_wave)")
     force = scene.fluid.force

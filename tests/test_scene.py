@@ -207,7 +207,7 @@ def test_run_record_is_kept_in_canonical_order_and_written_only_when_not_the_def
     assert bodies_only.to_dict()["run"]["record"] == ["bodies"] and "record" not in a.to_dict()["run"]
     assert quiet(yaml.safe_load(bodies_only.to_yaml())) == bodies_only
     kinetic = quiet(with_changes(PAPER_PAIR, **{"run.record": ["kinetic_temperature", "bodies"]}))
-    assert kinetic.run.record == ("bodies", "kinetic_temperature") and kinetic.run.records_kinetic_temperature
+    assert kinetic.run.record == ("bodies", "kinetic_temperature") and kinetic.run.records("kinetic_temperature")
     # a fluid alone may record its kinetic temperature without the fluid group
     fluid_only = {"box": [10, 10, 10], "run": {"steps": 10, "sample_every": 10, "record": ["kinetic_temperature"]}}
     assert quiet(fluid_only).run.record == ("kinetic_temperature",)

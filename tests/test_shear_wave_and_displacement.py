@@ -98,3 +98,13 @@ def test_the_shear_wave_round_trips_and_is_written_only_when_present():
     assert scene_from_dict(scene.to_dict()) == scene
     plain = _scene(record=("fluid",), shear_wave=False)
     assert "shear_wave" not in plain.to_dict()["fluid"]
+
+
+def test_following_the_particles_is_counted_in_the_memory_the_run_asks_for():
+    from engine import resources
+
+    following, plain = _scene(), _scene(record=("shear_wave",))
+    extra = resources.memory_bytes(following) - resources.memory_bytes(plain)
+    assert extra == resources.TRACKING_BYTES_PER_PARTICLE * resources.particles_upper_bound(plain)
+    # a sample of the displacement is three numbers more in the file
+    assert resources.output_bytes(following) - resources.output_bytes(plain) == 30 * 8 * 3
