@@ -6,6 +6,7 @@
 #   snakemake --configfile config/paper.yaml     the paper's study
 #   snakemake speed_accuracy / stability         cost against error, where methods break
 #   snakemake validation                         the single-body validations (Figs. 4-6; hours)
+#   snakemake fluid_validation                   the fluid's viscosity, slip and temperature (an hour)
 # See docs/pipeline.md.
 
 # The default sweep. A --configfile replaces it instead of being merged into it: a merge would add
@@ -25,6 +26,7 @@ include: "workflow/rules/report.smk"
 include: "workflow/rules/speed_accuracy.smk"
 include: "workflow/rules/stability.smk"
 include: "workflow/rules/validation.smk"
+include: "workflow/rules/fluid_validation.smk"
 
 
 rule all:

@@ -31,7 +31,7 @@ def run_scene(scene, directory, name, threads=1, checkpoint_every=0):
     """
     from engine import io
 
-    directory = pathlib.Path(directory)
+    directory = pathlib.Path(directory).resolve()  # absolute: the engine runs from the repository
     directory.mkdir(parents=True, exist_ok=True)
     paths = {suffix: directory / f"{name}.{suffix}" for suffix in ("scene.yaml", "nc", "cost.json", "ckpt.npz")}
     paths["scene.yaml"].write_text(scene.to_yaml())

@@ -8,8 +8,8 @@ second step, (i) the kinetic temperature of the particles (run.record: kinetic_t
 Σ|v − u|² / 3(N − n_bins) with u the mean velocity of the particle's y layer in a slit and
 the mean velocity in the periodic box) and (ii) the engine's cell estimator `temperature`
 (relative velocities in the collision cells after the thermostat, ghosts included). Each
-setup is a scene file run by `python -m engine run`
-(results/viscosity_kinetic_temperature/NAME.scene.yaml -> NAME.nc). Prints means ± standard
+setup is a scene file run by `python -m engine run` (--out, default
+results/viscosity_kinetic_temperature/: NAME.scene.yaml -> NAME.nc). Prints means ± standard
 errors (successive snapshots are nearly independent: the thermostat redraws every cell's
 energy).
 """
@@ -36,6 +36,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--snapshots", type=int, default=1000)
     parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--out", type=pathlib.Path, default=OUT, help="the folder of the scene and run files "
+                        "(default: results/viscosity_kinetic_temperature/)")
     args = parser.parse_args()
     for collision, walls, force in SETUPS:
         scene = scene_from_dict({
@@ -46,7 +48,7 @@ def main():
                     "record": ["fluid", "kinetic_temperature"]},
         })
         name = f"{collision.replace('+', '')}_{walls}_force{force:g}_n{args.snapshots}"
-        run, _ = run_scene(scene, OUT, name, threads=args.threads)
+        run, _ = run_scene(scene, args.out, name, threads=args.threads)
         after = run["time"].values > EQUILIBRATION_STEPS * scene.fluid.dt
         kinetic, cell = run["kinetic_temperature"].values[after], run["temperature"].values[after]
         root_n = np.sqrt(kinetic.size)

@@ -61,3 +61,19 @@ def test_two_tiny_swimmers_run_and_draw_fig_5(tmp_path):
         assert {f"{name}.{suffix}" for suffix in ("npz", "json", "nc", "scene.yaml", "log")} <= {p.name for p in out.iterdir()}
     log = (out / "tiny_figure_5.figure.log").read_text()
     assert "bz=2 bx=1 B1=0.5 beta=0: 2 run(s), <e.U>/U0 =" in log
+
+
+def test_the_fluid_validation_target_runs_each_study_script_once_per_case(tmp_path):
+    from studies import viscosity_extra, viscosity_kolmogorov
+
+    code, output = snakemake(tmp_path, "-n", "fluid_validation")
+    assert code == 0, output[-4000:]
+    jobs = job_counts(output)
+    assert jobs["fluid_kolmogorov"] == len(viscosity_kolmogorov.CASES)
+    assert jobs["fluid_poiseuille"] == len(viscosity_extra.CASES)
+    assert jobs["fluid_kinetic_temperature"] == jobs["fluid_wall_slip_model"] == 1
+    # the model needs no engine: run it, in a working directory outside the repository
+    code, output = snakemake(tmp_path, "--cores", "1", "results/viscosity/wall_slip_model.txt")
+    assert code == 0, output[-4000:]
+    lines = (tmp_path / "results" / "viscosity" / "wall_slip_model.txt").read_text().splitlines()
+    assert len(lines) == 6 and "Ly =  10: wall velocity / v_max = +8.97 %, slip length = +0.246 a" in lines[1]
