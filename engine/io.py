@@ -339,7 +339,8 @@ def _flow_field_variables(scene: Scene, blocks) -> tuple[dict[str, xr.Variable],
     follows = (f"body {flow.body}, a snapshot every {flow.every} steps from time {flow.after:g}, "
                f"summed over the {flow.block_samples} snapshots of a block")
     data = {
-        "flow_count": xr.Variable(dims, blocks[:, 0], _cf_attrs(DIMENSIONLESS, f"fluid particles found in the bin; {follows}")),
+        "flow_count": xr.Variable(dims, blocks[:, 0], _cf_attrs(
+            DIMENSIONLESS, f"fluid particles found in the bin; {follows}")),
         "flow_v_rho_sum": xr.Variable(dims, blocks[:, 1], _cf_attrs(
             VELOCITY, f"sum of the particles' velocity component away from the body axis; {follows}")),
         "flow_v_z_sum": xr.Variable(dims, blocks[:, 2], _cf_attrs(
