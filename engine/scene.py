@@ -14,6 +14,16 @@ layout of a scene is `io.scene_attrs`.
 
 Every error is a ``SceneError`` (a ``ValueError``) whose message names the key path and the
 offending value; every warning is an ``MPCWarning`` that says why and names the number.
+
+>>> from engine.scene import scene_from_dict
+>>> scene = scene_from_dict({"box": [10, 10, 10], "run": {"steps": 100}})  # the paper's fluid by default
+>>> scene.walls, scene.fluid.collision, scene.fluid.density, scene.run.sample_every
+('none', 'srd+a', 10.0, 100)
+>>> scene_from_dict({"box": [10, 10, 10], "run": {"steps": 100, "sampel_every": 10}})
+Traceback (most recent call last):
+    ...
+engine.scene.SceneError: unknown key 'run.sampel_every' (did you mean 'run.sample_every'?)
+
 The defaults live in the schema only, so the schema, the docs and the code cannot disagree.
 
 Units: MPC units, cell size a = 1, particle mass m = 1, time unit sqrt(m a^2 / kT).

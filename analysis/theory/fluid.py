@@ -34,7 +34,11 @@ def _srd_parameters(density, angle, dt, kT, mass, cell):
 
 
 def srd_viscosity(density, angle, dt, kT=1.0, mass=1.0, cell=1.0):
-    """Shear viscosity η of plain SRD; density = particles per unit volume, angle in degrees."""
+    """Shear viscosity η of plain SRD; density = particles per unit volume, angle in degrees.
+
+    >>> round(float(srd_viscosity(10, 130, 0.02)), 2)  # the paper's fluid without the angular correction
+    41.17
+    """
     density, alpha, dt, kT, mass, cell, per_cell, f = _srd_parameters(density, angle, dt, kT, mass, cell)
     kinetic = 0.5 * density * kT * dt * (5.0 * per_cell / (f * (2.0 - np.cos(alpha) - np.cos(2.0 * alpha))) - 1.0)
     collisional = mass * (1.0 - np.cos(alpha)) * f / (18.0 * cell * dt)
@@ -48,7 +52,11 @@ def srd_self_diffusion(density, angle, dt, kT=1.0, mass=1.0, cell=1.0):
 
 
 def sound_speed(kT=1.0, mass=1.0):
-    """Adiabatic sound speed of the MPC ideal gas, c = sqrt(γ kT/m) with γ = 5/3."""
+    """Adiabatic sound speed of the MPC ideal gas, c = sqrt(γ kT/m) with γ = 5/3.
+
+    >>> round(sound_speed(), 4)
+    1.291
+    """
     kT = validation.positive(kT, "kT")
     mass = validation.positive(mass, "mass")
     return float(np.sqrt(5.0 * kT / (3.0 * mass)))

@@ -42,6 +42,11 @@ def swim_speed(bz, bx, B1):
     """Swimming speed U0 = B1 τ0 (τ0 − (τ0² − 1) coth⁻¹τ0) of Eq. 29 (Keller & Wu).
 
     Written as U0 = 2 B1 S2(e²): 2B1/3 for a sphere, → B1 for a needle. Vectorised.
+
+    >>> round(float(swim_speed(3.0, 3.0, 0.05)), 6)  # a sphere: 2 B1 / 3
+    0.033333
+    >>> round(float(swim_speed(6.0, 3.0, 0.05)), 5)  # the paper's body, bz/bx = 2
+    0.04132
     """
     bz, bx = validation.semi_axes(bz, bx)
     B1 = validation.finite(B1, "B1")
