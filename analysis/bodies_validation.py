@@ -33,7 +33,7 @@ import numpy as np
 
 from analysis.theory import flow_field, rotational_friction
 from engine.flow_field import accumulate_in_body_frame
-from engine.geometry import make_geometry
+from engine.geometry import make_geometry, minimum_image
 from engine.rigid_body import rotation_matrix
 
 # SRD+a viscosity at the paper's parameters (density 10, 130°, h = 0.02): the paper quotes
@@ -135,15 +135,15 @@ def trace_of_run(run) -> BodyTrace:
     if not scene.bodies:
         raise ValidationInputError("the run file has no bodies to trace")
     box = np.asarray(scene.box, dtype=np.float64)
+    periodic = [True, not scene.has_walls, True]
     position, quaternion = run["position"].values, run["quaternion"].values
     omega_lab = run["angular_velocity"].values
     n = position.shape[0] - 1  # the first sample is the initial state
     unwrapped = position[0].copy()
     out = {"position": np.empty((n,) + unwrapped.shape), "omega_body": np.empty((n,) + unwrapped.shape)}
     for k in range(n):
-        jump = position[k + 1] - position[k]  # the engine wraps C into the box: undo the jumps
-        jump -= box * np.round(jump / box)
-        unwrapped += jump
+        # the engine wraps C into the box along periodic axes: undo the jumps
+        unwrapped += minimum_image(position[k + 1] - position[k], box, periodic)
         out["position"][k] = unwrapped
         out["omega_body"][k] = body_frame_angular_velocity({"quaternion": quaternion[k + 1],
                                                             "angular_velocity": omega_lab[k + 1]})

@@ -27,6 +27,8 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from .geometry import nearest
+
 #: cutoff of the WCA potential in units of σ0: g_cut = (2^(1/6) − 1) σ0
 WCA_CUTOFF_OVER_SIGMA = 2.0 ** (1.0 / 6.0) - 1.0
 
@@ -315,11 +317,11 @@ def spheroid_wall_interaction(C, e, bz, bx, safety, Ly, sigma0, eps0, F, T):
 
 @njit(cache=True)
 def minimum_image(d, box, periodic):
-    """The nearest periodic image of the separation vector d (a new array)."""
-    r = d.copy()
+    """The nearest periodic image of the separation vector d (a new array; geometry.nearest
+    per axis: body centres lie in the box, so |d| < L)."""
+    r = np.empty(3)
     for k in range(3):
-        if periodic[k]:
-            r[k] -= box[k] * np.round(r[k] / box[k])
+        r[k] = nearest(d[k], box[k], periodic[k])
     return r
 
 
