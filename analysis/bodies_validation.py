@@ -13,9 +13,9 @@ engine run file records (`trace_of_run`, `BodyFrameFlowField.from_run`):
   `BodyFrameFlowField`, `flow_field_comparison`.
 
 Statistics. Successive samples are correlated (a body's velocity relaxes in M/ξ, its
-orientation in 1/(2 D_R)), so every error bar comes from block averaging: the series is
-cut into `n_blocks` contiguous blocks, each much longer than the correlation time, and the
-spread of the block means gives the standard error (Flyvbjerg & Petersen 1989).
+orientation in 1/(2 D_R)), so every error bar comes from block averaging
+(analysis.statistics.block_mean): the spread of the means of `n_blocks` contiguous blocks,
+each much longer than the correlation time.
 
 Momentum constraint. The engine conserves the total momentum of fluid and bodies (zero at
 the start), so the body's velocity is not free: in the canonical ensemble with fixed total
@@ -31,6 +31,7 @@ import warnings
 
 import numpy as np
 
+from analysis.statistics import block_mean
 from analysis.theory import flow_field, rotational_friction
 from engine.flow_field import accumulate_in_body_frame
 from engine.geometry import make_geometry, minimum_image
@@ -47,28 +48,6 @@ ENGINE_VISCOSITY = 18.49
 
 class ValidationInputError(ValueError):
     """Input to a validation measurement is unusable; the message names it and its value."""
-
-
-# ---------------------------------------------------------------------------
-# Block averaging
-# ---------------------------------------------------------------------------
-
-
-def block_mean(samples, n_blocks=20):
-    """Mean of `samples` along axis 0 and its standard error from `n_blocks` block means.
-
-    Further axes are kept (one mean and error per component). The tail that does not
-    fill a whole block is dropped from the error estimate but not from the mean.
-    """
-    samples = np.asarray(samples, dtype=np.float64)
-    n_blocks = int(n_blocks)
-    if n_blocks < 2:
-        raise ValidationInputError(f"n_blocks must be at least 2, got {n_blocks}")
-    if samples.shape[0] < n_blocks:
-        raise ValidationInputError(f"{samples.shape[0]} samples cannot fill n_blocks = {n_blocks} blocks")
-    length = samples.shape[0] // n_blocks
-    blocks = samples[: length * n_blocks].reshape((n_blocks, length) + samples.shape[1:]).mean(axis=1)
-    return samples.mean(axis=0), blocks.std(axis=0, ddof=1) / math.sqrt(n_blocks)
 
 
 # ---------------------------------------------------------------------------

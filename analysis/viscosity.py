@@ -69,6 +69,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from analysis.statistics import block_means
+
 __all__ = [
     "ViscosityInputError",
     "ShortBlockWarning",
@@ -394,13 +396,6 @@ def _reduced_chi2(fit, y_lo, y_hi, v, sigma):
     return _reduced_chi2_of(_bin_average_basis(y_lo, y_hi), fit, v, sigma)
 
 
-def _block_means(values, n_blocks):
-    """Means of n_blocks equal contiguous blocks along axis 0; the earliest remainder is dropped."""
-    per_block = values.shape[0] // n_blocks
-    kept = values[values.shape[0] - per_block * n_blocks:]
-    return kept.reshape(n_blocks, per_block, *values.shape[1:]).mean(axis=1)
-
-
 def _retained(interval_start, profile, discard_time, n_blocks):
     """The samples whose sampling interval began at or after discard_time."""
     keep = interval_start >= discard_time - 1e-9 * max(1.0, abs(discard_time))
@@ -453,7 +448,7 @@ def _analyse(time, interval_start, profile, edges, rho, g, discard_time, n_block
     ly = edges[-1]
     lo, hi = edges[:-1], edges[1:]
     inner = slice(exclude_wall_bins, len(lo) - exclude_wall_bins)
-    blocks = _block_means(samples, n_blocks)[:, inner]
+    blocks = block_means(samples, n_blocks, drop="head")[:, inner]
     lo, hi = lo[inner], hi[inner]
     per_block = samples.shape[0] // n_blocks
     used = samples[samples.shape[0] - per_block * n_blocks:, inner]  # the samples in the blocks
@@ -638,7 +633,7 @@ def _analyse_kolmogorov(time, interval_start, profile, edges, rho, amplitude, mo
     ly = edges[-1]
     lo, hi = edges[:-1], edges[1:]
     k = 2.0 * math.pi * mode / ly
-    blocks = _block_means(samples, n_blocks)
+    blocks = block_means(samples, n_blocks, drop="head")
     per_block = samples.shape[0] // n_blocks
     mean = blocks.mean(axis=0)
     fit = fit_bin_averaged_sine(lo, hi, mean, k)

@@ -28,7 +28,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from analysis import stability  # noqa: E402
-from analysis.bodies_validation import PAPER_VISCOSITY, block_mean, trace_of_run  # noqa: E402
+from analysis.bodies_validation import PAPER_VISCOSITY, trace_of_run  # noqa: E402
+from analysis.statistics import block_mean  # noqa: E402
 from analysis.theory import reynolds_number, swim_speed  # noqa: E402
 from studies import tables  # noqa: E402
 

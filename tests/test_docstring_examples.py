@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["engine.scene", "analysis.theory.squirmer", "analysis.theory.fluid"]
+MODULES = ["engine.scene", "analysis.theory.squirmer", "analysis.theory.fluid", "analysis.statistics"]
 
 
 @pytest.mark.parametrize("name", MODULES)

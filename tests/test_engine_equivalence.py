@@ -79,7 +79,7 @@ def test_poiseuille_viscosity_and_temperature_agree(reference_engine, tmp_path):
 
 
 def test_squirmer_speed_agrees(reference_engine, tmp_path):
-    from analysis.bodies_validation import block_mean
+    from analysis.statistics import block_mean
 
     L = 18
     scene = {"box": [L, L, L], "walls": "none",

@@ -99,31 +99,6 @@ def _diffusing_axes(rng, n, bodies, rate, dt):
 
 
 # ---------------------------------------------------------------------------
-# block averaging
-# ---------------------------------------------------------------------------
-
-
-def test_block_error_matches_the_known_error_of_a_correlated_series():
-    # AR(1) with lag-1 correlation r: variance of the mean = (1 + r)/(1 − r) / n
-    rng = np.random.default_rng(7)
-    r, n = 0.9, 200_000
-    x = _ar1(rng, n, 4, r)
-    _, error = bv.block_mean(x, n_blocks=40)
-    exact = math.sqrt((1 + r) / (1 - r) / n)
-    naive = 1 / math.sqrt(n)
-    # 40 blocks: the error estimate itself scatters by 1/sqrt(2*39) ≈ 11 %
-    assert np.all(np.abs(error / exact - 1) < 0.35)
-    assert np.all(error > 3 * naive)  # the naive error would be far too small
-
-
-def test_block_mean_rejects_too_few_samples():
-    with pytest.raises(bv.ValidationInputError, match="n_blocks"):
-        bv.block_mean(np.ones(10), n_blocks=1)
-    with pytest.raises(bv.ValidationInputError, match="5 samples"):
-        bv.block_mean(np.ones(5), n_blocks=20)
-
-
-# ---------------------------------------------------------------------------
 # equipartition, orientation correlation, swim speed on synthetic data
 # ---------------------------------------------------------------------------
 
