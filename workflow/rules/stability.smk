@@ -1,7 +1,7 @@
 # The stability map (docs/records/stability.md): where each method breaks, as figures with captions.
 #   python -m snakemake --cores 1 stability                 cheap scripts + figures from stored CSVs
 #   python -m snakemake --cores 1 stability --config stability_full=true --forcerun stability_mach_sweep \
-#       stability_timestep_sweep stability_thermostat_sweep    the long sweeps too (~20 min)
+#       stability_timestep_sweep stability_thermostat_sweep    the sweeps too (~3 min on 2 cores)
 #   python -m snakemake --cores 1 stability_reference        copy fresh figures + CSVs into the reference
 # Not part of `rule all`. Self-contained (runnable alone with -s workflow/rules/stability.smk).
 #

@@ -177,7 +177,7 @@ properties:
   stability_full:
     description: >
       Whether the stability target (docs/records/stability.md) reruns its long Mach, time-step and
-      thermostat sweeps (~20 min) into results/stability/ instead of redrawing their figures from
+      thermostat sweeps (~3 min on 2 cores) into results/stability/ instead of redrawing their figures from
       the stored CSVs in results/reference/stability/ (or from a rerun's CSVs already in
       results/stability/): --config stability_full=true. The sweep's targets do not read it.
     type: boolean
