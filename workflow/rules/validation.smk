@@ -44,10 +44,10 @@ for _stem, _figure in VALIDATION["figures"].items():
     if _unknown:
         raise WorkflowError(f"Invalid validation config ({VALIDATION_FILE.name}): figures.{_stem}.runs: "
                             f"{_unknown} are not among the runs (their names: {sorted(VALIDATION_RUNS)})")
-    _flows = [name for name in _figure["runs"] if not name.startswith("flow_")]
-    if _figure["draw"] == "figure6" and _flows:
+    _not_flows = [name for name in _figure["runs"] if not name.startswith("flow_")]
+    if _figure["draw"] == "figure6" and _not_flows:
         raise WorkflowError(f"Invalid validation config ({VALIDATION_FILE.name}): figures.{_stem}: figure6 "
-                            f"draws flow runs only, not {_flows}")
+                            f"draws flow runs only, not {_not_flows}")
 VALIDATION_FIGURES = [f"{VALIDATION_DIR}/{stem}.png" for stem in VALIDATION["figures"]]
 VALIDATION_PYTHON = sys.executable
 # the script by its absolute path (a --directory elsewhere holds the results, not the code); the
@@ -70,7 +70,7 @@ wildcard_constraints:
     validation_run=r"(equipartition|orientation|swim)_[^/]+",
     # a flow run's name ends with its beta: NAME_flow.npz is its field, not a run called NAME_flow
     validation_flow=r"flow_[^/]+_beta[^/_]+",
-    stem="|".join(re.escape(stem) for stem in VALIDATION["figures"]),
+    validation_figure="|".join(re.escape(stem) for stem in VALIDATION["figures"]),
 
 
 rule validation_run:
@@ -103,21 +103,21 @@ rule validation_flow_run:
 rule validation_figure:
     input:
         script=VALIDATION_SCRIPT,
-        runs=lambda wildcards: [path for name in VALIDATION["figures"][wildcards.stem]["runs"]
+        runs=lambda wildcards: [path for name in VALIDATION["figures"][wildcards.validation_figure]["runs"]
                                 for path in validation_run_files(name)],
     output:
-        f"{VALIDATION_DIR}/{{stem}}.png",
-        f"{VALIDATION_DIR}/{{stem}}.pdf",
+        f"{VALIDATION_DIR}/{{validation_figure}}.png",
+        f"{VALIDATION_DIR}/{{validation_figure}}.pdf",
     log:
-        f"{VALIDATION_DIR}/{{stem}}.figure.log",
+        f"{VALIDATION_DIR}/{{validation_figure}}.figure.log",
     params:
-        draw=lambda wildcards: VALIDATION["figures"][wildcards.stem]["draw"],
-        names=lambda wildcards: " ".join(VALIDATION["figures"][wildcards.stem]["runs"]),
-        args=lambda wildcards: VALIDATION["figures"][wildcards.stem].get("args", ""),
+        draw=lambda wildcards: VALIDATION["figures"][wildcards.validation_figure]["draw"],
+        names=lambda wildcards: " ".join(VALIDATION["figures"][wildcards.validation_figure]["runs"]),
+        args=lambda wildcards: VALIDATION["figures"][wildcards.validation_figure].get("args", ""),
     threads: 1
     shell:
         "NUMBA_NUM_THREADS=1 {VALIDATION_PYTHON} {input.script} {params.draw} {params.names} {params.args} "
-        "--stem {wildcards.stem} --out-dir {VALIDATION_DIR} > {log} 2>&1"
+        "--stem {wildcards.validation_figure} --out-dir {VALIDATION_DIR} > {log} 2>&1"
 
 
 # Fresh figures -> the reference in git, after `validation`; no outputs declared, so it is never the
