@@ -32,11 +32,9 @@ class Runner:
         # following particles needs their numbers carried along the cell sorts
         self.sim = Simulation(scene, track_particles=scene.run.records("displacement"))
         self.samples = {name: [] for name in io.recorded_samples(scene)}
-        groups = io.recorded_groups(scene)  # what a sample records
-        self.records_fluid, self.records_bodies = "fluid" in groups, "bodies" in groups
-        self.records_kinetic_temperature = "kinetic_temperature" in groups
-        self.records_shear_wave = "shear_wave" in groups
-        self.displacements = DisplacementTracker(self.sim) if "displacement" in groups else None
+        self.groups = io.recorded_groups(scene)  # what a sample records
+        self.records_fluid = "fluid" in self.groups
+        self.displacements = DisplacementTracker(self.sim) if "displacement" in self.groups else None
         flow = scene.run.flow_field
         self.flow_field = FlowFieldSampler(flow) if flow is not None else None
         # the state at t = 0, the run file's first sample (a resumed run builds the same one:
@@ -45,39 +43,38 @@ class Runner:
         self.stop_requested = None  # a signal number: the run stops after the current step
         self.cost = {}  # what the last call of run() cost (cost_record)
 
+    def _state_values(self):
+        """The values of a sample read off the current state, the same at t = 0 as later:
+        the bodies, the kinetic temperature, the shear wave, the displacement (all but the
+        fluid group, whose temperature and profile come from the sample's step)."""
+        sim, groups = self.sim, self.groups
+        values = {}
+        if "bodies" in groups:
+            values |= sim.bodies.sample()
+        if "kinetic_temperature" in groups:
+            values["kinetic_temperature"] = sim.kinetic_temperature()
+        if "shear_wave" in groups:
+            values["shear_wave_amplitude"] = sim.shear_wave_amplitude()
+        if self.displacements is not None:
+            values["mean_square_displacement"] = self.displacements.mean_square()
+        return values
+
     def _initial_sample(self):
-        sim = self.sim
         initial = {"time": 0.0}
         if self.records_fluid:
-            initial |= {"temperature": np.nan, "momentum": sim.momentum(),
+            initial |= {"temperature": np.nan, "momentum": self.sim.momentum(),
                         # a mean over the interval before t = 0: there is none
                         "velocity_profile": np.full((self.scene.box[1], 3), np.nan)}
-        if self.records_bodies:
-            initial |= sim.bodies.sample()
-        if self.records_kinetic_temperature:
-            initial["kinetic_temperature"] = sim.kinetic_temperature()
-        if self.records_shear_wave:
-            initial["shear_wave_amplitude"] = sim.shear_wave_amplitude()
-        if self.displacements is not None:
-            initial["mean_square_displacement"] = np.zeros(3)
-        return initial
+        return initial | self._state_values()
 
     def _take_sample(self):
         sim = self.sim
-        self.samples["time"].append(sim.time)
+        values = {"time": sim.time}
         if self.records_fluid:
-            self.samples["temperature"].append(sim.temperature())
-            self.samples["momentum"].append(sim.momentum())
-            self.samples["velocity_profile"].append(sim.take_velocity_profile())
-        if self.records_bodies:
-            for name, value in sim.bodies.sample().items():
-                self.samples[name].append(value)
-        if self.records_kinetic_temperature:
-            self.samples["kinetic_temperature"].append(sim.kinetic_temperature())
-        if self.records_shear_wave:
-            self.samples["shear_wave_amplitude"].append(sim.shear_wave_amplitude())
-        if self.displacements is not None:
-            self.samples["mean_square_displacement"].append(self.displacements.mean_square())
+            values |= {"temperature": sim.temperature(), "momentum": sim.momentum(),
+                       "velocity_profile": sim.take_velocity_profile()}
+        for name, value in (values | self._state_values()).items():
+            self.samples[name].append(value)
 
     def run(self, progress=True, checkpoint_every=0, checkpoint_path=None):
         run = self.scene.run

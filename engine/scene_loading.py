@@ -23,7 +23,8 @@ import numpy as np
 import yaml
 
 from .regimes import scene_warnings
-from .scene import RECORD_GROUPS, Body, FlowField, Fluid, Kolmogorov, ShearWave, MPCWarning, Run, Scene, SceneError, Steric, _key_path, _show
+from .scene import (RECORD_GROUPS, Body, FlowField, Fluid, Kolmogorov, MPCWarning, Run, Scene, SceneError,
+                    ShearWave, Steric, _key_path, _show)
 from .scene_checks import semantic_problems
 
 

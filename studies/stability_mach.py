@@ -146,11 +146,9 @@ def main():
     p.add_argument("--discard", type=float, default=10.0, help="start-up time dropped (MPC units)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--append", action="store_true", help="add the rows to an existing mach.csv")
-    tables.add_plot_only(p, OUT)
-    args = p.parse_args()
+    args = tables.parse_args(p, OUT)
     global DATA
-    DATA = tables.data_folder(args, OUT)
-    OUT.mkdir(parents=True, exist_ok=True)
+    DATA = args.data
     if not args.plot_only:
         sweep(args)
     analyse_and_plot()

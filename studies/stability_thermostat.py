@@ -165,11 +165,9 @@ def plot():
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=1000, help="steps per scene (time = 0.02 * steps)")
-    tables.add_plot_only(p, OUT)
-    args = p.parse_args()
+    args = tables.parse_args(p, OUT)
     global DATA
-    DATA = tables.data_folder(args, OUT)
-    OUT.mkdir(parents=True, exist_ok=True)
+    DATA = args.data
     if not args.plot_only:
         sweep(args.steps)
     plot()

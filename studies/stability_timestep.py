@@ -172,11 +172,9 @@ def main():
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--steps", type=int, default=300, help="minimum steps per run")
     p.add_argument("--sc-threshold", type=float, default=5.0, help="drawn on the figure (engine/regimes.py)")
-    tables.add_plot_only(p, OUT)
-    args = p.parse_args()
+    args = tables.parse_args(p, OUT)
     global DATA
-    DATA = tables.data_folder(args, OUT)
-    OUT.mkdir(parents=True, exist_ok=True)
+    DATA = args.data
     if not args.plot_only:
         sweep(args)
     analyse_and_plot(args.sc_threshold)

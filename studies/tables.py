@@ -40,15 +40,17 @@ def read_rows(path, text=(), flags=()):
         return [{key: value(key, cell) for key, cell in row.items()} for row in csv.DictReader(f)]
 
 
-def add_plot_only(parser, out):
-    """--plot-only (redraw the figure from the tables) and --data (the folder they are read from)."""
+def parse_args(parser: argparse.ArgumentParser, out) -> argparse.Namespace:
+    """The command line of a sweep that can also redraw its figure from stored tables: `parser`'s
+    arguments plus --plot-only (run nothing) and --data. The folder `out`, where the sweep
+    writes its tables and the figure always goes, is made; `args.data` is then where the
+    figure's tables are read from: --data with --plot-only, else `out`."""
     parser.add_argument("--plot-only", action="store_true", help="redraw the figure from the CSVs, run nothing")
     parser.add_argument("--data", type=pathlib.Path, default=out,
                         help="with --plot-only: the folder the CSVs are read from (default: results/stability, "
                              "where the sweep writes them; the stored ones: results/reference/stability)")
-
-
-def data_folder(args: argparse.Namespace, out):
-    """Where the figure's tables are read from: --data with --plot-only, else the sweep's own
-    folder `out` (the figure always goes to `out`)."""
-    return args.data if args.plot_only else out
+    args = parser.parse_args()
+    if not args.plot_only:
+        args.data = out
+    pathlib.Path(out).mkdir(parents=True, exist_ok=True)
+    return args
