@@ -7,7 +7,7 @@ Variants of `engine.coupling.collide_body_cells`, made from its source text with
 switched off (the script stops if that text has changed):
 
     full                        the kernel as the engine runs it
-    no body-ghost candidates    no candidate drawn (cell sums, wall ghosts, rule, collided)
+    no body-ghost candidates    no candidate drawn, nor their counts (cell sums, wall ghosts, rule, collided)
     no rule                     the sums and every ghost drawn, then stop (no rule, no collision)
 
 and the bodies' Python-side calls of a step around the kernels, timed alone.
@@ -35,18 +35,16 @@ def _variant_module():
 
     src = inspect.getsource(coupling)
     edits = [
-        ("def _collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, rule, ghost, owner, cap):",
-         "def _collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, rule, ghost, owner, cap,"
-         " mode):"),
-        ("        ncand, draw = rng.poisson(fluid.density, seed, rng.BODY_GHOSTS, step, c, base)\n",
-         "        ncand, draw = rng.poisson(fluid.density, seed, rng.BODY_GHOSTS, step, c, base)\n"
-         "        if mode == 1:\n            ncand = 0\n"),
-        ("    cell_rule_exact(sums, rule, 0, 1, c, step, fluid)\n",
-         "    if mode == 2:\n        return\n    cell_rule_exact(sums, rule, 0, 1, c, step, fluid)\n"),
+        ("def _collide_body_unit(lo, hi, p, cell_start, geom, fluid, what, pack, listed, scratch):",
+         "def _collide_body_unit(lo, hi, p, cell_start, geom, fluid, what, pack, listed, scratch, mode):"),
+        ("            if may_touch_body(e0, e1, e2, pack, b):  # else",
+         "            if mode != 1 and may_touch_body(e0, e1, e2, pack, b):  # else"),
+        ("    block_rules(sums, rules, scratch.redo, nc, ids, step, fluid)\n",
+         "    if mode == 2:\n        return\n    block_rules(sums, rules, scratch.redo, nc, ids, step, fluid)\n"),
         ("def collide_body_cells(p, cell_start, geom, fluid, what, pack, listed):",
          "def collide_body_cells(p, cell_start, geom, fluid, what, pack, listed, mode):"),
-        ("_collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, rule, ghost, owner, cap)\n",
-         "_collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, rule, ghost, owner, cap, mode)\n"),
+        ("                           listed, body_cell_scratch())",
+         "                           listed, body_cell_scratch(), mode)"),
         ("from . import", "from engine import"), ("from .", "from engine."), ("cache=True", "cache=False"),
     ]
     for old, new in edits:

@@ -27,7 +27,8 @@ more collinear particles (measure zero) skip the rotation, which conserves every
 from collections import namedtuple
 
 import numpy as np
-from numba import njit, uint32, uint64
+from numba import njit, types, uint32, uint64
+from numba.extending import overload
 
 from . import rng
 from .cell_sums import N, U, UU, UV, V, V2
@@ -56,6 +57,19 @@ NRULE = 21
 REDO_AXIS = 1  # flags of cells whose vector draw did not finish
 REDO_GAMMA = 2
 REDO_SINGULAR = 4
+
+
+def cell_id(cells, j):
+    """The cell of rule column j: cells + j for a block of consecutive cells (cells: the first),
+    cells[j] for listed ones (an array). Compiled (`overload`) for either, in `block_rules`."""
+    return cells + j if isinstance(cells, (int, np.integer)) else cells[j]
+
+
+@overload(cell_id, inline="always")
+def _cell_id(cells, j):
+    if isinstance(cells, types.Integer):
+        return lambda cells, j: cells + j
+    return lambda cells, j: cells[j]
 
 
 @njit(cache=True, inline="always")
@@ -202,9 +216,10 @@ def _finish(r, j, stride, sum_v2_rel, kappa):
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def block_rules(s, r, redo, nc, c0, step, fluid):
-    """The rules of cells c0 .. c0 + nc - 1 (columns 0 .. nc - 1 of sums and rules laid out
-    with the stride BLOCK_CELLS) from their sums.
+def block_rules(s, r, redo, nc, cells, step, fluid):
+    """The rules of the cells of columns 0 .. nc - 1 of sums and rules (laid out with the stride
+    BLOCK_CELLS) from their sums: cells c0 .. c0 + nc - 1 for cells = c0, or cells[:nc] for an
+    array (`cell_id`).
 
     Cells with fewer than two particles, and cells whose count was set to 0 (collided
     elsewhere), get kappa = -1: they do not collide. `redo` is scratch (uint32, >= nc).
@@ -223,20 +238,20 @@ def block_rules(s, r, redo, nc, c0, step, fluid):
     if fluid.angular:
         for jj in range(uint64(0), nc_u):
             j = np.int64(jj)
-            n0, n1, n2, ok = rng.unit_vector_two_blocks(seed, rng.ROTATION_AXIS, step, c0 + j)
+            n0, n1, n2, ok = rng.unit_vector_two_blocks(seed, rng.ROTATION_AXIS, step, cell_id(cells, j))
             e2, singular = _angular_rule(s, r, j, stride, n0, n1, n2, cos_a, sin_a)
             r[R_E2_ROTATED * stride + j] = e2
             redo[j] = uint32(0 if ok else REDO_AXIS) | uint32(REDO_SINGULAR if singular else 0)
     else:
         for jj in range(uint64(0), nc_u):
             j = np.int64(jj)
-            n0, n1, n2, ok = rng.unit_vector_two_blocks(seed, rng.ROTATION_AXIS, step, c0 + j)
+            n0, n1, n2, ok = rng.unit_vector_two_blocks(seed, rng.ROTATION_AXIS, step, cell_id(cells, j))
             r[R_E2_ROTATED * stride + j] = _plain_rule(s, r, j, stride, n0, n1, n2, cos_a, sin_a)
             redo[j] = uint32(0 if ok else REDO_AXIS)
     if fluid.thermostat:
         for jj in range(uint64(0), nc_u):
             j = np.int64(jj)
-            g0, _, g2, _ = rng.philox4x32(c0 + j, step, 0, 0, seed, rng.THERMOSTAT)
+            g0, _, g2, _ = rng.philox4x32(cell_id(cells, j), step, 0, 0, seed, rng.THERMOSTAT)
             n = s[N * stride + j]
             g, ok = rng.gamma_first_try(maximum(1.5 * (n - 1.0), 1.0), g0, g2)
             e2 = r[R_E2_ROTATED * stride + j]
@@ -259,17 +274,16 @@ def block_rules(s, r, redo, nc, c0, step, fluid):
     if any_redo:
         for j in range(nc):
             if redo[j] & uint32(REDO_AXIS | REDO_SINGULAR):
-                cell_rule_exact(s, r, j, stride, c0 + j, step, fluid)
+                cell_rule_exact(s, r, j, stride, cell_id(cells, j), step, fluid)
             elif redo[j]:  # only the Gamma draw needs its exact scalar sampler
                 e2 = r[R_E2_ROTATED * stride + j]
-                kappa = mbs_scale_factor(e2, s[N * stride + j], kT, seed, step, c0 + j)
+                kappa = mbs_scale_factor(e2, s[N * stride + j], kT, seed, step, cell_id(cells, j))
                 _finish(r, j, stride, e2, kappa)
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
 def cell_rule_exact(s, r, j, stride, c, step, fluid):
-    """The rule of one cell with the exact scalar samplers (the vector path's fallback, and
-    the path of cells collided with body ghosts)."""
+    """The rule of one cell with the exact scalar samplers (`block_rules`' fallback)."""
     n = s[N * stride + j]
     if n < 1.5:
         _finish(r, j, stride, 0.0, -1.0)

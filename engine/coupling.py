@@ -25,11 +25,11 @@ import numpy as np
 from numba import njit, prange
 
 from . import rng
-from .cell_sums import NSUMS, add_particle
-from .collision import NRULE, R_E2, R_KAPPA, cell_rule, cell_rule_exact, collided
+from .cell_sums import N, NSUMS, add_particle
+from .collision import BLOCK_CELLS, NRULE, R_E2, R_KAPPA, block_rules, cell_rule, collided
 from .geometry import cell_corner, cell_layer, is_cut_layer, nearest
 from .squirmer import surface_scale, surface_velocity_body
-from .walls import add_wall_ghosts
+from .walls import add_block_wall_ghosts, ghost_scratch
 
 # columns of a body's row in the pack: frames D map lab to body components (v_b = D v_lab)
 P_C = 0  # centre at t + h: 0..2
@@ -199,94 +199,158 @@ def clear_body_cells(flags, cell_list, nlisted):
         flags[cell_list[k]] = 0
 
 
+BodyCellScratch = namedtuple("BodyCellScratch", ["sums", "rules", "redo", "ids", "walls"])
+BodyCellScratch.__doc__ = """A work unit's scratch: the sums and rules of its cells (columns of stride
+collision.BLOCK_CELLS, as the fluid pass lays them out), their cell numbers, and the wall
+ghosts' batch (`walls.ghost_scratch`)."""
+
+
+@njit(cache=True)
+def body_cell_scratch():
+    return BodyCellScratch(np.empty(NSUMS * BLOCK_CELLS), np.empty(NRULE * BLOCK_CELLS),
+                           np.empty(BLOCK_CELLS, dtype=np.uint32), np.empty(BLOCK_CELLS, dtype=np.int64),
+                           ghost_scratch(BLOCK_CELLS))
+
+
+@njit(cache=True, inline="always")
+def cell_centre_from(pack, b, k0, k1, k2, geom):
+    """The centre of the cell with corner k, relative to the centre of body b (minimum image)."""
+    periodic_y = not geom.walls
+    return (nearest(k0 + 0.5 - pack[b, P_C + 0], geom.lx, True),
+            nearest(k1 + 0.5 - pack[b, P_C + 1], geom.ly, periodic_y),
+            nearest(k2 + 0.5 - pack[b, P_C + 2], geom.lz, True))
+
+
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def _collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, rule, ghost, owner, cap):
-    """Collide listed cell k with its fluid, wall ghosts and body ghosts (`collide_body_cells`)."""
-    c = listed.cells[k]
+def _draw_body_ghosts(j, c, b, e0, e1, e2, pack, fluid, step, exp_minus_density, cap, sums, ghost, owner, ng):
+    """Add the ghosts of body b in the cell c (column j; its centre at e from the body's
+    centre) to the cell's sums and to ghost[:, ng:] (local position u, velocity, lever arm
+    r - C); returns the new ng.
+
+    A Poisson(density) number of candidates, uniform in the cell: those inside the body are
+    its ghosts. Candidate draws continue from the count's block at b << 20: an outside
+    candidate takes one Philox block, an inside one two (u and the first normal, then two
+    normals). (Drawing every block a candidate could need ahead, in a vector loop, was tried:
+    it was slower, the candidates' blocks overlap in the processor's pipeline as they are.)
+    """
+    seed = fluid.seed
+    bz = pack[b, P_BZ]
+    bx = pack[b, P_BX]
+    base = b << 20
+    u, _ = rng.uniform2(seed, rng.BODY_GHOSTS, step, c, base)
+    ncand = min(rng.poisson_from_uniform(u, fluid.density, exp_minus_density), cap)
+    draw = base + 1
+    sd = math.sqrt(fluid.kT)
+    for _ in range(ncand):
+        word0, word1, word2, word3 = rng.words4(seed, rng.BODY_GHOSTS, step, c, draw)
+        u0, u1, u2 = rng.unit_from_word(word0), rng.unit_from_word(word1), rng.unit_from_word(word2)
+        candidate_draw = draw
+        draw += 1
+        r0 = e0 - 0.5 + u0
+        r1 = e1 - 0.5 + u1
+        r2 = e2 - 0.5 + u2
+        p0, p1, p2 = to_body(pack, b, P_D, r0, r1, r2)
+        if surface_scale(p0, p1, p2, bz, bx) >= 1.0:
+            continue
+        q0, q1, q2 = surface_velocity_body(p0, p1, p2, bz, bx, pack[b, P_B1], pack[b, P_B2])
+        l0, l1, l2 = to_lab(pack, b, P_D, q0, q1, q2)
+        # thermal velocity: ziggurat normals from the candidate's fourth word and two more
+        word4, word5, _, _ = rng.words4(seed, rng.BODY_GHOSTS, step, c, draw)
+        n0 = rng.normal_from_word(word3, seed, rng.BODY_GHOSTS, step, c, candidate_draw, 3)
+        n1 = rng.normal_from_word(word4, seed, rng.BODY_GHOSTS, step, c, draw, 0)
+        n2 = rng.normal_from_word(word5, seed, rng.BODY_GHOSTS, step, c, draw, 1)
+        draw += 1
+        w0, w1, w2 = pack[b, P_W], pack[b, P_W + 1], pack[b, P_W + 2]
+        g0 = pack[b, P_U + 0] + w1 * r2 - w2 * r1 + l0 + sd * n0
+        g1 = pack[b, P_U + 1] + w2 * r0 - w0 * r2 + l1 + sd * n1
+        g2 = pack[b, P_U + 2] + w0 * r1 - w1 * r0 + l2 + sd * n2
+        ghost[0, ng], ghost[1, ng], ghost[2, ng] = u0, u1, u2
+        ghost[3, ng], ghost[4, ng], ghost[5, ng] = g0, g1, g2
+        ghost[6, ng], ghost[7, ng], ghost[8, ng] = r0, r1, r2
+        owner[ng] = b
+        ng += 1
+        add_particle(sums, j, BLOCK_CELLS, u0, u1, u2, g0, g1, g2)
+    return ng
+
+
+@njit(cache=True, fastmath={"contract"}, error_model="numpy")
+def _collide_body_unit(lo, hi, p, cell_start, geom, fluid, what, pack, listed, scratch):
+    """Collide listed cells lo .. hi - 1 (at most BLOCK_CELLS) with their fluid, wall ghosts and
+    body ghosts (`collide_body_cells`), in four passes over them: the fluid's sums, the wall
+    ghosts (batched), the body ghosts, then the rules of all (`block_rules`, a vector loop) and
+    the collision. Within a cell, everything is added to its sums in that order."""
     step = what.step
     s0, s1, s2 = what.shift[0], what.shift[1], what.shift[2]
     transfer, heat = listed.transfer, listed.heat
     nb = pack.shape[0]
-    periodic_y = not geom.walls
-    sd = math.sqrt(fluid.kT)
-    seed = fluid.seed
-    for b in range(nb):
-        for m in range(NTRANSFER):
-            transfer[k, b, m] = 0.0
-    heat[k, 0] = 0.0
-    heat[k, 1] = 0.0
-    start = cell_start[c]
-    end = cell_start[c + 1]
-    for m in range(NSUMS):
-        sums[m] = 0.0
-    k0, k1, k2 = cell_corner(c, s0, s1, s2, geom)
-    for i in range(start, end):
-        add_particle(sums, 0, 1, p[0, i] - k0, p[1, i] - k1, p[2, i] - k2, p[3, i], p[4, i], p[5, i])
-    iy = cell_layer(c, geom)
-    if is_cut_layer(iy, geom):
-        add_wall_ghosts(sums, 0, 1, c, iy, s1, geom, fluid.density, fluid.kT, seed, step, what.wall_exp)
+    B = BLOCK_CELLS
+    sums, rules, ids, walls = scratch.sums, scratch.rules, scratch.ids, scratch.walls
+    cap = int(8.0 * fluid.density) + 64  # Poisson(density) candidates per body and cell fit
+    nc = hi - lo
+    need = 0  # the most body ghosts the unit's cells can hold
+    ncut = 0
+    for j in range(nc):
+        k = lo + j
+        c = listed.cells[k]
+        ids[j] = c
+        for b in range(nb):
+            for m in range(NTRANSFER):
+                transfer[k, b, m] = 0.0
+        heat[k, 0] = 0.0
+        heat[k, 1] = 0.0
+        for m in range(NSUMS):
+            sums[m * B + j] = 0.0
+        k0, k1, k2 = cell_corner(c, s0, s1, s2, geom)
+        for i in range(cell_start[c], cell_start[c + 1]):
+            add_particle(sums, j, B, p[0, i] - k0, p[1, i] - k1, p[2, i] - k2, p[3, i], p[4, i], p[5, i])
+        iy = cell_layer(c, geom)
+        if is_cut_layer(iy, geom):
+            walls.cells[ncut] = c
+            walls.cols[ncut] = j
+            ncut += 1
+        for b in range(nb):
+            e0, e1, e2 = cell_centre_from(pack, b, k0, k1, k2, geom)
+            if may_touch_body(e0, e1, e2, pack, b):
+                need += cap
+    add_block_wall_ghosts(sums, B, ncut, s1, geom, fluid.density, fluid.kT, fluid.seed, step, what.wall_exp, walls)
+    ghost = np.empty((9, need))
+    owner = np.empty(need, dtype=np.int64)
+    first_ghost = np.empty(nc + 1, dtype=np.int64)
+    exp_minus_density = math.exp(-fluid.density)
     ng = 0
-    for b in range(nb):
-        e0 = nearest(k0 + 0.5 - pack[b, P_C + 0], geom.lx, True)
-        e1 = nearest(k1 + 0.5 - pack[b, P_C + 1], geom.ly, periodic_y)
-        e2 = nearest(k2 + 0.5 - pack[b, P_C + 2], geom.lz, True)
-        if not may_touch_body(e0, e1, e2, pack, b):
-            continue  # no candidate could fall inside body b: its draws are never needed
-        bz = pack[b, P_BZ]
-        bx = pack[b, P_BX]
-        base = b << 20
-        ncand, draw = rng.poisson(fluid.density, seed, rng.BODY_GHOSTS, step, c, base)
-        for _ in range(min(ncand, cap)):
-            word0, word1, word2, word3 = rng.words4(seed, rng.BODY_GHOSTS, step, c, draw)
-            u0, u1, u2 = rng.unit_from_word(word0), rng.unit_from_word(word1), rng.unit_from_word(word2)
-            candidate_draw = draw
-            draw += 1
-            r0 = e0 - 0.5 + u0
-            r1 = e1 - 0.5 + u1
-            r2 = e2 - 0.5 + u2
-            p0, p1, p2 = to_body(pack, b, P_D, r0, r1, r2)
-            if surface_scale(p0, p1, p2, bz, bx) >= 1.0:
-                continue
-            q0, q1, q2 = surface_velocity_body(p0, p1, p2, bz, bx, pack[b, P_B1], pack[b, P_B2])
-            l0, l1, l2 = to_lab(pack, b, P_D, q0, q1, q2)
-            # thermal velocity: ziggurat normals from the candidate's fourth word and two more
-            word4, word5, _, _ = rng.words4(seed, rng.BODY_GHOSTS, step, c, draw)
-            n0 = rng.normal_from_word(word3, seed, rng.BODY_GHOSTS, step, c, candidate_draw, 3)
-            n1 = rng.normal_from_word(word4, seed, rng.BODY_GHOSTS, step, c, draw, 0)
-            n2 = rng.normal_from_word(word5, seed, rng.BODY_GHOSTS, step, c, draw, 1)
-            draw += 1
-            w0, w1, w2 = pack[b, P_W], pack[b, P_W + 1], pack[b, P_W + 2]
-            g0 = pack[b, P_U + 0] + w1 * r2 - w2 * r1 + l0 + sd * n0
-            g1 = pack[b, P_U + 1] + w2 * r0 - w0 * r2 + l1 + sd * n1
-            g2 = pack[b, P_U + 2] + w0 * r1 - w1 * r0 + l2 + sd * n2
-            ghost[ng, 0] = u0
-            ghost[ng, 1] = u1
-            ghost[ng, 2] = u2
-            ghost[ng, 3] = g0
-            ghost[ng, 4] = g1
-            ghost[ng, 5] = g2
-            ghost[ng, 6] = r0
-            ghost[ng, 7] = r1
-            ghost[ng, 8] = r2
-            owner[ng] = b
-            ng += 1
-            add_particle(sums, 0, 1, u0, u1, u2, g0, g1, g2)
-    cell_rule_exact(sums, rule, 0, 1, c, step, fluid)
-    kappa = rule[R_KAPPA]
-    if kappa < 0.0:
-        return
-    if end > start:  # ghosts only: no fluid to take the temperature of
-        heat[k, 0] = rule[R_E2]
-        heat[k, 1] = 3.0 * (sums[0] - 1.0)
-    held = cell_rule(rule, 0, 1, kappa, k0, k1, k2)
-    for i in range(start, end):
-        p[3, i], p[4, i], p[5, i] = collided(held, p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i])
-    # what the ghosts gained goes to their body; lever arms from the body's centre
-    in_cell = cell_rule(rule, 0, 1, kappa, 0.0, 0.0, 0.0)  # ghosts are drawn in local coordinates
-    for g in range(ng):
-        n0, n1, n2 = collided(in_cell, ghost[g, 0], ghost[g, 1], ghost[g, 2], ghost[g, 3], ghost[g, 4], ghost[g, 5])
-        add_transfer(transfer, k, owner[g], ghost[g, 6], ghost[g, 7], ghost[g, 8],
-                     n0 - ghost[g, 3], n1 - ghost[g, 4], n2 - ghost[g, 5])
+    for j in range(nc):
+        c = ids[j]
+        first_ghost[j] = ng
+        k0, k1, k2 = cell_corner(c, s0, s1, s2, geom)
+        for b in range(nb):
+            e0, e1, e2 = cell_centre_from(pack, b, k0, k1, k2, geom)
+            if may_touch_body(e0, e1, e2, pack, b):  # else no candidate could fall inside body b
+                ng = _draw_body_ghosts(j, c, b, e0, e1, e2, pack, fluid, step, exp_minus_density, cap, sums,
+                                       ghost, owner, ng)
+    first_ghost[nc] = ng
+    block_rules(sums, rules, scratch.redo, nc, ids, step, fluid)
+    for j in range(nc):
+        k = lo + j
+        kappa = rules[R_KAPPA * B + j]
+        if kappa < 0.0:
+            continue
+        c = ids[j]
+        start = cell_start[c]
+        end = cell_start[c + 1]
+        if end > start:  # ghosts only: no fluid to take the temperature of
+            heat[k, 0] = rules[R_E2 * B + j]
+            heat[k, 1] = 3.0 * (sums[N * B + j] - 1.0)
+        k0, k1, k2 = cell_corner(c, s0, s1, s2, geom)
+        held = cell_rule(rules, j, B, kappa, k0, k1, k2)
+        for i in range(start, end):
+            p[3, i], p[4, i], p[5, i] = collided(held, p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i])
+        # what the ghosts gained goes to their body; lever arms from the body's centre
+        in_cell = cell_rule(rules, j, B, kappa, 0.0, 0.0, 0.0)  # ghosts are drawn in local coordinates
+        for g in range(first_ghost[j], first_ghost[j + 1]):
+            n0, n1, n2 = collided(in_cell, ghost[0, g], ghost[1, g], ghost[2, g], ghost[3, g], ghost[4, g],
+                                  ghost[5, g])
+            add_transfer(transfer, k, owner[g], ghost[6, g], ghost[7, g], ghost[8, g],
+                         n0 - ghost[3, g], n1 - ghost[4, g], n2 - ghost[5, g])
 
 
 @njit(cache=True, parallel=True)
@@ -298,18 +362,14 @@ def collide_body_cells(p, cell_start, geom, fluid, what, pack, listed):
     listed.transfer[k, b] receives the momentum and angular momentum (about the body's
     centre) that the ghosts of body b in listed cell k gained in the collision: the ghosts
     stand for the body's material, so the body gains exactly that. listed.heat[k] receives
-    the cell's (sum |v_rel'|^2, 3 (N - 1)) for the temperature.
+    the cell's (sum |v_rel'|^2, 3 (N - 1)) for the temperature. Work units of
+    BODY_CELLS_PER_BLOCK listed cells, each with its own scratch.
     """
-    nb = pack.shape[0]
-    cap = int(8.0 * fluid.density) + 64  # Poisson(density) candidates per body and cell fit
     nblocks = (listed.n + BODY_CELLS_PER_BLOCK - 1) // BODY_CELLS_PER_BLOCK
     for blk in prange(nblocks):
-        sums = np.empty(NSUMS)
-        rule = np.empty(NRULE)
-        ghost = np.empty((nb * cap, 9))  # local position u, velocity, lever arm r - C
-        owner = np.empty(nb * cap, dtype=np.int64)
-        for k in range(blk * BODY_CELLS_PER_BLOCK, min(listed.n, (blk + 1) * BODY_CELLS_PER_BLOCK)):
-            _collide_body_cell(k, p, cell_start, geom, fluid, what, pack, listed, sums, rule, ghost, owner, cap)
+        lo = blk * BODY_CELLS_PER_BLOCK
+        _collide_body_unit(lo, min(listed.n, lo + BODY_CELLS_PER_BLOCK), p, cell_start, geom, fluid, what, pack,
+                           listed, body_cell_scratch())
 
 
 @njit(cache=True)
