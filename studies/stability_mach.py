@@ -34,7 +34,6 @@ from analysis.theory import reynolds_number, swim_speed  # noqa: E402
 from studies import tables  # noqa: E402
 
 OUT = ROOT / "results" / "stability"
-DATA = OUT  # where the CSV is read from (main: --data)
 LEVEL = 0.05  # relative deviation of the swim speed taken as "broken"
 BOX = {2.0: 12, 3.0: 16}  # periodic box side per sphere radius (minimum image needs L > 4.1 R)
 
@@ -92,21 +91,22 @@ def sweep(args):
             print("  ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()),
                   flush=True)
     if args.append and (OUT / "mach.csv").exists():
-        rows = read_rows() + rows
+        rows = read_rows(OUT) + rows
     tables.write_rows(OUT / "mach.csv", rows)
 
 
-def read_rows():
-    return sorted(tables.read_rows(DATA / "mach.csv"), key=lambda r: (-r["radius"], r["B1"]))
+def read_rows(data):
+    return sorted(tables.read_rows(data / "mach.csv"), key=lambda r: (-r["radius"], r["B1"]))
 
 
-def analyse_and_plot():
+def analyse_and_plot(data):
+    """The figure from the table in the folder `data`."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = read_rows()
+    rows = read_rows(data)
     fig, ax = plt.subplots(figsize=(5.5, 4))
     ma_max = max(r["mach"] for r in rows)
     grid = np.linspace(0.0, ma_max, 200)
@@ -147,11 +147,9 @@ def main():
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--append", action="store_true", help="add the rows to an existing mach.csv")
     args = tables.parse_args(p, OUT)
-    global DATA
-    DATA = args.data
     if not args.plot_only:
         sweep(args)
-    analyse_and_plot()
+    analyse_and_plot(args.data)
 
 
 if __name__ == "__main__":

@@ -227,10 +227,9 @@ def plot(rows):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--plot-only", action="store_true")
-    args = p.parse_args()
+    args = tables.parse_args(p, OUT)
     if args.plot_only:
-        rows, points = read(OUT / "steric.csv"), read(OUT / "steric_points.csv")
+        rows, points = read(args.data / "steric.csv"), read(args.data / "steric_points.csv")
     else:
         rows, points = sweep()
     summarise(rows, points)

@@ -142,8 +142,8 @@ def sweep(per_decade):
     tables.write_rows(OUT / "theory.csv", rows)
 
 
-def read_rows():
-    return tables.read_rows(OUT / "theory.csv")
+def read_rows(data):
+    return tables.read_rows(data / "theory.csv")
 
 
 def crossings(rows, key):
@@ -159,14 +159,15 @@ def needle_fit(rows, key="field_scaled"):
     return k, k / LEVEL
 
 
-def analyse_and_plot():
+def analyse_and_plot(data):
+    """The figure and the printed summary from the table in the folder `data`."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = [r for r in read_rows() if r["e"] > 0]
-    sphere = [r for r in read_rows() if r["e"] == 0]
+    rows = [r for r in read_rows(data) if r["e"] > 0]
+    sphere = [r for r in read_rows(data) if r["e"] == 0]
     keys = COEFFICIENTS + ("field_scaled",)
     labels = dict(U0="U0", P="P", kappa="κ", xi_par="ξ∥", xi_perp="ξ⊥", xt_par="ξt∥", xt_perp="ξt⊥",
                   field_scaled="v(x): err / max(1, cond)")
@@ -211,11 +212,10 @@ def analyse_and_plot():
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--per-decade", type=int, default=3, help="eccentricities per decade towards each end")
-    p.add_argument("--plot-only", action="store_true")
-    args = p.parse_args()
+    args = tables.parse_args(p, OUT)
     if not args.plot_only:
         sweep(args.per_decade)
-    analyse_and_plot()
+    analyse_and_plot(args.data)
 
 
 if __name__ == "__main__":

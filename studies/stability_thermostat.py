@@ -44,7 +44,6 @@ sys.path.insert(0, str(ROOT))
 from studies import tables  # noqa: E402
 
 OUT = ROOT / "results" / "stability"
-DATA = OUT  # where the CSVs are read from (main: --data)
 FLUID = {"density": 10, "collision": "srd+a", "angle": 130, "dt": 0.02, "kT": 1.0, "thermostat": "none"}
 SAMPLE_EVERY = 10
 DISCARD = 2.0  # time units before the fit (the bodies start at rest, the slit flow from zero)
@@ -136,14 +135,14 @@ def read(path):
     return tables.read_rows(path, text=("scene",))
 
 
-def plot():
+def plot(data):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rates = {r["scene"]: r for r in read(DATA / "thermostat.csv")}
-    traces = read(DATA / "thermostat_traces.csv")
+    rates = {r["scene"]: r for r in read(data / "thermostat.csv")}
+    traces = read(data / "thermostat_traces.csv")
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for name, r in rates.items():
         sel = [row for row in traces if row["scene"] == name]
@@ -166,11 +165,9 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=1000, help="steps per scene (time = 0.02 * steps)")
     args = tables.parse_args(p, OUT)
-    global DATA
-    DATA = args.data
     if not args.plot_only:
         sweep(args.steps)
-    plot()
+    plot(args.data)
 
 
 if __name__ == "__main__":

@@ -36,7 +36,6 @@ from analysis.theory import srd_self_diffusion, srd_viscosity  # noqa: E402
 from studies import tables  # noqa: E402
 
 OUT = ROOT / "results" / "stability"
-DATA = OUT  # where the CSV is read from (main: --data)
 L = 16
 DENSITY = 10.0
 ANGLE = 130.0
@@ -111,8 +110,8 @@ def sweep(args):
     tables.write_rows(OUT / "timestep.csv", rows)
 
 
-def read_rows():
-    return tables.read_rows(DATA / "timestep.csv", text=("collision",))
+def read_rows(data):
+    return tables.read_rows(data / "timestep.csv", text=("collision",))
 
 
 def seed_means(rows, key):
@@ -124,13 +123,13 @@ def seed_means(rows, key):
     return np.array(dts), means, errors
 
 
-def analyse_and_plot(sc_threshold):
+def analyse_and_plot(data, sc_threshold):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = read_rows()
+    rows = read_rows(data)
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
     for collision, marker in (("srd", "o"), ("srd+a", "s")):
         sel = [r for r in rows if r["collision"] == collision]
@@ -173,11 +172,9 @@ def main():
     p.add_argument("--steps", type=int, default=300, help="minimum steps per run")
     p.add_argument("--sc-threshold", type=float, default=5.0, help="drawn on the figure (engine/regimes.py)")
     args = tables.parse_args(p, OUT)
-    global DATA
-    DATA = args.data
     if not args.plot_only:
         sweep(args)
-    analyse_and_plot(args.sc_threshold)
+    analyse_and_plot(args.data, args.sc_threshold)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@ that redraws a figure from stored tables instead of rerunning its sweep.
 
     from studies import tables
     tables.write_rows(OUT / "mach.csv", rows)
-    rows = tables.read_rows(DATA / "mach.csv")                   # every column a float
+    rows = tables.read_rows(folder / "mach.csv")                 # every column a float
     rows = tables.read_rows(path, text=("scene",))               # but these, kept as text
 """
 
