@@ -359,7 +359,8 @@ def orientation_correlation(curves: list[dict]):
 def swim_speed_against_eccentricity(points: list[dict], e, theory):
     """The paper's Fig. 5: <e.U>/B1 against the eccentricity e (markers with one-sigma bars,
     one colour per beta) and the theory U0/B1 of Eq. 29 (`theory` at the eccentricities `e`,
-    a line). Each point dict holds `e`, `u` (<e.U>/B1), `error` and `beta`."""
+    a line). Each point dict holds `e`, `u` (<e.U>/B1), `error`, `beta` and `runs` (how many
+    runs it pools, written beside it)."""
     use_style()
     figure, ax = plt.subplots(figsize=(4.2, 3.2), constrained_layout=True)
     ax.plot(e, theory, color="black", linewidth=1.0, label="Eq. 29")
@@ -372,9 +373,13 @@ def swim_speed_against_eccentricity(points: list[dict], e, theory):
                     linestyle="none", marker="o" if beta == 0 else "^",
                     color="black" if beta == 0 else f"C{i}",  # the paper's black dots
                     label=rf"simulation, $\beta = {beta:g}$")
+        for p in mine:
+            ax.annotate(f"{p['runs']}", (p["e"] + nudge, p["u"] + p["error"]), textcoords="offset points",
+                        xytext=(0, 2), ha="center", fontsize=5, color="0.3")
     ax.set_xlabel("eccentricity $e$")
     ax.set_ylabel(r"$\langle \mathbf{e}\cdot\mathbf{U}\rangle / B_1$")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, title="bars: one standard error (block averages);\nthe number above: runs pooled",
+              title_fontsize=6)
     return figure
 
 

@@ -276,7 +276,8 @@ def figure5(names, stem="figure_5"):
     for (bz, bx, B1, beta), speeds in sorted(groups.items()):
         u, ue = pooled_speed(speeds)
         u0 = float(swim_speed(bz, bx, B1))
-        points.append({"e": math.sqrt(1.0 - (bx / bz) ** 2), "u": u / B1, "error": ue / B1, "beta": float(beta)})
+        points.append({"e": math.sqrt(1.0 - (bx / bz) ** 2), "u": u / B1, "error": ue / B1, "beta": float(beta),
+                       "runs": len(speeds)})
         print(f"  bz={bz:g} bx={bx:g} B1={B1:g} beta={beta:g}: {len(speeds)} run(s), <e.U>/U0 = "
               f"{u / u0:.3f} ± {ue / u0:.3f}")
     e = np.linspace(0.0, 0.99, 200)

@@ -144,7 +144,7 @@ def test_figure5_pools_seeds_per_body_and_draws_them_against_eq_29(script, tmp_p
         script.main(["figure5", TAG])
     from analysis import figures
 
-    points = [{"e": 0.0, "u": 0.64, "error": 0.02, "beta": b} for b in (-3.0, 0.0, 3.0)]
+    points = [{"e": 0.0, "u": 0.64, "error": 0.02, "beta": b, "runs": 2} for b in (-3.0, 0.0, 3.0)]
     figure = figures.swim_speed_against_eccentricity(points, np.linspace(0, 0.9, 10), np.full(10, 0.7))
     assert len(figure.axes[0].lines) >= 4  # the theory line and one marker line per beta
     assert len(figure.axes[0].containers) == 3  # one error-bar set per beta
