@@ -54,6 +54,7 @@ cell's (sum |v_rel'|^2, degrees of freedom)."""
 NTRANSFER = 6  # momentum (3) and angular momentum about the body's centre (3)
 MAX_BODIES = 4096  # ghost draws of body b use counters from b << 20
 BODY_CELLS_PER_BLOCK = 32  # listed cells per work unit (scratch arrays are per unit)
+assert BODY_CELLS_PER_BLOCK <= BLOCK_CELLS  # a unit's cells are columns of one block of rules
 HALF_DIAGONAL = 0.8660254037844386  # of a unit cell: no point of a cell is farther from its centre
 
 
@@ -276,9 +277,10 @@ def _draw_body_ghosts(j, c, b, e0, e1, e2, pack, fluid, step, exp_minus_density,
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
 def _collide_body_unit(lo, hi, p, cell_start, geom, fluid, what, pack, listed, scratch):
     """Collide listed cells lo .. hi - 1 (at most BLOCK_CELLS) with their fluid, wall ghosts and
-    body ghosts (`collide_body_cells`), in four passes over them: the fluid's sums, the wall
-    ghosts (batched), the body ghosts, then the rules of all (`block_rules`, a vector loop) and
-    the collision. Within a cell, everything is added to its sums in that order."""
+    body ghosts (`collide_body_cells`), one step after another over all of them: the fluid's
+    sums, the wall ghosts (one batch), the body ghosts, the rules (`block_rules`, the fluid
+    pass's vector loop), the collision. Within a cell, the sums add its fluid, wall ghosts and
+    body ghosts in that order."""
     step = what.step
     s0, s1, s2 = what.shift[0], what.shift[1], what.shift[2]
     transfer, heat = listed.transfer, listed.heat
