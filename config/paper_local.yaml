@@ -4,9 +4,9 @@
 # within 0.02, Lx = Lz = 8 bz (docs/records/speed_accuracy.md), instead of the paper's 15 bz.
 #   python -m snakemake -n --cores 2 --configfile config/paper_local.yaml    # its cost first
 # Two one-thread runs at a time, as the default sweep. Its dry run prints the core-hours and
-# the wall time on the --cores given: 260 runs, 427 core-hours, about 8.9 days on 2 cores at
-# the engine's present speed, far beyond one night; config/paper_local_beta_scan.yaml is the
-# part that fits one: the bz/bx = 2 beta scan.
+# the wall time on the --cores given: 260 runs, 197 core-hours, about 4.1 days on 2 cores at
+# the engine's measured speed, far beyond one night; config/paper_local_beta_scan.yaml is the
+# part that fits one: the bz/bx = 2 beta scan (about 5.4 h).
 name: paper (local, 8 bz box)
 reduced: >
   The paper's bodies, slit and run length in a box of Lx = Lz = 8 bz instead of 15 bz
@@ -16,7 +16,7 @@ outputs: results/paper_local
 seeds: 5
 engine:
   threads: 1                      # two one-thread runs at a time on 2 cores
-  cost_ns_per_particle_step: 130  # as config/config.yaml: two one-thread runs at a time, the slower of the VMs measured
+  cost_ns_per_particle_step: 60  # two one-thread runs at a time on 2 cores: 56.4 and 57.4 ns on the bz/bx = 2, beta = 3.5 scene, 2026-12-22 (docs/records/performance.md, "Scheduling the sweep")
   parallel_efficiency: 0.8
   checkpoint_every: 20000
 sampling:

@@ -13,7 +13,7 @@ outputs: results/paper_local_beta_scan
 seeds: 5
 engine:
   threads: 1                      # two one-thread runs at a time on 2 cores
-  cost_ns_per_particle_step: 130  # as config/config.yaml: two one-thread runs at a time, the slower of the VMs measured
+  cost_ns_per_particle_step: 60  # two one-thread runs at a time on 2 cores: 56.4 and 57.4 ns on the bz/bx = 2, beta = 3.5 scene, 2026-12-22 (docs/records/performance.md, "Scheduling the sweep")
   parallel_efficiency: 0.8
   checkpoint_every: 20000
 sampling:
