@@ -125,3 +125,39 @@ def test_velocities_are_maxwell_boltzmann():
         assert stats.kstest(v[:, a] / np.sqrt(1.5), "norm").pvalue > 1e-3
     speed = np.linalg.norm(v, axis=1) / np.sqrt(1.5)
     assert stats.kstest(speed, "maxwell").pvalue > 1e-3
+
+
+@pytest.mark.parametrize("collision, thermostat", [("srd+a", "mbs"), ("srd", "none"), ("srd+a", "none")])
+def test_rules_of_listed_cells_are_those_of_the_exact_path_and_of_a_block(collision, thermostat):
+    """`block_rules` given its cells as a list (the body cells' path) gives, cell by cell, the
+    rule of the exact scalar samplers (`cell_rule_exact`, which body cells took before), and
+    for a list of consecutive cells the rule of the block that starts at the first."""
+    from engine.cell_sums import NSUMS, add_particle
+    from engine.collision import BLOCK_CELLS as B, NRULE, R_KAPPA, block_rules, cell_rule_exact
+
+    fluid = Simulation(make_scene(box=(4, 4, 4), collision=collision, thermostat=thermostat)).params
+    rng = np.random.default_rng(7)
+    sums = np.zeros(NSUMS * B)
+    counts = rng.poisson(6.0, B)
+    counts[:5] = [0, 1, 2, 3, 2]  # cells that do not collide, and pairs (singular inertia)
+    for j, n in enumerate(counts):
+        for u, v in zip(rng.random((n, 3)), rng.normal(size=(n, 3))):
+            add_particle(sums, j, B, *u, *v)
+    for step in (1, 2, 3):
+        cells = np.sort(rng.choice(10**6, B, replace=False)).astype(np.int64)
+        listed = np.zeros(NRULE * B)
+        block_rules(sums, listed, np.zeros(B, dtype=np.uint32), B, cells, step, fluid)
+        exact = np.zeros(NRULE * B)
+        for j in range(B):
+            cell_rule_exact(sums, exact, j, B, cells[j], step, fluid)
+        kappa = listed[R_KAPPA * B:(R_KAPPA + 1) * B]
+        assert np.array_equal(kappa, exact[R_KAPPA * B:(R_KAPPA + 1) * B])
+        assert np.array_equal(kappa < 0, counts < 2)  # empty cells and lone particles do not collide
+        collides = np.tile(kappa >= 0, NRULE)  # the fields of a cell that does not collide are not read
+        assert np.array_equal(listed[collides], exact[collides])
+        first = 1000 * step
+        block = np.zeros(NRULE * B)
+        block_rules(sums, block, np.zeros(B, dtype=np.uint32), B, first, step, fluid)
+        consecutive = np.zeros(NRULE * B)
+        block_rules(sums, consecutive, np.zeros(B, dtype=np.uint32), B, np.arange(first, first + B), step, fluid)
+        assert np.array_equal(block, consecutive, equal_nan=True)  # (an empty cell's v_cm is 0/0)
