@@ -352,7 +352,7 @@ def orientation_correlation(curves: list[dict]):
         ax.set_xlabel(r"$t\,/\,\sqrt{m a^2/k_BT}$")
     left.set_ylabel(r"$\langle \mathbf{e}(t)\cdot\mathbf{e}(0)\rangle$")
     right.set_ylabel(r"$\int_0^t \langle\Omega_\perp(0)\Omega_\perp(s)\rangle ds \;/\; D_R^{\perp}$")
-    left.legend(fontsize=6)
+    left.legend(fontsize=6, title="bands: the fit's rate ± one standard error (block averages)", title_fontsize=6)
     return figure
 
 
