@@ -64,19 +64,13 @@ def _flow_field_problems(scene: Scene) -> list[str]:
 def semantic_problems(scene: Scene) -> list[str]:
     problems = []
     box = scene.box
-    kolmogorov = scene.fluid.kolmogorov
-    if kolmogorov is not None and scene.has_walls:
-        problems.append(
-            f"fluid.kolmogorov = {_show(dataclasses.asdict(kolmogorov))} with walls: {scene.walls}: "
-            "Kolmogorov forcing needs a periodic y direction (walls: none)"
-        )
-    shear_wave = scene.fluid.shear_wave
-    if shear_wave is not None and scene.has_walls:
-        problems.append(
-            f"fluid.shear_wave = {_show(dataclasses.asdict(shear_wave))} with walls: {scene.walls}: "
-            "a shear wave needs a periodic y direction (walls: none)"
-        )
-    if scene.run.records("shear_wave") and shear_wave is None:
+    # the two sines along y (a force, an initial velocity) need a periodic y
+    for key, sine, what in (("kolmogorov", scene.fluid.kolmogorov, "Kolmogorov forcing"),
+                            ("shear_wave", scene.fluid.shear_wave, "a shear wave")):
+        if sine is not None and scene.has_walls:
+            problems.append(f"fluid.{key} = {_show(dataclasses.asdict(sine))} with walls: {scene.walls}: "
+                            f"{what} needs a periodic y direction (walls: none)")
+    if scene.run.records("shear_wave") and scene.fluid.shear_wave is None:
         problems.append(f"run.record = {_show(list(scene.run.record))}: 'shear_wave' records the amplitude of "
                         "the scene's fluid.shear_wave, which it has not (add fluid.shear_wave)")
     force = scene.fluid.force
