@@ -22,9 +22,10 @@ them); here their particles only fly. Kolmogorov forcing adds f_x = A sin(k y) (
 only), taken at the start-of-flight y: exact up to a relative O((k v_y h)^2) in the impulse
 (below 1e-4 for k = 2 pi/16, h = 0.02, kT = 1); the O(k v_y h) term averages out over +-v_y.
 
-Work is split into fixed chunks of BLOCKS_PER_CHUNK blocks; a thread takes whole chunks, and
-every partial sum (profile, momentum, temperature, momentum given to bodies) belongs to a
-chunk, added in a fixed order: the result is the same for any thread count.
+Work is split into fixed chunks of blocks (`blocks_per_chunk`: a function of the grid alone);
+a thread takes whole chunks, and every partial sum (profile, momentum, temperature, momentum
+given to bodies) belongs to a chunk, added in a fixed order: the result is the same for any
+thread count.
 """
 
 import math
@@ -60,20 +61,33 @@ with `sample`, momentum[ch] += sum of collided v and heat[ch] += (sum |v_rel'|^2
 freedom); transfer[ch, body] += what bounced particles gave the body."""
 
 CELLS_PER_BLOCK = BLOCK_CELLS  # cells whose rules are computed in one vector loop (a constant: see block_rules)
-BLOCKS_PER_CHUNK = 8  # blocks per fixed work unit: the unit of partial sums and threads
+MAX_BLOCKS_PER_CHUNK = 8  # blocks per fixed work unit (the unit of partial sums and threads), at most
+MIN_CHUNKS = 32  # chunks a grid is cut into at least, where it has the blocks: threads then share it evenly
 FLIGHT_BATCH = 4096  # particles flown before their next cells are counted
 
 
+@njit(cache=True, inline="always")
+def blocks_per_chunk(ncells):
+    """Blocks per chunk: 8 for large grids, fewer where 8 would leave fewer than MIN_CHUNKS
+    chunks (a small grid in 4 chunks of 8 blocks gave one of two threads 16 blocks and the
+    other 11). A function of the grid alone, so the partial sums, and the bytes of a run, do
+    not depend on the thread count."""
+    nblocks = (ncells + CELLS_PER_BLOCK - 1) // CELLS_PER_BLOCK
+    return max(1, min(MAX_BLOCKS_PER_CHUNK, nblocks // MIN_CHUNKS))
+
+
+@njit(cache=True, inline="always")
 def n_chunks(ncells):
     nblocks = (ncells + CELLS_PER_BLOCK - 1) // CELLS_PER_BLOCK
-    return (nblocks + BLOCKS_PER_CHUNK - 1) // BLOCKS_PER_CHUNK
+    per = blocks_per_chunk(ncells)
+    return (nblocks + per - 1) // per
 
 
 @njit(cache=True, inline="always")
 def chunk_cells(ch, ncells):
     """Cells [lo, hi) of chunk ch."""
-    per = CELLS_PER_BLOCK * BLOCKS_PER_CHUNK
-    return ch * per, min(ncells, (ch + 1) * per)
+    per = CELLS_PER_BLOCK * blocks_per_chunk(ncells)
+    return min(ncells, ch * per), min(ncells, (ch + 1) * per)
 
 
 @njit(cache=True, inline="always")

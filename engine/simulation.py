@@ -147,8 +147,8 @@ class Simulation:
 
     def _range_bounds(self):
         """The particles of each thread range of the fluid pass (whole chunks of cells)."""
-        per = fluid_pass.CELLS_PER_BLOCK * fluid_pass.BLOCKS_PER_CHUNK
-        first_cells = [min(self.geometry.ncells, (t * self.nchunks // self.nranges) * per)
+        ncells = self.geometry.ncells
+        first_cells = [fluid_pass.chunk_cells(t * self.nchunks // self.nranges, ncells)[0]
                        for t in range(self.nranges + 1)]
         return self.cell_start[first_cells]
 
