@@ -33,12 +33,35 @@ def _state_after(scene, steps, threads):
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 threads")
 @pytest.mark.parametrize("walls", ["none", "slit"])
 def test_bit_identical_for_any_thread_count(walls):
-    # more particles than one work chunk (16384), so that two threads share the work
+    # several work chunks, so that two threads share the work
     scene = make_scene(box=(16, 12, 14), walls=walls, thermostat="mbs", force=[1e-3, 0, 0])
     x1, v1, t1 = _state_after(scene, 25, 1)
     x2, v2, t2 = _state_after(scene, 25, 2)
     assert x1.shape[0] > 16384
     assert np.array_equal(x1, x2) and np.array_equal(v1, v2) and t1 == t2
+
+
+@pytest.mark.parametrize("ncells", [1, 127, 129, 3456, 18432, 40000, 64800, 262144])
+def test_chunks_tile_the_grid_so_that_two_threads_share_it_evenly(ncells):
+    # the chunks are the unit of threads and partial sums: they must cover every cell once, in
+    # order, and be small enough in small grids that two threads get nearly equal shares
+    from engine.fluid_pass import CELLS_PER_BLOCK, MAX_BLOCKS_PER_CHUNK, MIN_CHUNKS, chunk_cells, n_chunks, range_chunks
+    nch = n_chunks(ncells)
+    bounds = [chunk_cells(ch, ncells) for ch in range(nch)]
+    assert bounds[0][0] == 0 and bounds[-1][1] == ncells
+    assert all(a[1] == b[0] for a, b in zip(bounds, bounds[1:]))
+    sizes = [hi - lo for lo, hi in bounds]
+    assert min(sizes) > 0 and max(sizes) <= MAX_BLOCKS_PER_CHUNK * CELLS_PER_BLOCK
+    nblocks = -(-ncells // CELLS_PER_BLOCK)
+    assert nch >= min(nblocks, MIN_CHUNKS)
+    shares = []
+    for t in range(2):
+        lo, hi = range_chunks(t, 2, nch)
+        shares.append(sum(sizes[lo:hi]))
+    assert sum(shares) == ncells
+    assert abs(shares[0] - shares[1]) <= max(sizes)
+    if nblocks >= MIN_CHUNKS:
+        assert abs(shares[0] - shares[1]) <= 0.07 * ncells
 
 
 def _scene_file(tmp_path, steps=300, sample_every=20):
