@@ -8,6 +8,7 @@ integrated as two half steps (paper Sec. IV A).
 """
 
 import numpy as np
+from numba import njit
 
 from . import coupling, rigid_body, steric
 from .geometry import minimum_image
@@ -54,7 +55,7 @@ class Bodies:
 
     def frames(self):
         """D (lab -> body) of every body, shape (nb, 3, 3)."""
-        return np.array([rigid_body.rotation_matrix(q) for q in self.q]).reshape(self.n, 3, 3)
+        return rigid_body.rotation_matrices(self.q)
 
     def axes(self):
         return rigid_body.body_axes(self.q)
@@ -93,18 +94,8 @@ class Bodies:
 
     def fill_pack(self, pack):
         """Write the state the fluid's kernels read into pack (nb, coupling.NPACK)."""
-        pack[:, coupling.P_C:coupling.P_C + 3] = self.C
-        pack[:, coupling.P_D:coupling.P_D + 9] = self.D_new.reshape(self.n, 9)
-        pack[:, coupling.P_C_HALF:coupling.P_C_HALF + 3] = self.C_half
-        pack[:, coupling.P_D_HALF:coupling.P_D_HALF + 9] = self.D_half.reshape(self.n, 9)
-        pack[:, coupling.P_U_HALF:coupling.P_U_HALF + 3] = self.U_half
-        pack[:, coupling.P_W_HALF:coupling.P_W_HALF + 3] = self.W_half
-        pack[:, coupling.P_U:coupling.P_U + 3] = self.U
-        pack[:, coupling.P_W:coupling.P_W + 3] = self.angular_velocity()
-        pack[:, coupling.P_BZ] = self.bz
-        pack[:, coupling.P_BX] = self.bx
-        pack[:, coupling.P_B1] = self.B1
-        pack[:, coupling.P_B2] = self.B2
+        _fill_pack(pack, self.C, self.D_new, self.C_half, self.D_half, self.U_half, self.W_half, self.U,
+                   self.angular_velocity(), self.bz, self.bx, self.B1, self.B2)
 
     def end_step(self):
         """Keep the state at the end of the step's collision: what samples report."""
@@ -117,9 +108,7 @@ class Bodies:
 
     def wrap(self):
         """Periodic images of the centres inside the box."""
-        for a in range(3):
-            if self.periodic[a]:
-                self.C[:, a] -= self.box[a] * np.floor(self.C[:, a] / self.box[a])
+        _wrap_centres(self.C, self.box, self.periodic)
 
     # --- geometry for the fluid ------------------------------------------------------------
 
@@ -161,3 +150,34 @@ class Bodies:
         self._at_step_end = tuple(np.array(arrays["body_end_" + name], dtype=np.float64)
                                   for name in ("C", "U", "q", "L"))
         self.D_new = self.frames()
+
+
+# One compiled call each instead of a dozen numpy operations on arrays of a few numbers: a
+# step of the default sweep's 27 000-particle scene spent ~20 us of its ~1.1 ms in them.
+
+@njit(cache=True)
+def _fill_pack(pack, C, D_new, C_half, D_half, U_half, W_half, U, W, bz, bx, B1, B2):
+    for b in range(pack.shape[0]):
+        for a in range(3):
+            pack[b, coupling.P_C + a] = C[b, a]
+            pack[b, coupling.P_C_HALF + a] = C_half[b, a]
+            pack[b, coupling.P_U_HALF + a] = U_half[b, a]
+            pack[b, coupling.P_W_HALF + a] = W_half[b, a]
+            pack[b, coupling.P_U + a] = U[b, a]
+            pack[b, coupling.P_W + a] = W[b, a]
+            for c in range(3):
+                pack[b, coupling.P_D + 3 * a + c] = D_new[b, a, c]
+                pack[b, coupling.P_D_HALF + 3 * a + c] = D_half[b, a, c]
+        pack[b, coupling.P_BZ] = bz[b]
+        pack[b, coupling.P_BX] = bx[b]
+        pack[b, coupling.P_B1] = B1[b]
+        pack[b, coupling.P_B2] = B2[b]
+
+
+@njit(cache=True)
+def _wrap_centres(C, box, periodic):
+    """C - L floor(C / L) along the periodic axes (in place)."""
+    for b in range(C.shape[0]):
+        for a in range(3):
+            if periodic[a]:
+                C[b, a] -= box[a] * np.floor(C[b, a] / box[a])

@@ -55,6 +55,16 @@ def rotation_matrix(q):
 
 
 @njit(cache=True)
+def rotation_matrices(q):
+    """D of many bodies: q (nb, 4) -> (nb, 3, 3)."""
+    nb = q.shape[0]
+    D = np.empty((nb, 3, 3))
+    for b in range(nb):
+        D[b] = rotation_matrix(q[b])
+    return D
+
+
+@njit(cache=True)
 def body_axis(q):
     """Symmetry axis e = Dᵀ (0, 0, 1) in the lab frame (the third row of D)."""
     e = np.empty(3)
