@@ -308,6 +308,7 @@ def _collide_body_unit(lo, hi, p, cell_start, geom, fluid, what, pack, listed, s
         iy = cell_layer(c, geom)
         if is_cut_layer(iy, geom):
             walls.cells[ncut] = c
+            walls.layers[ncut] = iy
             walls.cols[ncut] = j
             ncut += 1
         for b in range(nb):

@@ -440,6 +440,7 @@ def block_wall_ghosts(cell_start, done, c_lo, nc, geom, s1, fluid, step, wall_ex
         c = c_lo + j
         if is_cut_layer(iy, geom) and cell_start[c + 1] > cell_start[c] and not done[c]:
             scratch.cells[ncut] = c
+            scratch.layers[ncut] = iy
             scratch.cols[ncut] = j
             ncut += 1
         ix, iy, iz = next_cell(ix, iy, iz, geom)

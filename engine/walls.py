@@ -26,7 +26,7 @@ from numba import njit, uint64
 
 from . import rng
 from .cell_sums import add_particle, add_rows
-from .geometry import cell_layer, wall_part
+from .geometry import wall_part
 
 
 @njit(cache=True, inline="always")
@@ -66,10 +66,11 @@ GHOST_BATCH = rng.BATCH // 2  # ghosts of one batch: two Philox blocks each
 _U0, _U1, _U2, _W0, _W1, _W2, _LO, _WIDTH, _OK = range(9)
 _NSLOTS = 9
 
-GhostScratch = namedtuple("GhostScratch", ["words", "index", "draw", "values", "count", "cells", "cols"])
+GhostScratch = namedtuple("GhostScratch", ["words", "index", "draw", "values", "count", "cells", "layers", "cols"])
 GhostScratch.__doc__ = """Scratch of the batched wall ghosts: a batch of Philox blocks (`rng.blocks_at`)
 with their counters (cell index, draw), the values of its ghosts, and per cut cell its ghost
-count, cell number and column in the sums."""
+count, cell number, y layer (the caller's: computing it takes two integer divisions, which
+cost as much as the ghost count's walk) and column in the sums."""
 
 
 @njit(cache=True)
@@ -78,7 +79,7 @@ def ghost_scratch(max_cells):
     return GhostScratch(np.empty(4 * rng.BATCH, dtype=np.uint32), np.empty(rng.BATCH, dtype=np.int64),
                         np.empty(rng.BATCH, dtype=np.int64), np.empty(_NSLOTS * GHOST_BATCH),
                         np.empty(max_cells, dtype=np.int64), np.empty(max_cells, dtype=np.int64),
-                        np.empty(max_cells, dtype=np.int64))
+                        np.empty(max_cells, dtype=np.int64), np.empty(max_cells, dtype=np.int64))
 
 
 @njit(cache=True, inline="always")
@@ -164,21 +165,21 @@ def _finish_normals(values, words, index, draw, n, seed, step):
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
 def add_block_wall_ghosts(s, stride, ncut, shift_y, geom, density, kT, seed, step, wall_exp, scratch):
-    """`add_wall_ghosts` for the ncut cut cells scratch.cells[:ncut] (columns scratch.cols),
+    """`add_wall_ghosts` for the ncut cut cells scratch.cells[:ncut] (layers scratch.layers, columns scratch.cols),
     drawn in batches of vector loops: the same numbers, and within a cell the ghosts are added
     in the same order, so the sums are the same to the last bit.
     """
     if ncut == 0:
         return
     GB = GHOST_BATCH
-    words, index, draw, values, count, cells, cols = scratch
+    words, index, draw, values, count, cells, layers, cols = scratch
     for k in range(ncut):  # the count's block of every cut cell
         index[k] = cells[k]
         draw[k] = 0
     rng.blocks_at(words, seed, rng.WALL_GHOSTS, step, index, draw, ncut)
     for k in range(ncut):
         u = rng.unit_from_words(words[k], words[rng.BATCH + k])
-        count[k], _, _ = _ghost_count(u, cell_layer(cells[k], geom), shift_y, geom, density, wall_exp)
+        count[k], _, _ = _ghost_count(u, layers[k], shift_y, geom, density, wall_exp)
     sd = math.sqrt(kT)
     first = 0  # cut cells first .. k - 1 have their ghosts in the pending batch
     n = 0
@@ -195,11 +196,11 @@ def add_block_wall_ghosts(s, stride, ncut, shift_y, geom, density, kT, seed, ste
             first = k
             n = 0
         if k < ncut and need > GB:  # more ghosts than a batch holds: one at a time
-            add_wall_ghosts(s, cols[k], stride, cells[k], cell_layer(cells[k], geom), shift_y, geom,
+            add_wall_ghosts(s, cols[k], stride, cells[k], layers[k], shift_y, geom,
                             density, kT, seed, step, wall_exp)
             first = k + 1
         elif k < ncut:
-            u_lo, u_hi = wall_part(cell_layer(cells[k], geom), shift_y, geom)
+            u_lo, u_hi = wall_part(layers[k], shift_y, geom)
             for g in range(need):
                 index[2 * n] = index[2 * n + 1] = cells[k]
                 draw[2 * n] = 1 + 2 * g

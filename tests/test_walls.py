@@ -130,6 +130,7 @@ def test_batched_wall_ghosts_give_the_sums_of_the_one_at_a_time_path_to_the_last
     batched = start.copy()
     scratch = walls.ghost_scratch(B)
     scratch.cells[:len(cells)] = cells
+    scratch.layers[:len(cells)] = (cells // geom.ncx) % geom.ncy
     scratch.cols[:len(cells)] = cols
     for step in (0, 7):
         walls.add_block_wall_ghosts(batched, B, len(cells), e_shift, geom, density, 1.3, np.uint32(11), step,
