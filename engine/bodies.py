@@ -153,7 +153,8 @@ class Bodies:
 
 
 # One compiled call each instead of a dozen numpy operations on arrays of a few numbers: a
-# step of the default sweep's 27 000-particle scene spent ~20 us of its ~1.1 ms in them.
+# step of the default sweep's 27 000-particle scene (~1.1 ms with 2 threads) spent ~25 us more
+# in them (docs/records/performance.md, 2026-12-23).
 
 @njit(cache=True)
 def _fill_pack(pack, C, D_new, C_half, D_half, U_half, W_half, U, W, bz, bx, B1, B2):

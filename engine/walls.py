@@ -69,8 +69,8 @@ _NSLOTS = 9
 GhostScratch = namedtuple("GhostScratch", ["words", "index", "draw", "values", "count", "cells", "layers", "cols"])
 GhostScratch.__doc__ = """Scratch of the batched wall ghosts: a batch of Philox blocks (`rng.blocks_at`)
 with their counters (cell index, draw), the values of its ghosts, and per cut cell its ghost
-count, cell number, y layer (the caller's: computing it takes two integer divisions, which
-cost as much as the ghost count's walk) and column in the sums."""
+count, cell number, y layer (the caller's, which walks the layers anyway: from the cell number
+it takes two integer divisions) and column in the sums."""
 
 
 @njit(cache=True)
@@ -165,8 +165,8 @@ def _finish_normals(values, words, index, draw, n, seed, step):
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
 def add_block_wall_ghosts(s, stride, ncut, shift_y, geom, density, kT, seed, step, wall_exp, scratch):
-    """`add_wall_ghosts` for the ncut cut cells scratch.cells[:ncut] (layers scratch.layers, columns scratch.cols),
-    drawn in batches of vector loops: the same numbers, and within a cell the ghosts are added
+    """`add_wall_ghosts` for the ncut cut cells scratch.cells[:ncut] (layers scratch.layers,
+    columns scratch.cols), drawn in batches of vector loops: the same numbers, and within a cell the ghosts are added
     in the same order, so the sums are the same to the last bit.
     """
     if ncut == 0:

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
+from engine.fluid_pass import CELLS_PER_BLOCK, MAX_BLOCKS_PER_CHUNK, MIN_CHUNKS, chunk_cells, n_chunks, range_chunks
 from engine.simulation import Simulation
 
 from conftest import make_scene
@@ -45,7 +46,6 @@ def test_bit_identical_for_any_thread_count(walls):
 def test_chunks_tile_the_grid_so_that_two_threads_share_it_evenly(ncells):
     # the chunks are the unit of threads and partial sums: they must cover every cell once, in
     # order, and be small enough in small grids that two threads get nearly equal shares
-    from engine.fluid_pass import CELLS_PER_BLOCK, MAX_BLOCKS_PER_CHUNK, MIN_CHUNKS, chunk_cells, n_chunks, range_chunks
     nch = n_chunks(ncells)
     bounds = [chunk_cells(ch, ncells) for ch in range(nch)]
     assert bounds[0][0] == 0 and bounds[-1][1] == ncells
