@@ -16,24 +16,19 @@ A benchmark, not a run: the variants give wrong physics by design.
 """
 
 import argparse
-import importlib.util
-import inspect
-import sys
-import tempfile
 import time
 import timeit
 import warnings
-from pathlib import Path
 
 import numba
 import numpy as np
+from source_variant import variant_module  # benchmarks/source_variant.py (scripts run from their folder)
 
 
 def _variant_module():
     """engine/coupling.py with a `mode` argument threaded into the body-cell kernel."""
     from engine import coupling
 
-    src = inspect.getsource(coupling)
     edits = [
         ("def _collide_body_unit(lo, hi, p, cell_start, geom, fluid, what, pack, listed, scratch):",
          "def _collide_body_unit(lo, hi, p, cell_start, geom, fluid, what, pack, listed, scratch, mode):"),
@@ -45,18 +40,8 @@ def _variant_module():
          "def collide_body_cells(p, cell_start, geom, fluid, what, pack, listed, mode):"),
         ("                           listed, body_cell_scratch())",
          "                           listed, body_cell_scratch(), mode)"),
-        ("from . import", "from engine import"), ("from .", "from engine."), ("cache=True", "cache=False"),
     ]
-    for old, new in edits:
-        if old not in src:
-            sys.exit(f"profile_body_cells: engine/coupling.py no longer contains {old!r}; update the script")
-        src = src.replace(old, new)
-    path = Path(tempfile.mkdtemp()) / "coupling_variant.py"
-    path.write_text(src)
-    spec = importlib.util.spec_from_file_location("coupling_variant", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return variant_module(coupling, edits, "profile_body_cells")
 
 
 def main():

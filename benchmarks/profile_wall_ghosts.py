@@ -19,26 +19,21 @@ A benchmark, not a run: the variants give wrong sums by design.
 """
 
 import argparse
-import importlib.util
-import inspect
 import math
-import sys
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 from numba import njit
 
 STAGES = ["count blocks", "+ counts", "+ batch fill", "+ ghost blocks", "+ positions, normals", "+ exact normals",
           "+ sums"]
+from source_variant import variant_module  # benchmarks/source_variant.py (scripts run from their folder)
 
 
 def _variant_module():
     """engine/walls.py with a `mode` argument: the stages after stage `mode` are skipped."""
     from engine import walls
 
-    src = inspect.getsource(walls)
     edits = [
         ("def add_block_wall_ghosts(s, stride, ncut, shift_y, geom, density, kT, seed, step, wall_exp, scratch):",
          "def add_block_wall_ghosts(s, stride, ncut, shift_y, geom, density, kT, seed, step, wall_exp, scratch, mode):"),
@@ -54,18 +49,8 @@ def _variant_module():
          "            if mode >= 5:\n                _finish_normals(values, words, index, draw, n, seed, step)\n"),
         ("                add_rows(s, cols[q], stride, values, GB, g, g + count[q], sd)\n",
          "                if mode >= 6:\n                    add_rows(s, cols[q], stride, values, GB, g, g + count[q], sd)\n"),
-        ("from . import", "from engine import"), ("from .", "from engine."), ("cache=True", "cache=False"),
     ]
-    for old, new in edits:
-        if old not in src:
-            sys.exit(f"profile_wall_ghosts: engine/walls.py no longer contains {old!r}; update the script")
-        src = src.replace(old, new)
-    path = Path(tempfile.mkdtemp()) / "walls_variant.py"
-    path.write_text(src)
-    spec = importlib.util.spec_from_file_location("walls_variant", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return variant_module(walls, edits, "profile_wall_ghosts")
 
 
 def main():
