@@ -34,6 +34,7 @@ base:
   dcm_over_bz: 3
   duration: 3
 outputs: results/box_size
+reference: results/reference/box_size   # `snakemake reference` copies its figures here, beside the default's
 studies:
   box_size:
     description: pullers and pushers in periodic boxes of side Lx = Lz = 6, 8, 12 and 15 bz

@@ -4,6 +4,7 @@
 # Meant for a cluster:  snakemake --configfile config/paper.yaml --workflow-profile workflow/profiles/slurm
 name: paper
 reduced: ""
+reference: results/reference/paper   # `snakemake reference` copies its figures here, beside the default's
 scene_template: config/scenes/pair_slit.yaml
 seeds: 5
 engine:

@@ -13,6 +13,7 @@ reduced: >
   (docs/records/speed_accuracy.md: <cos theta> within 0.02 of the 15 bz box for the reduced pullers).
 scene_template: config/scenes/pair_slit.yaml
 outputs: results/paper_local
+reference: results/reference/paper_local   # `snakemake reference` copies its figures here, beside the default's
 seeds: 5
 engine:
   threads: 1                      # two one-thread runs at a time on 2 cores

@@ -34,6 +34,7 @@ base:
   dcm_over_bz: 3
   duration: 6
 outputs: results/run_length
+reference: results/reference/run_length   # `snakemake reference` copies its figures here, beside the default's
 studies:
   run_length:
     description: pullers and pushers in the default 6 bz box, run to tU0/sigma = 6

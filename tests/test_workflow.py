@@ -193,6 +193,19 @@ def test_a_bad_config_value_fails_before_any_job(repo_copy):
     assert "Failed validating" not in output  # one line, not jsonschema's dump of the schema
 
 
+def test_a_sweep_keeps_its_reference_figures_in_its_own_folder(repo_copy):
+    _, output = snakemake("-n", "reference", "--configfile", write_config(repo_copy / "small.yaml", SMALL), workdir=repo_copy)
+    assert "results/reference/fig7_squirmer_types.png" in output  # no `reference` key: the default's folder
+    config = write_config(repo_copy / "scan.yaml", {**SMALL, "reference": "results/reference/scan"})
+    _, output = snakemake("-n", "reference", "--configfile", config, workdir=repo_copy)
+    assert "results/reference/scan/fig7_squirmer_types.png" in output and "results/reference/scan/README.md" in output
+    assert "results/reference/fig7_squirmer_types.png" not in output
+    taken = write_config(repo_copy / "taken.yaml", {**SMALL, "reference": "results/reference/stability"})
+    code, output = snakemake("-n", "reference", "--configfile", taken, workdir=repo_copy, check=False)
+    assert code != 0 and "Job stats" not in output
+    assert "reference = 'results/reference/stability' is a folder of the stability target's stored results" in output
+
+
 def test_the_default_config_needs_no_configfile_and_takes_config_overrides(repo_copy):
     _, output = snakemake("-n", "--config", "seeds=1", "--until", "run_engine", workdir=repo_copy)
     assert "[default (reduced)] Sweep: 3 runs (3 grid points x 1 seeds)" in output

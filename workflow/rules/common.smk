@@ -116,6 +116,15 @@ OUTPUT_DIR = config["outputs"].rstrip("/")
 AGGREGATE_DIR = f"{OUTPUT_DIR}/aggregate"
 FIGURE_DIR = f"{OUTPUT_DIR}/figures"
 SUMMARY = f"{OUTPUT_DIR}/summary.md"
+# The folder in git that `snakemake reference` fills (report.smk); the other reference folders
+# belong to the stability, validation and speed-accuracy targets.
+REFERENCE_DIR = config["reference"].rstrip("/")
+if REFERENCE_DIR.split("/")[2:3] in (["stability"], ["validation"], ["speed_accuracy"]):
+    raise WorkflowError(
+        f"{CONFIG_LABEL}: reference = {config['reference']!r} is a folder of the "
+        f"{REFERENCE_DIR.split('/')[2]} target's stored results; name a folder of its own, "
+        "for example results/reference/<sweep>"
+    )
 
 
 def run_file(run, name):

@@ -52,8 +52,9 @@ PIPELINE_TARGETS = [
 ]
 
 
-# The reference figures kept in git (results/reference/, small PNGs only) that the README shows:
-#   python -m snakemake --cores 2 reference
+# The reference figures kept in git (small PNGs only): the default sweep's in results/reference/,
+# which the README shows, another sweep's in the folder its config's `reference` names:
+#   python -m snakemake --cores 2 reference [--configfile CONFIG]
 # Rerun it whenever the physics changes: an engine change reruns every run (see runs.smk), and
 # this rule then copies the new figures, with the date, the machine and the engine's measured
 # speed beside them.
@@ -63,11 +64,12 @@ rule reference:
         summary=SUMMARY,
         costs=expand(run_file("{run}", "run.cost.json"), run=RUNS),
     output:
-        figures=[f"results/reference/{name}.png" for name in FIGURES],
-        summary="results/reference/summary.md",
-        readme="results/reference/README.md",
+        figures=[f"{REFERENCE_DIR}/{name}.png" for name in FIGURES],
+        summary=f"{REFERENCE_DIR}/summary.md",
+        readme=f"{REFERENCE_DIR}/README.md",
     params:
         name=config["name"],
+        configfiles=CONFIG_SOURCES,
         runs=len(RUNS),
         threads=config["engine"]["threads"],
         engine=ENGINE_FINGERPRINT,

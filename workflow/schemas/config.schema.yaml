@@ -24,6 +24,15 @@ properties:
     type: string
     pattern: "^[A-Za-z0-9_./-]+$"
     default: results
+  reference:
+    description: >
+      Folder, kept in git, that `snakemake reference` copies this sweep's figures and summary
+      into, with the command, date, machine and engine that made them. The default sweep's are
+      the README's gallery (results/reference); another sweep's go into a folder of its own,
+      so that it never overwrites them.
+    type: string
+    pattern: "^results/reference(/[A-Za-z0-9_.-]+)*$"
+    default: results/reference
   scene_template:
     description: >
       Scene YAML whose fluid and steric.safety_distance every run uses; the sweep sets box,

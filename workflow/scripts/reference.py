@@ -1,4 +1,5 @@
-"""Snakemake script: copy the figures and the summary into results/reference/ and say how they
+"""Snakemake script: copy the figures and the summary into the sweep's reference folder (its config's
+`reference`, results/reference for the default sweep) and say how they
 were made (command, date, machine, engine, the engine's measured speed)."""
 
 import datetime
@@ -31,12 +32,30 @@ def cpu_model():
     return platform.processor() or "unknown CPU"
 
 
+def repo_relative(path):
+    """A config file as the user would type it: relative to the repository when inside it."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
+sources = [repo_relative(f) for f in p.configfiles if f != "--config"]
+if sources == ["config/config.yaml"]:  # the default sweep: the README's gallery
+    made_by = "`python -m snakemake --cores 2 reference`"
+    origin = "the default: `config/config.yaml`, shown in the README"
+else:
+    options = " ".join(f"--configfile {f}" for f in sources)
+    made_by = f"`python -m snakemake --cores 2 reference {options}`"
+    origin = f"`{'`, `'.join(sources)}`"
+if "--config" in p.configfiles:
+    made_by += " with --config overrides"
 lines = [
     f"# Reference figures: {p.name}",
     "",
-    f"The figures of a real run of the sweep '{p.name}' (the default: `config/config.yaml`), shown in the README.",
+    f"The figures of a real run of the sweep '{p.name}' ({origin}).",
     "",
-    "- made by: `python -m snakemake --cores 2 reference` (after the sweep itself)",
+    f"- made by: {made_by} (after the sweep itself)",
     f"- date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}",
     f"- machine: {platform.node()}, {cpu_model()}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}",
     f"- engine: {p.engine}",
