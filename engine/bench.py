@@ -103,6 +103,9 @@ import numba
 numba.set_num_threads(min(req["threads"], numba.config.NUMBA_NUM_THREADS))
 from engine.scene import scene_from_dict
 from engine.simulation import Simulation
+if req.get("device", "cpu") == "gpu":
+    from engine.gpu import GpuSimulation as Simulation, copy_bandwidth
+    print(json.dumps({"device_bandwidth_GBps": copy_bandwidth()}), flush=True)
 def array_bytes(sim):
     if hasattr(sim, "memory_bytes"):
         return sim.memory_bytes()
@@ -123,6 +126,8 @@ for name, d in req["cases"]:
     while steps < req["steps"] or time.perf_counter() - t0 < req["min_s"]:
         sim.do_step()
         steps += 1
+    if hasattr(sim, "synchronize"):  # a GPU's kernels run asynchronously
+        sim.synchronize()
     wall = time.perf_counter() - t0
     print(json.dumps({"name": name, "particles": sim.n_particles,
                       "ns": 1e9 * wall / (steps * sim.n_particles),
@@ -130,16 +135,26 @@ for name, d in req["cases"]:
 """
 
 
-def _run_driver(repo, cases, steps, threads):
+def _run_driver(repo, cases, steps, threads, device="cpu"):
     env = dict(os.environ)
     env["PYTHONPATH"] = repo
     req = json.dumps({"cases": cases, "steps": steps, "threads": threads, "warmup_s": WARMUP_S,
-                      "min_s": MIN_TIMED_S})
+                      "min_s": MIN_TIMED_S, "device": device})
     r = subprocess.run([sys.executable, "-c", _DRIVER], input=req, capture_output=True, text=True,
                        cwd=repo, env=env)
     if r.returncode != 0:
         raise RuntimeError(f"bench driver in {repo} failed:\n{r.stderr[-3000:]}")
     return [json.loads(line) for line in r.stdout.splitlines() if line.startswith("{")]
+
+
+def gpu_cases(quick=False):
+    """The cases the GPU engine runs (periodic scenes so far, `engine.gpu.unsupported`): the
+    periodic 64^3 case and a 128^3 one (the CPU's case list has no box that fills a GPU)."""
+    cube = (16, 16, 16) if quick else (64, 64, 64)
+    big = (24, 24, 24) if quick else (128, 128, 128)
+    return [("periodic 64^3, SRD+a, MBS", _scene(cube, False)),
+            ("periodic 128^3, SRD+a, MBS", _scene(big, False)),
+            ("components: SRD", _scene(cube, False, collision="srd", thermostat="none"))]
 
 
 def _worktree(rev):
@@ -150,11 +165,20 @@ def _worktree(rev):
     return path
 
 
-def run_benchmarks(quick=False, steps=None, threads=2, repeats=3, against=None, only=None):
-    """Print the table; returns {"bandwidth_GBps", "floor_ns", "engines": {label: {case: [ns]}}}."""
-    cases = [c for c in bench_cases(quick) if only is None or any(o in c[0] for o in only)]
+def run_benchmarks(quick=False, steps=None, threads=2, repeats=3, against=None, only=None, device="cpu"):
+    """Print the table; returns {"bandwidth_GBps", "floor_ns", "engines": {label: {case: [ns]}}}.
+
+    device "gpu": the GPU engine's cases (`gpu_cases`), beside the card's device-to-device copy
+    bandwidth measured in the same process (`engine.gpu.copy_bandwidth`)."""
+    listed = gpu_cases(quick) if device == "gpu" else bench_cases(quick)
+    cases = [c for c in listed if only is None or any(o in c[0] for o in only)]
     steps = steps or (10 if quick else 20)
-    bw = memory_bandwidth(n=2_000_000 if quick else 20_000_000)
+    if device == "gpu":
+        bw = next(r for r in _run_driver(REPO, [], 0, threads, device) if "device_bandwidth_GBps" in r)
+        bw = bw["device_bandwidth_GBps"]
+        print(f"device: gpu; copy bandwidth {bw:.0f} GB/s")
+    else:
+        bw = memory_bandwidth(n=2_000_000 if quick else 20_000_000)
     floor_ns = FLOOR_BYTES_PER_PARTICLE / bw
     engines = {"this engine": REPO}
     worktree = None
@@ -162,14 +186,16 @@ def run_benchmarks(quick=False, steps=None, threads=2, repeats=3, against=None, 
         worktree = _worktree(against)
         engines[against] = worktree
     print(f"threads: {threads}; {repeats} repeats, alternating engines; {steps} timed steps per case")
-    print(f"memory bandwidth (triad): {bw:.1f} GB/s -> floor {floor_ns:.2f} ns per particle-step "
-          f"({FLOOR_BYTES_PER_PARTICLE:.0f} bytes)", flush=True)
+    print(f"memory bandwidth ({'device copy' if device == 'gpu' else 'triad'}): {bw:.1f} GB/s -> floor "
+          f"{floor_ns:.3f} ns per particle-step ({FLOOR_BYTES_PER_PARTICLE:.0f} bytes)", flush=True)
     times = {label: {} for label in engines}
     info = {}
     try:
         for r in range(repeats):
             for label, repo in engines.items():
-                for row in _run_driver(repo, cases, steps, threads):
+                for row in _run_driver(repo, cases, steps, threads, device):
+                    if "name" not in row:
+                        continue
                     times[label].setdefault(row["name"], []).append(row["ns"])
                     info[(label, row["name"])] = row
             print(f"  repeat {r + 1}/{repeats} done", flush=True)

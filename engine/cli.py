@@ -18,6 +18,9 @@ def _parser():
     run.add_argument("scene", help="scene file (YAML)")
     run.add_argument("--out", required=True, help="output netCDF file (appears only when complete)")
     run.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
+    run.add_argument("--device", choices=("cpu", "gpu"), default="cpu",
+                     help="where the steps run (default: cpu); gpu needs numba-cuda and a CUDA device, "
+                          "and runs periodic fluid scenes so far (engine/gpu.py)")
     run.add_argument("--checkpoint-every", type=int, default=0, metavar="N",
                      help="write the full state every N steps (0: never)")
     run.add_argument("--checkpoint", default=None, help="checkpoint file (default: OUT with .ckpt.npz)")
@@ -41,6 +44,8 @@ def _parser():
                        help="also bench git revision REV (a temporary worktree), alternating with this one")
     bench.add_argument("--only", nargs="+", metavar="TEXT", default=None,
                        help="only the cases whose name contains one of these")
+    bench.add_argument("--device", choices=("cpu", "gpu"), default="cpu",
+                       help="bench the CPU engine (default) or the GPU's (its cases: engine.bench.gpu_cases)")
     return p
 
 
@@ -79,7 +84,7 @@ def main(argv=None):
         return _fail(f"--threads = {args.threads}, --repeats = {args.repeats}: both must be at least 1")
     try:
         run_benchmarks(quick=args.quick, steps=args.steps, threads=args.threads, repeats=args.repeats,
-                       against=args.against, only=args.only)
+                       against=args.against, only=args.only, device=args.device)
     except RuntimeError as err:
         return _fail(err)
     return 0
@@ -99,9 +104,9 @@ def _compile(args):
     return 0
 
 
-def _resumable(checkpoint_meta, scene, ckpt_path, scene_path):
+def _resumable(checkpoint_meta, scene, ckpt_path, scene_path, device="cpu"):
     """Why the checkpoint cannot continue `scene` (None if it can): another scene, another
-    engine, or more steps done than the scene asks for. Only run.steps may differ, so a run
+    engine or device, or more steps done than the scene asks for. Only run.steps may differ, so a run
     can be extended."""
     from . import SOURCE_HASH
     from .runner import fingerprint_but_steps
@@ -114,6 +119,11 @@ def _resumable(checkpoint_meta, scene, ckpt_path, scene_path):
     if checkpoint_meta.get("step", 0) > scene.run.steps:
         return (f"checkpoint {ckpt_path} is at step {checkpoint_meta['step']}, beyond the scene's "
                 f"run.steps = {scene.run.steps}")
+    written_on = checkpoint_meta.get("device", "cpu")
+    if written_on != device:
+        # the two devices round differently: a continuation on the other would be neither's run
+        return (f"checkpoint {ckpt_path} was written with --device {written_on}: resume it with "
+                f"--device {written_on}")
     made_by = checkpoint_meta.get("engine_source_hash")
     if made_by != SOURCE_HASH:
         # its continuation would be neither engine's run: the bytes would match no rerun
@@ -153,12 +163,22 @@ def _prepare(args, held):
             raise ValueError(f"--cost = {args.cost}: must name a file in an existing directory, "
                              "other than --out")
         resources.check_writable(os.path.dirname(cost), f"--cost = {args.cost}")
+    if args.device == "gpu":
+        from .gpu import cuda_module, unsupported
+
+        why = unsupported(scene)
+        if why is not None:
+            raise ValueError(f"--device gpu cannot run {args.scene}: {why}; run it on the CPU (the default)")
+        try:
+            cuda_module()
+        except RuntimeError as err:
+            raise ValueError(str(err)) from None
     held.append(_lock(out))
     ckpt_path = str(args.checkpoint or default_checkpoint_path(args.out))
     resume_from = None
     if args.resume:
         resume_from = load_checkpoint(ckpt_path)  # raises CheckpointError naming the path
-        why = _resumable(resume_from[1], scene, ckpt_path, args.scene)
+        why = _resumable(resume_from[1], scene, ckpt_path, args.scene, args.device)
         if why:
             raise ValueError(why)
     elif os.path.exists(ckpt_path):
@@ -226,6 +246,8 @@ def _resume_command(args):
         words += ["--checkpoint", args.checkpoint]
     if args.checkpoint_every:
         words += ["--checkpoint-every", str(args.checkpoint_every)]
+    if args.device != "cpu":
+        words += ["--device", args.device]
     return " ".join(words)
 
 
@@ -248,7 +270,7 @@ def _run(args):
     _say_if_compiling()
     try:
         with _StopRequest() as stop:
-            runner = Runner(scene, threads=threads)
+            runner = Runner(scene, threads=threads, device=args.device)
             if resume_from is not None:
                 runner.restore(*resume_from)
                 log.info("resumed at step %d from %s", runner.sim.step, ckpt_path)

@@ -34,6 +34,7 @@ Scenes the GPU cannot run yet (slit walls, bodies) are refused before any work
 
 import math
 
+import numba
 import numpy as np
 from numba import cuda, float64
 
@@ -43,8 +44,12 @@ from .collision import NRULE, R_E2, R_KAPPA, cell_rule, cell_rule_exact, collide
 from .geometry import cell_of
 from .simulation import Simulation
 
-THREADS_PER_BLOCK = 128
-SCAN_THREADS = 256  # one block of the histogram's prefix
+# Threads per block. No result depends on them (a thread's work is one cell or one particle,
+# and the scan's partial sums are integers); numba's simulator runs every thread as a Python
+# thread, so it gets small blocks.
+SIMULATOR = bool(numba.config.ENABLE_CUDASIM)
+THREADS_PER_BLOCK = 32 if SIMULATOR else 128
+SCAN_THREADS = 32 if SIMULATOR else 256  # one block of the histogram's prefix
 NPROFILE = 8  # a cell's share of the velocity profile: (sum v, count) below and above its bin edge
 
 
@@ -82,7 +87,7 @@ def _build_kernels():
     # `cuda` is this module's global: the simulator swaps it for its own in the kernels
 
     @cuda.jit
-    def collide(p, cell_start, geom, fluid, step, shift, sample, cell_profile, cell_heat, cell_momentum):
+    def collide(p, cell_start, geom, fluid, step, s0, s1, s2, sample, cell_profile, cell_heat, cell_momentum):
         """One thread per cell: sums, rule, collided velocities, and the cell's sample rows."""
         c = cuda.grid(1)
         if c >= geom.ncells:
@@ -91,7 +96,7 @@ def _build_kernels():
         ix = c % geom.ncx
         iy = (c // geom.ncx) % geom.ncy
         iz = c // (geom.ncx * geom.ncy)
-        k0, k1, k2 = ix + shift[0], iy + shift[1], iz + shift[2]  # the cell's corner (periodic y)
+        k0, k1, k2 = ix + s0, iy + s1, iz + s2  # the cell's corner (periodic y)
         edge = math.floor(k1) + 1.0  # particles at or above it go to the upper y bin
         s = cuda.local.array(NSUMS, float64)
         r = cuda.local.array(NRULE, float64)
@@ -132,7 +137,7 @@ def _build_kernels():
             cell_heat[c, 1] = 3.0 * (s[0] - 1.0) if kappa >= 0.0 else 0.0
 
     @cuda.jit
-    def layer_profile(cell_profile, geom, shift, profile):
+    def layer_profile(cell_profile, geom, s1, profile):
         """One thread per y layer: its cells' profile rows summed in cell order, added to the
         layer's two y bins (periodic: the upper bin of the last layer is bin 0)."""
         iy = cuda.grid(1)
@@ -147,7 +152,7 @@ def _build_kernels():
                 for k in range(NPROFILE):
                     acc[k] += cell_profile[row + ix, k]
         nbins = profile.shape[0]
-        lo_bin = int(math.floor(iy + shift[1]))
+        lo_bin = int(math.floor(iy + s1))
         hi_bin = lo_bin + 1
         if hi_bin >= nbins:
             hi_bin = 0
@@ -158,12 +163,12 @@ def _build_kernels():
             profile[hi_bin, k] += acc[4 + k]
 
     @cuda.jit
-    def fly(p, geom, fluid, next_shift, cell, counts):
-        """One thread per particle: the flight into the next grid, its cell, the histogram."""
+    def fly(p, geom, fluid, t0, t1, t2, cell, counts):
+        """One thread per particle: the flight into the grid shifted by t, its cell there, the
+        histogram."""
         i = cuda.grid(1)
         if i >= p.shape[1]:
             return
-        t0, t1, t2 = next_shift[0], next_shift[1], next_shift[2]
         x0, x1, x2, v0, v1, v2 = fluid_pass.fly(p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], geom, fluid,
                                                 t0, t1, t2)
         p[0, i], p[1, i], p[2, i] = x0, x1, x2
@@ -242,6 +247,25 @@ def _build_kernels():
 
     return {"collide": collide, "layer_profile": layer_profile, "fly": fly, "scan": scan, "place": place,
             "sort_cells": sort_cells, "gather": gather, "zero_int": zero_int}
+
+
+def copy_bandwidth(nbytes=1 << 28, repeats=10):
+    """The device's copy bandwidth in GB/s: best of `repeats` device-to-device copies of
+    nbytes (read and write counted: 2 nbytes per copy)."""
+    import time
+
+    cuda_module()
+    a = cuda.to_device(np.ones(nbytes // 8))
+    b = cuda.device_array_like(a)
+    b.copy_to_device(a)
+    best = math.inf
+    for _ in range(repeats):
+        cuda.synchronize()
+        t0 = time.perf_counter()
+        b.copy_to_device(a)
+        cuda.synchronize()
+        best = min(best, time.perf_counter() - t0)
+    return 2.0 * nbytes / best / 1e9
 
 
 def _blocks(n):
@@ -340,19 +364,24 @@ class GpuSimulation(Simulation):
         name = "collide" + (" + thermostat" if self.params.thermostat else "") + " + fly + sort (GPU)"
         return [(name, self._gpu_step)]
 
-    def _gpu_step(self, sample):
+    def _collide(self, sample):
+        """Collide the current step's cells on the device (their profile rows added too)."""
         self._sync_to_device()
         d, k, g = self._device, self._kernels, self.geometry
-        n = self.n_particles
-        cuda = self._cuda
-        shift = cuda.to_device(np.ascontiguousarray(self._shift))
-        next_shift_host = cells.grid_shift(self.seed, self.step + 1)
-        next_shift = cuda.to_device(next_shift_host)
+        s0, s1, s2 = (float(x) for x in self._shift)
         k["collide"][_blocks(g.ncells), THREADS_PER_BLOCK](
-            d["state"], d["cell_start"], g, self.params, self.step, shift, sample, d["cell_profile"], d["cell_heat"],
-            d["cell_momentum"])
-        k["layer_profile"][_blocks(g.ncy), THREADS_PER_BLOCK](d["cell_profile"], g, shift, d["profile"])
-        k["fly"][_blocks(n), THREADS_PER_BLOCK](d["state"], g, self.params, next_shift, d["cell"], d["counts"])
+            d["state"], d["cell_start"], g, self.params, self.step, s0, s1, s2, sample, d["cell_profile"],
+            d["cell_heat"], d["cell_momentum"])
+        k["layer_profile"][_blocks(g.ncy), THREADS_PER_BLOCK](d["cell_profile"], g, s1, d["profile"])
+        d["host_stale"] = True
+
+    def _gpu_step(self, sample):
+        self._collide(sample)
+        d, k, g = self._device, self._kernels, self.geometry
+        n = self.n_particles
+        next_shift = cells.grid_shift(self.seed, self.step + 1)
+        t0, t1, t2 = (float(x) for x in next_shift)
+        k["fly"][_blocks(n), THREADS_PER_BLOCK](d["state"], g, self.params, t0, t1, t2, d["cell"], d["counts"])
         k["scan"][1, SCAN_THREADS](d["counts"], d["next_start"])
         k["place"][_blocks(n), THREADS_PER_BLOCK](d["cell"], d["next_start"], d["fill"], d["order"])
         k["sort_cells"][_blocks(g.ncells), THREADS_PER_BLOCK](d["next_start"], d["order"])
@@ -365,12 +394,16 @@ class GpuSimulation(Simulation):
             momentum = d["cell_momentum"].copy_to_host().sum(axis=0)
             heat = d["cell_heat"].copy_to_host().sum(axis=0)
             self._sampled = {"momentum": momentum, "heat": heat}
-        self._shift = next_shift_host
+        self._shift = next_shift
         self.step += 1
         d["host_stale"] = True
 
+    def synchronize(self):
+        self._cuda.synchronize()
+
     def collide_in_place(self):
-        raise NotImplementedError("collide_in_place: CPU only")
+        """As `Simulation.collide_in_place`: the current step's collision alone, on the device."""
+        self._collide(False)
 
     def fly_in_place(self):
         raise NotImplementedError("fly_in_place: CPU only")

@@ -25,12 +25,24 @@ def fingerprint_but_steps(scene):
     return dataclasses.replace(scene, run=dataclasses.replace(scene.run, steps=0)).fingerprint()
 
 
+def make_simulation(scene, device="cpu", track_particles=False):
+    """The scene's Simulation on the CPU (the default) or the GPU (`engine.gpu`)."""
+    if device == "gpu":
+        from .gpu import GpuSimulation
+
+        return GpuSimulation(scene, track_particles=track_particles)
+    if device != "cpu":
+        raise ValueError(f"device = {device!r}: must be 'cpu' or 'gpu'")
+    return Simulation(scene, track_particles=track_particles)
+
+
 class Runner:
-    def __init__(self, scene, threads=1):
+    def __init__(self, scene, threads=1, device="cpu"):
         self.scene = scene
         self.threads = threads
+        self.device = device
         # following particles needs their numbers carried along the cell sorts
-        self.sim = Simulation(scene, track_particles=scene.run.records("displacement"))
+        self.sim = make_simulation(scene, device, track_particles=scene.run.records("displacement"))
         self.samples = {name: [] for name in io.recorded_samples(scene)}
         self.groups = io.recorded_groups(scene)  # what a sample records
         self.records_fluid = "fluid" in self.groups
@@ -96,6 +108,7 @@ class Runner:
             sim.do_step(sample=sample and self.records_fluid)
             if first_step:
                 first_step = False
+                sim.synchronize()
                 # the first step compiles the kernels (or loads them from numba's cache): it is
                 # reported apart and left out of the speed
                 first = time.perf_counter() - t_start
@@ -125,11 +138,12 @@ class Runner:
                          1e9 / (rate * sim.n_particles))
         if bar is not None:
             bar.close()
+        sim.synchronize()
         elapsed = time.perf_counter() - t_start
         done = sim.step - step_start
         self.cost |= {"steps_timed": done, "wall_s": elapsed, "cpu_s": time.process_time() - cpu_start,
                       "ns_per_particle_step": 1e9 * elapsed / (done * sim.n_particles) if done else None,
-                      "threads": self.threads, "particles": int(sim.n_particles)}
+                      "threads": self.threads, "device": self.device, "particles": int(sim.n_particles)}
         if done and progress:
             log.info("%d steps in %.1f s: %.1f ns per particle-step with %d threads",
                      done, elapsed, 1e9 * elapsed / (done * sim.n_particles), self.threads)
@@ -166,7 +180,8 @@ class Runner:
             arrays |= self.displacements.state_arrays()
         meta = {"scene_fingerprint": self.scene.fingerprint(), "step": self.sim.step,
                 "scene_fingerprint_but_steps": fingerprint_but_steps(self.scene),
-                "engine_version": provenance.engine_version(), "engine_source_hash": SOURCE_HASH}
+                "engine_version": provenance.engine_version(), "engine_source_hash": SOURCE_HASH,
+                "device": self.device}
         checkpoint.save_checkpoint(path, arrays, meta)
 
     def restore(self, arrays, meta):
@@ -184,4 +199,5 @@ class Runner:
         io.write_run(path, self.scene, self.run_arrays(), flow_field=flow_blocks,
                      engine_version=provenance.engine_version(),
                      git_revision=provenance.git_revision(), source_hash=SOURCE_HASH,
-                     extra_attrs={"fluid_particles": int(self.sim.n_particles)})
+                     extra_attrs={"fluid_particles": int(self.sim.n_particles),
+                                  **({"device": self.device} if self.device != "cpu" else {})})

@@ -252,6 +252,10 @@ class Simulation:
         steps += [(name, self._fluid_step), ("counting sort", self._sort_step)]
         return steps
 
+    def synchronize(self):
+        """Wait until the step's work is done (a GPU's kernels run asynchronously; on the CPU
+        it is done when do_step returns)."""
+
     def _collide_body_cells(self, sample):
         b = self.bodies
         now = self._body_cells_now

@@ -1,3 +1,10 @@
+import os
+
+# The GPU engine's tests (tests/test_gpu.py) run in numba's CUDA simulator unless the
+# environment chooses (NUMBA_ENABLE_CUDASIM=0 on a machine with a GPU); numba reads the variable
+# when it is first imported, so it is set before anything imports it.
+os.environ.setdefault("NUMBA_ENABLE_CUDASIM", "1")
+
 import pytest
 
 from engine.scene import scene_from_dict

@@ -1,0 +1,116 @@
+"""The GPU engine (engine/gpu.py) against the CPU engine and the conservation laws.
+
+CI has no GPU: conftest.py sets NUMBA_ENABLE_CUDASIM=1 unless the environment says otherwise,
+so these tests run the kernels in numba's CUDA simulator (every GPU thread a Python thread:
+tiny scenes, a few steps). On a machine with a GPU, `NUMBA_ENABLE_CUDASIM=0 pytest
+tests/test_gpu.py` runs them on the device (benchmarks/gpu_check.sh).
+
+Tolerances: the GPU step is built from the CPU engine's own functions and draws the same
+random numbers, so the two differ only by rounding (the CPU contracts a * b + c into fused
+multiply-adds, the simulator and the device may not): a few 1e-16 relative per operation,
+1e-13 after a few steps. A wrong cell, rule or random number gives differences of order 1.
+"""
+
+import hashlib
+
+import numpy as np
+import pytest
+import yaml
+
+from engine import cli
+from engine.gpu import GpuSimulation, unsupported
+from engine.simulation import Simulation
+
+from conftest import make_scene
+
+TINY = dict(box=(3, 4, 5), density=4)  # 240 particles, 60 cells: a third straddle a periodic face
+
+
+def _pair(**fluid):
+    scene = make_scene(**{**TINY, **fluid})
+    return Simulation(scene), GpuSimulation(scene)
+
+
+@pytest.mark.parametrize("fluid", [
+    dict(collision="srd+a", thermostat="mbs"),
+    dict(collision="srd", thermostat="none", force=[0.05, 0.0, -0.02]),
+    dict(collision="srd+a", thermostat="none", kolmogorov={"amplitude": 0.02, "mode": 1}),
+], ids=["srd+a mbs", "srd force", "srd+a kolmogorov"])
+def test_gpu_steps_agree_with_the_cpu_engine(fluid):
+    cpu, gpu = _pair(**fluid)
+    assert np.array_equal(cpu.state, gpu.state)  # the same set-up (the CPU's)
+    for _ in range(3):
+        cpu.do_step(sample=True)
+        gpu.do_step(sample=True)
+        assert np.array_equal(cpu.cell_start, gpu.cell_start)  # the same cells, in the same order
+        assert np.abs(cpu.state - gpu.state).max() < 1e-12
+        assert gpu.temperature() == pytest.approx(cpu.temperature(), rel=1e-12)
+        assert np.abs(gpu.sampled_momentum() - cpu.sampled_momentum()).max() < 1e-12
+    assert np.abs(gpu.take_velocity_profile() - cpu.take_velocity_profile()).max() < 1e-12
+    assert gpu.step == cpu.step and np.array_equal(gpu.grid_shift, cpu.grid_shift)
+
+
+def test_gpu_conserves_momentum_and_every_cells_angular_momentum():
+    from test_collision import _cell_moments
+
+    scene = make_scene(**TINY, collision="srd+a", thermostat="none")  # MBS rescales L on purpose
+    gpu = GpuSimulation(scene)
+    gpu.v = gpu.v + np.array([0.3, -0.2, 0.1])  # an edit on the host goes to the device
+    p0 = gpu.momentum()
+    gpu.do_step()
+    assert np.linalg.norm(gpu.momentum() - p0) <= 1e-12 * np.linalg.norm(p0)
+    before = _cell_moments(gpu, gpu.v.copy())
+    gpu.collide_in_place()
+    after = _cell_moments(gpu, gpu.v)
+    changed = 0
+    for (q0, L0, e0), (q1, L1, e1) in zip(before, after):
+        assert np.allclose(q1, q0, rtol=0, atol=1e-12)
+        assert np.allclose(L1, L0, rtol=0, atol=1e-12)
+        changed += not np.isclose(e1, e0)
+    assert changed > 0  # SRD+a exchanges energy: the test compares moments that did move
+
+
+def test_gpu_runs_are_deterministic():
+    scene = make_scene(**TINY, collision="srd+a", thermostat="mbs")
+    a, b = GpuSimulation(scene), GpuSimulation(scene)
+    for _ in range(2):
+        a.do_step()
+        b.do_step()
+    assert a.state.tobytes() == b.state.tobytes()
+
+
+def test_scenes_the_gpu_cannot_run_are_refused_before_work(tmp_path):
+    slit = make_scene(box=(4, 3, 4), walls="slit")
+    assert "walls: slit" in unsupported(slit)
+    with pytest.raises(ValueError, match="walls: slit"):
+        GpuSimulation(slit)
+    path = tmp_path / "slit.yaml"
+    path.write_text(yaml.safe_dump(slit.to_dict()))
+    out = tmp_path / "out.nc"
+    assert cli.main(["run", str(path), "--out", str(out), "--quiet", "--device", "gpu"]) == 2
+    assert not out.exists() and not (tmp_path / "out.nc.lock").exists()
+
+
+def _sha(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_a_gpu_run_extends_to_the_bytes_of_one_longer_gpu_run_and_not_on_the_cpu(tmp_path, capsys):
+    import xarray as xr
+
+    short = make_scene(**TINY, steps=2, sample_every=2, thermostat="mbs").to_dict()
+    longer = make_scene(**TINY, steps=4, sample_every=2, thermostat="mbs").to_dict()
+    (tmp_path / "short.yaml").write_text(yaml.safe_dump(short))
+    (tmp_path / "long.yaml").write_text(yaml.safe_dump(longer))
+    run = lambda scene, out, *extra: cli.main(  # noqa: E731
+        ["run", str(tmp_path / scene), "--out", str(tmp_path / out), "--quiet", "--device", "gpu", *extra])
+    assert run("short.yaml", "a.nc", "--keep-checkpoint") == 0
+    assert cli.main(["run", str(tmp_path / "long.yaml"), "--out", str(tmp_path / "a.nc"), "--quiet",
+                     "--resume"]) == 2  # a GPU checkpoint resumes on the GPU only
+    assert "--device gpu" in capsys.readouterr().err
+    assert run("long.yaml", "a.nc", "--resume") == 0
+    assert run("long.yaml", "b.nc") == 0
+    assert _sha(tmp_path / "a.nc") == _sha(tmp_path / "b.nc")
+    with xr.open_dataset(tmp_path / "b.nc") as ds:
+        assert ds.attrs["device"] == "gpu" and ds.sizes["time"] == 3
+        assert np.isfinite(ds["temperature"].values[1:]).all()
