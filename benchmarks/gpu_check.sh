@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The GPU engine's check on a bare machine with one NVIDIA GPU (H100 or H200), in under
+# 8 minutes: the GPU tests on the device, then `engine bench --device gpu` beside the card's
+# copy bandwidth. Prepare the wheels here first (benchmarks/gpu_wheels.sh), then, with the
+# device tool: run command "bash benchmarks/gpu_check.sh", carry [".gpu-wheels"],
+# timeout_s 540. Everything it prints is also written under $OUT (or /tmp/gpu_check).
+#
+# Not in it yet: the Poiseuille viscosity and the paper-scale pair run, which need slit walls
+# and bodies on the GPU (engine/gpu.py refuses those scenes so far).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+out=${OUT:-/tmp/gpu_check}
+mkdir -p "$out"
+exec > >(tee "$out/gpu_check.txt") 2>&1
+started=$(date +%s)
+echo "== $(date -u +%FT%TZ) gpu_check at $(git rev-parse --short HEAD 2>/dev/null || echo '?')"
+nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader
+python3 -m pip install -q --no-index --no-deps .gpu-wheels/*.whl || echo "!! carried wheels not installed"
+export PYTHONPATH=$PWD
+python3 - <<'PY'
+import numba, numpy
+from numba import cuda
+print("numba", numba.__version__, "numpy", numpy.__version__, "cuda available:", cuda.is_available())
+if cuda.is_available():
+    d = cuda.get_current_device()
+    print("device", d.name, "compute capability", d.compute_capability)
+PY
+echo "== $(( $(date +%s) - started )) s: the GPU tests on the device (tests/test_gpu.py)"
+NUMBA_ENABLE_CUDASIM=0 timeout 240 python3 -m pytest -q -p no:cacheprovider tests/test_gpu.py -x
+echo "== $(( $(date +%s) - started )) s: engine bench --device gpu"
+NUMBA_ENABLE_CUDASIM=0 timeout 200 python3 -m engine bench --device gpu --repeats 3 --steps 50
+echo "== $(( $(date +%s) - started )) s: done"
