@@ -11,7 +11,8 @@ forcing takes the device's sine).
 
 What this module adds is the parallel layout, one thread per cell or per particle:
 
-    collide   one thread per cell: its 23 sums over its particles in storage order, its rule
+    collide   one thread per cell: its 23 sums over its particles in storage order (and over
+              a cut cell's wall ghosts, `walls.add_wall_ghosts`: the same numbers), its rule
               (the exact scalar samplers: the same rule as the CPU's vector loop), its
               particles' new velocities; the cell's share of the velocity profile, and on
               sampled steps its momentum and temperature terms, into per-cell rows
@@ -28,8 +29,8 @@ Floating-point sums are never taken by atomics: the per-cell rows are reduced in
 order (the profile by layer on the device, momentum and temperature on the host), so a run
 is deterministic on a given device.
 
-Scenes the GPU cannot run yet (slit walls, bodies) are refused before any work
-(`unsupported`), saying why.
+Scenes the GPU cannot run yet (bodies) are refused before any work (`unsupported`), saying
+why.
 """
 
 import math
@@ -39,9 +40,10 @@ import numpy as np
 from numba import cuda, float64
 
 from . import cells, diagnostics, fluid_pass
+from .walls import add_wall_ghosts
 from .cell_sums import NSUMS, add_particle
 from .collision import NRULE, R_E2, R_KAPPA, cell_rule, cell_rule_exact, collided
-from .geometry import cell_of
+from .geometry import cell_of, is_cut_layer
 from .simulation import Simulation
 
 # Threads per block. No result depends on them (a thread's work is one cell or one particle,
@@ -55,8 +57,6 @@ NPROFILE = 8  # a cell's share of the velocity profile: (sum v, count) below and
 
 def unsupported(scene):
     """Why the GPU cannot run `scene` (None if it can): checked before any work."""
-    if scene.has_walls:
-        return "walls: slit (wall bounce-back and wall ghosts run on the CPU only, so far)"
     if scene.has_bodies:
         return "bodies (the fluid-body coupling runs on the CPU only, so far)"
     return None
@@ -87,8 +87,10 @@ def _build_kernels():
     # `cuda` is this module's global: the simulator swaps it for its own in the kernels
 
     @cuda.jit
-    def collide(p, cell_start, geom, fluid, step, s0, s1, s2, sample, cell_profile, cell_heat, cell_momentum):
-        """One thread per cell: sums, rule, collided velocities, and the cell's sample rows."""
+    def collide(p, cell_start, geom, fluid, step, s0, s1, s2, wall_exp, sample, cell_profile, cell_heat,
+                cell_momentum):
+        """One thread per cell: sums (and a cut cell's wall ghosts), rule, collided velocities,
+        and the cell's sample rows. wall_exp: `walls.layer_exp_minus_mean` of the step."""
         c = cuda.grid(1)
         if c >= geom.ncells:
             return
@@ -96,7 +98,7 @@ def _build_kernels():
         ix = c % geom.ncx
         iy = (c // geom.ncx) % geom.ncy
         iz = c // (geom.ncx * geom.ncy)
-        k0, k1, k2 = ix + s0, iy + s1, iz + s2  # the cell's corner (periodic y)
+        k0, k1, k2 = ix + s0, iy - (1.0 if geom.walls else 0.0) + s1, iz + s2  # the cell's corner
         edge = math.floor(k1) + 1.0  # particles at or above it go to the upper y bin
         s = cuda.local.array(NSUMS, float64)
         r = cuda.local.array(NRULE, float64)
@@ -115,6 +117,8 @@ def _build_kernels():
             prof[up + 3] += 1.0
         for k in range(NPROFILE):
             cell_profile[c, k] = prof[k]
+        if is_cut_layer(iy, geom) and end > start:
+            add_wall_ghosts(s, 0, 1, c, iy, s1, geom, fluid.density, fluid.kT, fluid.seed, step, wall_exp)
         cell_rule_exact(s, r, 0, 1, c, step, fluid)
         kappa = r[R_KAPPA]
         m0 = m1 = m2 = 0.0
@@ -139,7 +143,8 @@ def _build_kernels():
     @cuda.jit
     def layer_profile(cell_profile, geom, s1, profile):
         """One thread per y layer: its cells' profile rows summed in cell order, added to the
-        layer's two y bins (periodic: the upper bin of the last layer is bin 0)."""
+        layer's two y bins (the upper bin of the last layer: bin 0 if periodic, the last bin
+        itself in a slit, whose first layer has no lower bin)."""
         iy = cuda.grid(1)
         if iy >= geom.ncy:
             return
@@ -152,10 +157,10 @@ def _build_kernels():
                 for k in range(NPROFILE):
                     acc[k] += cell_profile[row + ix, k]
         nbins = profile.shape[0]
-        lo_bin = int(math.floor(iy + s1))
+        lo_bin = int(math.floor(iy - (1.0 if geom.walls else 0.0) + s1))
         hi_bin = lo_bin + 1
         if hi_bin >= nbins:
-            hi_bin = 0
+            hi_bin = nbins - 1 if geom.walls else 0
         for k in range(4):
             if lo_bin >= 0:
                 profile[lo_bin, k] += acc[k]
@@ -370,8 +375,8 @@ class GpuSimulation(Simulation):
         d, k, g = self._device, self._kernels, self.geometry
         s0, s1, s2 = (float(x) for x in self._shift)
         k["collide"][_blocks(g.ncells), THREADS_PER_BLOCK](
-            d["state"], d["cell_start"], g, self.params, self.step, s0, s1, s2, sample, d["cell_profile"],
-            d["cell_heat"], d["cell_momentum"])
+            d["state"], d["cell_start"], g, self.params, self.step, s0, s1, s2, tuple(self._wall_exp()), sample,
+            d["cell_profile"], d["cell_heat"], d["cell_momentum"])
         k["layer_profile"][_blocks(g.ncy), THREADS_PER_BLOCK](d["cell_profile"], g, s1, d["profile"])
         d["host_stale"] = True
 

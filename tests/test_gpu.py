@@ -26,18 +26,15 @@ from conftest import make_scene
 TINY = dict(box=(3, 4, 5), density=4)  # 240 particles, 60 cells: a third straddle a periodic face
 
 
-def _pair(**fluid):
-    scene = make_scene(**{**TINY, **fluid})
-    return Simulation(scene), GpuSimulation(scene)
-
-
-@pytest.mark.parametrize("fluid", [
+@pytest.mark.parametrize("setting", [
     dict(collision="srd+a", thermostat="mbs"),
     dict(collision="srd", thermostat="none", force=[0.05, 0.0, -0.02]),
     dict(collision="srd+a", thermostat="none", kolmogorov={"amplitude": 0.02, "mode": 1}),
-], ids=["srd+a mbs", "srd force", "srd+a kolmogorov"])
-def test_gpu_steps_agree_with_the_cpu_engine(fluid):
-    cpu, gpu = _pair(**fluid)
+    dict(box=(3, 3, 5), walls="slit", collision="srd+a", thermostat="mbs", force=[0.05, 0.0, 0.0]),
+], ids=["srd+a mbs", "srd force", "srd+a kolmogorov", "slit srd+a mbs force"])
+def test_gpu_steps_agree_with_the_cpu_engine(setting):
+    scene = make_scene(**{**TINY, **setting})
+    cpu, gpu = Simulation(scene), GpuSimulation(scene)
     assert np.array_equal(cpu.state, gpu.state)  # the same set-up (the CPU's)
     for _ in range(3):
         cpu.do_step(sample=True)
@@ -80,12 +77,13 @@ def test_gpu_runs_are_deterministic():
 
 
 def test_scenes_the_gpu_cannot_run_are_refused_before_work(tmp_path):
-    slit = make_scene(box=(4, 3, 4), walls="slit")
-    assert "walls: slit" in unsupported(slit)
-    with pytest.raises(ValueError, match="walls: slit"):
-        GpuSimulation(slit)
-    path = tmp_path / "slit.yaml"
-    path.write_text(yaml.safe_dump(slit.to_dict()))
+    body = {"bz": 2.0, "bx": 1.0, "B1": 0.0, "beta": 0.0, "position": [4.0, 4.0, 4.0], "orientation": [0, 0, 1]}
+    scene = make_scene(box=(8, 8, 8), bodies=[body])
+    assert "bodies" in unsupported(scene) and unsupported(make_scene(box=(4, 3, 4), walls="slit")) is None
+    with pytest.raises(ValueError, match="bodies"):
+        GpuSimulation(scene)
+    path = tmp_path / "body.yaml"
+    path.write_text(yaml.safe_dump(scene.to_dict()))
     out = tmp_path / "out.nc"
     assert cli.main(["run", str(path), "--out", str(out), "--quiet", "--device", "gpu"]) == 2
     assert not out.exists() and not (tmp_path / "out.nc.lock").exists()
