@@ -5,8 +5,7 @@
 # device tool: run command "bash benchmarks/gpu_check.sh", carry [".gpu-wheels"],
 # timeout_s 540. Everything it prints is also written under $OUT (or /tmp/gpu_check).
 #
-# Not in it yet: the paper-scale pair run, which needs bodies on the GPU (engine/gpu.py refuses
-# such scenes so far), and a Poiseuille viscosity run against the CPU's.
+# Not in it yet: a Poiseuille viscosity run against the CPU's, a shortened paper-scale pair run.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 out=${OUT:-/tmp/gpu_check}

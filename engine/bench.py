@@ -148,14 +148,15 @@ def _run_driver(repo, cases, steps, threads, device="cpu"):
 
 
 def gpu_cases(quick=False):
-    """The cases the GPU engine runs (no bodies so far, `engine.gpu.unsupported`): the CPU's
-    periodic 64^3 and paper slit, and a 128^3 box (the CPU's list has none that fills a GPU)."""
+    """The cases of the GPU engine: the CPU's periodic 64^3, paper slit and pair slit, and a
+    128^3 box (the CPU's list has none that fills a GPU)."""
     cube = (16, 16, 16) if quick else (64, 64, 64)
     big = (24, 24, 24) if quick else (128, 128, 128)
     slit = (36, 7, 36) if quick else (90, 7, 90)
     return [("periodic 64^3, SRD+a, MBS", _scene(cube, False)),
             ("periodic 128^3, SRD+a, MBS", _scene(big, False)),
             ("paper slit 90x7x90, walls", _scene(slit, True)),
+            ("paper pair slit (two bz=6 bx=3)", _scene(slit, True, bodies=pair_bodies(*slit), steric={"walls": True})),
             ("components: SRD", _scene(cube, False, collision="srd", thermostat="none"))]
 
 

@@ -20,7 +20,7 @@ def _parser():
     run.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
     run.add_argument("--device", choices=("cpu", "gpu"), default="cpu",
                      help="where the steps run (default: cpu); gpu needs numba-cuda and a CUDA device, "
-                          "and runs scenes without bodies so far (engine/gpu.py)")
+                          "(engine/gpu.py)")
     run.add_argument("--checkpoint-every", type=int, default=0, metavar="N",
                      help="write the full state every N steps (0: never)")
     run.add_argument("--checkpoint", default=None, help="checkpoint file (default: OUT with .ckpt.npz)")

@@ -223,10 +223,11 @@ def cell_centre_from(pack, b, k0, k1, k2, geom):
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def _draw_body_ghosts(j, c, b, e0, e1, e2, pack, fluid, step, exp_minus_density, cap, sums, ghost, owner, ng):
-    """Add the ghosts of body b in the cell c (column j; its centre at e from the body's
-    centre) to the cell's sums and to ghost[:, ng:] (local position u, velocity, lever arm
-    r - C); returns the new ng.
+def _draw_body_ghosts(j, c, b, e0, e1, e2, pack, fluid, step, exp_minus_density, cap, sums, stride, ghost, owner,
+                      ng):
+    """Add the ghosts of body b in the cell c (column j of sums laid out with `stride`; its
+    centre at e from the body's centre) to the cell's sums and to ghost[:, ng:] (local
+    position u, velocity, lever arm r - C); returns the new ng.
 
     A Poisson(density) number of candidates, uniform in the cell: those inside the body are
     its ghosts. Candidate draws continue from the count's block at b << 20: an outside
@@ -270,7 +271,7 @@ def _draw_body_ghosts(j, c, b, e0, e1, e2, pack, fluid, step, exp_minus_density,
         ghost[6, ng], ghost[7, ng], ghost[8, ng] = r0, r1, r2
         owner[ng] = b
         ng += 1
-        add_particle(sums, j, BLOCK_CELLS, u0, u1, u2, g0, g1, g2)
+        add_particle(sums, j, stride, u0, u1, u2, g0, g1, g2)
     return ng
 
 
@@ -328,7 +329,7 @@ def _collide_body_unit(lo, hi, p, cell_start, geom, fluid, what, pack, listed, s
         for b in range(nb):
             e0, e1, e2 = cell_centre_from(pack, b, k0, k1, k2, geom)
             if may_touch_body(e0, e1, e2, pack, b):  # else no candidate could fall inside body b
-                ng = _draw_body_ghosts(j, c, b, e0, e1, e2, pack, fluid, step, exp_minus_density, cap, sums,
+                ng = _draw_body_ghosts(j, c, b, e0, e1, e2, pack, fluid, step, exp_minus_density, cap, sums, B,
                                        ghost, owner, ng)
     first_ghost[nc] = ng
     block_rules(sums, rules, scratch.redo, nc, ids, step, fluid)

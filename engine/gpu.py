@@ -29,8 +29,14 @@ Floating-point sums are never taken by atomics: the per-cell rows are reduced in
 order (the profile by layer on the device, momentum and temperature on the host), so a run
 is deterministic on a given device.
 
-Scenes the GPU cannot run yet (bodies) are refused before any work (`unsupported`), saying
-why.
+With bodies, each step also collides the listed body cells first (`body_cells`, one thread
+per listed cell: fluid, wall ghosts and body ghosts, what each body's ghosts gained into
+per-cell rows), and the flight bounces particles off bodies, each bounced particle's transfer
+kept in its row (`bounce_sums` adds them per chunk, in order); the bodies' motion, steric
+forces and the listing of the next grid's body cells stay on the host, as on the CPU.
+
+Scenes the GPU cannot run (more bodies or ghosts than a thread holds) are refused before any
+work (`unsupported`), saying why.
 """
 
 import math
@@ -38,13 +44,16 @@ import math
 import numba
 import numpy as np
 from numba import cuda, float64
+from numba.extending import register_jitable
 
-from . import cells, diagnostics, fluid_pass
-from .walls import add_wall_ghosts
+from . import cells, coupling, diagnostics, fluid_pass
 from .cell_sums import NSUMS, add_particle
 from .collision import NRULE, R_E2, R_KAPPA, cell_rule, cell_rule_exact, collided
-from .geometry import cell_of, is_cut_layer
+from .coupling import (NTRANSFER, _draw_body_ghosts, add_transfer, bounce_off_bodies, cell_centre_from,
+                       may_touch_body)
+from .geometry import cell_corner, cell_layer, cell_of, is_cut_layer, wrap_into
 from .simulation import Simulation
+from .walls import add_wall_ghosts
 
 # Threads per block. No result depends on them (a thread's work is one cell or one particle,
 # and the scan's partial sums are integers); numba's simulator runs every thread as a Python
@@ -53,12 +62,35 @@ SIMULATOR = bool(numba.config.ENABLE_CUDASIM)
 THREADS_PER_BLOCK = 32 if SIMULATOR else 128
 SCAN_THREADS = 32 if SIMULATOR else 256  # one block of the histogram's prefix
 NPROFILE = 8  # a cell's share of the velocity profile: (sum v, count) below and above its bin edge
+MAX_BODIES = 8  # bodies a bounce-back thread holds the transfer of (a local array)
+MAX_GHOSTS = 512  # body ghosts a body cell's thread holds (a local array): candidates per body and cell
+BOUNCE_CHUNK = 256  # particles whose bounce-back transfers one thread sums, in order
+
+
+if SIMULATOR:
+    def _raw(a):
+        """The numpy array behind the simulator's device array, for the CPU's compiled functions
+        that the kernels call with it (on a device, the array itself)."""
+        return a._item._ary
+else:
+    @register_jitable
+    def _raw(a):
+        return a
+
+
+def ghost_cap(density):
+    """The most body-ghost candidates of one body in one cell (as `coupling._collide_body_unit`)."""
+    return int(8.0 * density) + 64
 
 
 def unsupported(scene):
     """Why the GPU cannot run `scene` (None if it can): checked before any work."""
     if scene.has_bodies:
-        return "bodies (the fluid-body coupling runs on the CPU only, so far)"
+        nb = len(scene.bodies)
+        if nb > MAX_BODIES or nb * ghost_cap(scene.fluid.density) > MAX_GHOSTS:
+            return (f"{nb} bodies at fluid.density = {scene.fluid.density}: a GPU thread holds the ghosts of at "
+                    f"most {MAX_GHOSTS} candidates ({ghost_cap(scene.fluid.density)} per body here) and the "
+                    f"bounce-back of at most {MAX_BODIES} bodies")
     return None
 
 
@@ -87,10 +119,11 @@ def _build_kernels():
     # `cuda` is this module's global: the simulator swaps it for its own in the kernels
 
     @cuda.jit
-    def collide(p, cell_start, geom, fluid, step, s0, s1, s2, wall_exp, sample, cell_profile, cell_heat,
+    def collide(p, cell_start, done, geom, fluid, step, s0, s1, s2, wall_exp, sample, cell_profile, cell_heat,
                 cell_momentum):
         """One thread per cell: sums (and a cut cell's wall ghosts), rule, collided velocities,
-        and the cell's sample rows. wall_exp: `walls.layer_exp_minus_mean` of the step."""
+        and the cell's sample rows. wall_exp: `walls.layer_exp_minus_mean` of the step;
+        done[c]: the cell touches a body and was collided already (`body_cells`)."""
         c = cuda.grid(1)
         if c >= geom.ncells:
             return
@@ -117,10 +150,12 @@ def _build_kernels():
             prof[up + 3] += 1.0
         for k in range(NPROFILE):
             cell_profile[c, k] = prof[k]
-        if is_cut_layer(iy, geom) and end > start:
-            add_wall_ghosts(s, 0, 1, c, iy, s1, geom, fluid.density, fluid.kT, fluid.seed, step, wall_exp)
-        cell_rule_exact(s, r, 0, 1, c, step, fluid)
-        kappa = r[R_KAPPA]
+        kappa = -1.0
+        if done[c] == 0:
+            if is_cut_layer(iy, geom) and end > start:
+                add_wall_ghosts(s, 0, 1, c, iy, s1, geom, fluid.density, fluid.kT, fluid.seed, step, wall_exp)
+            cell_rule_exact(s, r, 0, 1, c, step, fluid)
+            kappa = r[R_KAPPA]
         m0 = m1 = m2 = 0.0
         if kappa >= 0.0:
             rule = cell_rule(r, 0, 1, kappa, k0, k1, k2)
@@ -168,17 +203,41 @@ def _build_kernels():
             profile[hi_bin, k] += acc[4 + k]
 
     @cuda.jit
-    def fly(p, geom, fluid, t0, t1, t2, cell, counts):
-        """One thread per particle: the flight into the grid shifted by t, its cell there, the
-        histogram."""
+    def fly(p, geom, fluid, t0, t1, t2, cell, counts, near_body, pack, rows, hit):
+        """One thread per particle: the flight into the grid shifted by t, the bounce-back off
+        a body if it ends in a cell near one (near_body; what it gave the body into rows[i],
+        hit[i] = 1), its cell there, the histogram."""
         i = cuda.grid(1)
         if i >= p.shape[1]:
             return
         x0, x1, x2, v0, v1, v2 = fluid_pass.fly(p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], geom, fluid,
                                                 t0, t1, t2)
+        c = cell_of(x0, x1, x2, t0, t1, t2, geom)
+        nb = pack.shape[0]
+        if nb > 0:
+            pack = _raw(pack)
+            hit[i] = 0
+            if near_body[c] != 0:
+                given = cuda.local.array((1, MAX_BODIES, NTRANSFER), float64)
+                for b in range(nb):
+                    for m in range(NTRANSFER):
+                        given[0, b, m] = 0.0
+                bounced, x0, x1, x2, v0, v1, v2 = bounce_off_bodies(x0, x1, x2, v0, v1, v2, fluid.dt, geom, pack,
+                                                                     given, 0)
+                if bounced:
+                    x0 = wrap_into(x0, t0, geom.lx)
+                    x2 = wrap_into(x2, t2, geom.lz)
+                    if geom.walls:
+                        x1 = min(max(x1, 0.0), geom.ly)
+                    else:
+                        x1 = wrap_into(x1, t1, geom.ly)
+                    c = cell_of(x0, x1, x2, t0, t1, t2, geom)
+                    for b in range(nb):
+                        for m in range(NTRANSFER):
+                            rows[i, b, m] = given[0, b, m]
+                    hit[i] = 1
         p[0, i], p[1, i], p[2, i] = x0, x1, x2
         p[3, i], p[4, i], p[5, i] = v0, v1, v2
-        c = cell_of(x0, x1, x2, t0, t1, t2, geom)
         cell[i] = c
         cuda.atomic.add(counts, c, 1)
 
@@ -245,13 +304,93 @@ def _build_kernels():
             dst[row, j] = src[row, i]
 
     @cuda.jit
+    def body_cells(p, cell_start, geom, fluid, step, s0, s1, s2, wall_exp, pack, listed, n, transfer, heat):
+        """One thread per listed body cell (`coupling._collide_body_unit`, cell by cell): the
+        sums of its fluid, its wall ghosts and its body ghosts, in that order; the rule; the
+        fluid's new velocities; what each body's ghosts gained into transfer[k, body], the
+        cell's temperature terms into heat[k]."""
+        k = cuda.grid(1)
+        if k >= n:
+            return
+        c = listed[k]
+        pack = _raw(pack)
+        transfer = _raw(transfer)
+        nb = pack.shape[0]
+        s = cuda.local.array(NSUMS, float64)
+        r = cuda.local.array(NRULE, float64)
+        ghost = cuda.local.array((9, MAX_GHOSTS), float64)
+        owner = cuda.local.array(MAX_GHOSTS, np.int64)
+        for m in range(NSUMS):
+            s[m] = 0.0
+        for b in range(nb):
+            for m in range(NTRANSFER):
+                transfer[k, b, m] = 0.0
+        heat[k, 0] = 0.0
+        heat[k, 1] = 0.0
+        start, end = cell_start[c], cell_start[c + 1]
+        k0, k1, k2 = cell_corner(c, s0, s1, s2, geom)
+        for i in range(start, end):
+            add_particle(s, 0, 1, p[0, i] - k0, p[1, i] - k1, p[2, i] - k2, p[3, i], p[4, i], p[5, i])
+        iy = cell_layer(c, geom)
+        if is_cut_layer(iy, geom):
+            add_wall_ghosts(s, 0, 1, c, iy, s1, geom, fluid.density, fluid.kT, fluid.seed, step, wall_exp)
+        cap = int(8.0 * fluid.density) + 64
+        exp_minus_density = math.exp(-fluid.density)
+        ng = 0
+        for b in range(nb):
+            e0, e1, e2 = cell_centre_from(pack, b, k0, k1, k2, geom)
+            if may_touch_body(e0, e1, e2, pack, b):
+                ng = _draw_body_ghosts(0, c, b, e0, e1, e2, pack, fluid, step, exp_minus_density, cap, s, 1, ghost,
+                                       owner, ng)
+        cell_rule_exact(s, r, 0, 1, c, step, fluid)
+        kappa = r[R_KAPPA]
+        if kappa < 0.0:
+            return
+        if end > start:  # ghosts only: no fluid to take the temperature of
+            heat[k, 0] = r[R_E2]
+            heat[k, 1] = 3.0 * (s[0] - 1.0)
+        held = cell_rule(r, 0, 1, kappa, k0, k1, k2)
+        for i in range(start, end):
+            p[3, i], p[4, i], p[5, i] = collided(held, p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i])
+        in_cell = cell_rule(r, 0, 1, kappa, 0.0, 0.0, 0.0)  # ghosts are drawn in local coordinates
+        for g in range(ng):
+            n0, n1, n2 = collided(in_cell, ghost[0, g], ghost[1, g], ghost[2, g], ghost[3, g], ghost[4, g],
+                                  ghost[5, g])
+            add_transfer(transfer, k, owner[g], ghost[6, g], ghost[7, g], ghost[8, g],
+                         n0 - ghost[3, g], n1 - ghost[4, g], n2 - ghost[5, g])
+
+    @cuda.jit
+    def bounce_sums(rows, hit, partial):
+        """One thread per chunk of BOUNCE_CHUNK particles: the transfers of its bounced ones, in
+        order, into partial[chunk] (the host adds the chunks in order)."""
+        ch = cuda.grid(1)
+        if ch >= partial.shape[0]:
+            return
+        nb = partial.shape[1]
+        for b in range(nb):
+            for m in range(NTRANSFER):
+                partial[ch, b, m] = 0.0
+        for i in range(ch * BOUNCE_CHUNK, min(hit.shape[0], (ch + 1) * BOUNCE_CHUNK)):
+            if hit[i] != 0:
+                for b in range(nb):
+                    for m in range(NTRANSFER):
+                        partial[ch, b, m] += rows[i, b, m]
+
+    @cuda.jit
+    def set_flags(flags, listed, n, value):
+        k = cuda.grid(1)
+        if k < n:
+            flags[listed[k]] = value
+
+    @cuda.jit
     def zero_int(a):
         i = cuda.grid(1)
         if i < a.shape[0]:
             a[i] = 0
 
     return {"collide": collide, "layer_profile": layer_profile, "fly": fly, "scan": scan, "place": place,
-            "sort_cells": sort_cells, "gather": gather, "zero_int": zero_int}
+            "sort_cells": sort_cells, "gather": gather, "zero_int": zero_int, "body_cells": body_cells,
+            "bounce_sums": bounce_sums, "set_flags": set_flags}
 
 
 def copy_bandwidth(nbytes=1 << 28, repeats=10):
@@ -335,6 +474,7 @@ class GpuSimulation(Simulation):
         cuda = self._cuda
         g = self.geometry
         n = self.n_particles
+        nb = 0 if self.bodies is None else self.bodies.n
         self._device = {
             "state": cuda.to_device(np.ascontiguousarray(self._host_state)),
             "spare": cuda.device_array_like(np.ascontiguousarray(self._host_state)),
@@ -348,6 +488,19 @@ class GpuSimulation(Simulation):
             "cell_heat": cuda.device_array((g.ncells, 2)),
             "cell_momentum": cuda.device_array((g.ncells, 3)),
             "profile": cuda.to_device(np.ascontiguousarray(self.profile_partial.sum(axis=0))),
+            # the bodies: their pack, the body cells of this grid (now) and the next (flags,
+            # list), what each listed cell's ghosts gave, and the bounce-back's rows
+            "pack": cuda.to_device(np.ascontiguousarray(self._pack)),
+            "flags_now": cuda.to_device(self._body_cells_now.flags),
+            "cells_now": cuda.to_device(self._body_cells_now.cells),
+            "flags_next": cuda.to_device(self._body_cells_next.flags),
+            "cells_next": cuda.to_device(self._body_cells_next.cells),
+            "listed_transfer": cuda.to_device(self._body_cells_now.transfer),
+            "listed_heat": cuda.to_device(self._body_cells_now.heat),
+            "rows": cuda.device_array((n if nb else 1, max(nb, 1), coupling.NTRANSFER)),
+            "hit": cuda.to_device(np.zeros(n if nb else 1, dtype=np.uint8)),
+            "bounce_partial": cuda.device_array(((n + BOUNCE_CHUNK - 1) // BOUNCE_CHUNK, max(nb, 1),
+                                                 coupling.NTRANSFER)),
             "host_stale": False,  # the device holds a newer state than the host
             "device_stale": False,  # the host's copy was handed out (and may have been edited)
         }
@@ -366,27 +519,74 @@ class GpuSimulation(Simulation):
     # --- the step --------------------------------------------------------------------------
 
     def phases(self):
+        """The step as on the CPU (`Simulation.phases`): the body cells' collision, the
+        fluid's collision, flight and sort on the device; the bodies' motion and the listing
+        of the next grid's body cells on the host (a few bodies: no work for a GPU)."""
+        steps = []
+        if self.bodies is not None:
+            steps += [("collide body cells (body ghosts, GPU)", self._gpu_body_cells),
+                      ("bodies: free flight + steric", self._move_bodies),
+                      ("list the next grid's body cells", self._gpu_list_next_body_cells)]
         name = "collide" + (" + thermostat" if self.params.thermostat else "") + " + fly + sort (GPU)"
-        return [(name, self._gpu_step)]
+        return steps + [(name, self._gpu_step)]
+
+    def _send_pack(self):
+        self.bodies.fill_pack(self._pack)
+        self._device["pack"].copy_to_device(np.ascontiguousarray(self._pack))
+
+    def _gpu_body_cells(self, sample):
+        """`Simulation._collide_body_cells` on the device: the listed cells collide with their
+        body ghosts; the bodies receive what the ghosts gained, summed in the list's order."""
+        self._sync_to_device()
+        d, k, g, now = self._device, self._kernels, self.geometry, self._body_cells_now
+        self._send_pack()
+        s0, s1, s2 = (float(x) for x in self._shift)
+        k["body_cells"][_blocks(now.n), THREADS_PER_BLOCK](
+            d["state"], d["cell_start"], g, self.params, self.step, s0, s1, s2, tuple(self._wall_exp()), d["pack"],
+            d["cells_now"], now.n, d["listed_transfer"], d["listed_heat"])
+        transfer = d["listed_transfer"].copy_to_host()
+        self._listed_heat = coupling.sum_rows(d["listed_heat"].copy_to_host(), now.n)
+        self.bodies.receive(coupling.sum_rows(transfer, now.n))
+        self.bodies.wrap()
+        self.bodies.end_step()
+        d["host_stale"] = True
+
+    def _gpu_list_next_body_cells(self, sample):
+        """The next grid's body cells listed on the host (`Simulation._list_body_cells`), then
+        sent to the device and flagged there."""
+        nxt = self._body_cells_next
+        self._list_body_cells(nxt, self.step + 1)
+        d = self._device
+        d["cells_next"].copy_to_device(nxt.cells)
+        self._kernels["set_flags"][_blocks(nxt.n), THREADS_PER_BLOCK](d["flags_next"], d["cells_next"], nxt.n, 1)
 
     def _collide(self, sample):
-        """Collide the current step's cells on the device (their profile rows added too)."""
+        """Collide the current step's cells on the device (their profile rows added too); the
+        body cells, collided already, only give their profile rows."""
         self._sync_to_device()
         d, k, g = self._device, self._kernels, self.geometry
         s0, s1, s2 = (float(x) for x in self._shift)
         k["collide"][_blocks(g.ncells), THREADS_PER_BLOCK](
-            d["state"], d["cell_start"], g, self.params, self.step, s0, s1, s2, tuple(self._wall_exp()), sample,
-            d["cell_profile"], d["cell_heat"], d["cell_momentum"])
+            d["state"], d["cell_start"], d["flags_now"], g, self.params, self.step, s0, s1, s2,
+            tuple(self._wall_exp()), sample, d["cell_profile"], d["cell_heat"], d["cell_momentum"])
         k["layer_profile"][_blocks(g.ncy), THREADS_PER_BLOCK](d["cell_profile"], g, s1, d["profile"])
         d["host_stale"] = True
 
     def _gpu_step(self, sample):
+        """`Simulation._fluid_step` and `_sort_step` on the device."""
+        if self.bodies is not None:
+            self._send_pack()
         self._collide(sample)
         d, k, g = self._device, self._kernels, self.geometry
         n = self.n_particles
         next_shift = cells.grid_shift(self.seed, self.step + 1)
         t0, t1, t2 = (float(x) for x in next_shift)
-        k["fly"][_blocks(n), THREADS_PER_BLOCK](d["state"], g, self.params, t0, t1, t2, d["cell"], d["counts"])
+        k["fly"][_blocks(n), THREADS_PER_BLOCK](d["state"], g, self.params, t0, t1, t2, d["cell"], d["counts"],
+                                                d["flags_next"], d["pack"], d["rows"], d["hit"])
+        if self.bodies is not None:  # what the bounced particles gave, per chunk, added in order
+            partial = d["bounce_partial"]
+            k["bounce_sums"][_blocks(partial.shape[0]), THREADS_PER_BLOCK](d["rows"], d["hit"], partial)
+            self.bodies.receive(coupling.sum_rows(partial.copy_to_host(), partial.shape[0]))
         k["scan"][1, SCAN_THREADS](d["counts"], d["next_start"])
         k["place"][_blocks(n), THREADS_PER_BLOCK](d["cell"], d["next_start"], d["fill"], d["order"])
         k["sort_cells"][_blocks(g.ncells), THREADS_PER_BLOCK](d["next_start"], d["order"])
@@ -398,7 +598,17 @@ class GpuSimulation(Simulation):
         if sample:  # per-cell rows, reduced on the host in cell order
             momentum = d["cell_momentum"].copy_to_host().sum(axis=0)
             heat = d["cell_heat"].copy_to_host().sum(axis=0)
+            if self.bodies is not None:
+                heat = heat + self._listed_heat
+                momentum = momentum + self.bodies.sampled_momentum()
             self._sampled = {"momentum": momentum, "heat": heat}
+        if self.bodies is not None:  # the next grid's body cells become this grid's
+            now = self._body_cells_now
+            k["set_flags"][_blocks(now.n), THREADS_PER_BLOCK](d["flags_now"], d["cells_now"], now.n, 0)
+            now.clear()
+            self._body_cells_now, self._body_cells_next = self._body_cells_next, now
+            d["flags_now"], d["flags_next"] = d["flags_next"], d["flags_now"]
+            d["cells_now"], d["cells_next"] = d["cells_next"], d["cells_now"]
         self._shift = next_shift
         self.step += 1
         d["host_stale"] = True

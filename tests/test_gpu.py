@@ -47,6 +47,28 @@ def test_gpu_steps_agree_with_the_cpu_engine(setting):
     assert gpu.step == cpu.step and np.array_equal(gpu.grid_shift, cpu.grid_shift)
 
 
+@pytest.mark.filterwarnings("ignore::UserWarning")
+def test_gpu_steps_with_two_squirmers_in_a_slit_agree_with_the_cpu_engine():
+    from engine.bench import _scene, pair_bodies
+    from engine.scene import scene_from_dict
+
+    box = (8, 4, 7)  # 639 particles, 78 of the 288 cells touch a body
+    scene = scene_from_dict(_scene(box, True, density=3, bodies=pair_bodies(*box, bz=1.5, bx=1.0, dcm=3.6),
+                                   steric={"walls": True}))
+    cpu, gpu = Simulation(scene), GpuSimulation(scene)
+    for _ in range(2):
+        cpu.do_step(sample=True)
+        gpu.do_step(sample=True)
+        assert np.array_equal(cpu.cell_start, gpu.cell_start)
+        assert np.abs(cpu.state - gpu.state).max() < 1e-12
+        on_cpu, on_gpu = cpu.bodies.state_arrays(), gpu.bodies.state_arrays()
+        for name, value in on_cpu.items():  # positions, quaternions, momenta: ghosts and bounces agree
+            assert np.abs(np.asarray(value, dtype=float) - on_gpu[name]).max() < 1e-12, name
+        assert gpu.temperature() == pytest.approx(cpu.temperature(), rel=1e-12)
+        assert np.abs(gpu.sampled_momentum() - cpu.sampled_momentum()).max() < 1e-12
+    assert np.abs(gpu.bodies.momentum()).max() > 1e-3  # the fluid moved the bodies: the test compares transfers
+
+
 def test_gpu_conserves_momentum_and_every_cells_angular_momentum():
     from test_collision import _cell_moments
 
@@ -77,10 +99,11 @@ def test_gpu_runs_are_deterministic():
 
 
 def test_scenes_the_gpu_cannot_run_are_refused_before_work(tmp_path):
-    body = {"bz": 2.0, "bx": 1.0, "B1": 0.0, "beta": 0.0, "position": [4.0, 4.0, 4.0], "orientation": [0, 0, 1]}
-    scene = make_scene(box=(8, 8, 8), bodies=[body])
-    assert "bodies" in unsupported(scene) and unsupported(make_scene(box=(4, 3, 4), walls="slit")) is None
-    with pytest.raises(ValueError, match="bodies"):
+    bodies = [{"bz": 2.0, "bx": 1.0, "B1": 0.0, "beta": 0.0, "position": [x, 8.0, z], "orientation": [0, 0, 1]}
+              for x in (4.0, 12.0) for z in (4.0, 12.0)]
+    scene = make_scene(box=(16, 16, 16), bodies=bodies)  # 4 bodies at density 10: 576 ghost candidates
+    assert "4 bodies" in unsupported(scene) and unsupported(make_scene(bodies=bodies[:2], box=(16, 16, 16))) is None
+    with pytest.raises(ValueError, match="4 bodies"):
         GpuSimulation(scene)
     path = tmp_path / "body.yaml"
     path.write_text(yaml.safe_dump(scene.to_dict()))
