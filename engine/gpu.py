@@ -25,9 +25,9 @@ What this module adds is the parallel layout, one thread per cell or per particl
               stable counting sort of the CPU engine (`cells.sort_by_cell`), the same order
     gather    every row moved into the new order
 
-Floating-point sums are never taken by atomics: the per-cell rows are reduced in a fixed
-order (the profile by layer on the device, momentum and temperature on the host), so a run
-is deterministic on a given device.
+Floating-point sums are never taken by atomics: per-cell and per-chunk rows are reduced on
+the device in a fixed order (`sum_rows`, the profile by layer), so a run is deterministic on
+a given device and only the sums travel to the host.
 
 With bodies, each step also collides the listed body cells first (`body_cells`, one thread
 per listed cell: fluid, wall ghosts and body ghosts, what each body's ghosts gained into
@@ -377,6 +377,18 @@ def _build_kernels():
                         partial[ch, b, m] += rows[i, b, m]
 
     @cuda.jit
+    def sum_rows(table, n, out):
+        """out[j] = the sum of table[k, j] over k < n, in order (`coupling.sum_rows` on the
+        device): one thread per column, so that only the sums leave the device."""
+        j = cuda.grid(1)
+        if j >= out.shape[0]:
+            return
+        total = 0.0
+        for k in range(n):
+            total += table[k, j]
+        out[j] = total
+
+    @cuda.jit
     def set_flags(flags, listed, n, value):
         k = cuda.grid(1)
         if k < n:
@@ -390,7 +402,7 @@ def _build_kernels():
 
     return {"collide": collide, "layer_profile": layer_profile, "fly": fly, "scan": scan, "place": place,
             "sort_cells": sort_cells, "gather": gather, "zero_int": zero_int, "body_cells": body_cells,
-            "bounce_sums": bounce_sums, "set_flags": set_flags}
+            "bounce_sums": bounce_sums, "set_flags": set_flags, "sum_rows": sum_rows}
 
 
 def copy_bandwidth(nbytes=1 << 28, repeats=10):
@@ -414,6 +426,11 @@ def copy_bandwidth(nbytes=1 << 28, repeats=10):
 
 def _blocks(n):
     return max(1, (n + THREADS_PER_BLOCK - 1) // THREADS_PER_BLOCK)
+
+
+def _flat(a):
+    """A device array of rows (n, ...) as (n, columns), for `sum_rows`."""
+    return a.reshape(a.shape[0], int(np.prod(a.shape[1:])))
 
 
 class GpuSimulation(Simulation):
@@ -530,6 +547,14 @@ class GpuSimulation(Simulation):
         name = "collide" + (" + thermostat" if self.params.thermostat else "") + " + fly + sort (GPU)"
         return steps + [(name, self._gpu_step)]
 
+    def _sum_rows(self, table, n):
+        """coupling.sum_rows(table, n) of a device table, summed on the device in the same
+        order: only the sums travel."""
+        flat = _flat(table)
+        out = self._cuda.device_array(flat.shape[1])
+        self._kernels["sum_rows"][_blocks(flat.shape[1]), THREADS_PER_BLOCK](flat, n, out)
+        return out.copy_to_host().reshape(table.shape[1:])
+
     def _send_pack(self):
         self.bodies.fill_pack(self._pack)
         self._device["pack"].copy_to_device(np.ascontiguousarray(self._pack))
@@ -544,9 +569,8 @@ class GpuSimulation(Simulation):
         k["body_cells"][_blocks(now.n), THREADS_PER_BLOCK](
             d["state"], d["cell_start"], g, self.params, self.step, s0, s1, s2, tuple(self._wall_exp()), d["pack"],
             d["cells_now"], now.n, d["listed_transfer"], d["listed_heat"])
-        transfer = d["listed_transfer"].copy_to_host()
-        self._listed_heat = coupling.sum_rows(d["listed_heat"].copy_to_host(), now.n)
-        self.bodies.receive(coupling.sum_rows(transfer, now.n))
+        self._listed_heat = self._sum_rows(d["listed_heat"], now.n)
+        self.bodies.receive(self._sum_rows(d["listed_transfer"], now.n))
         self.bodies.wrap()
         self.bodies.end_step()
         d["host_stale"] = True
@@ -586,7 +610,7 @@ class GpuSimulation(Simulation):
         if self.bodies is not None:  # what the bounced particles gave, per chunk, added in order
             partial = d["bounce_partial"]
             k["bounce_sums"][_blocks(partial.shape[0]), THREADS_PER_BLOCK](d["rows"], d["hit"], partial)
-            self.bodies.receive(coupling.sum_rows(partial.copy_to_host(), partial.shape[0]))
+            self.bodies.receive(self._sum_rows(partial, partial.shape[0]))
         k["scan"][1, SCAN_THREADS](d["counts"], d["next_start"])
         k["place"][_blocks(n), THREADS_PER_BLOCK](d["cell"], d["next_start"], d["fill"], d["order"])
         k["sort_cells"][_blocks(g.ncells), THREADS_PER_BLOCK](d["next_start"], d["order"])
@@ -595,9 +619,9 @@ class GpuSimulation(Simulation):
         k["zero_int"][_blocks(g.ncells), THREADS_PER_BLOCK](d["fill"])
         d["state"], d["spare"] = d["spare"], d["state"]
         d["cell_start"], d["next_start"] = d["next_start"], d["cell_start"]
-        if sample:  # per-cell rows, reduced on the host in cell order
-            momentum = d["cell_momentum"].copy_to_host().sum(axis=0)
-            heat = d["cell_heat"].copy_to_host().sum(axis=0)
+        if sample:  # per-cell rows, reduced in cell order
+            momentum = self._sum_rows(d["cell_momentum"], g.ncells)
+            heat = self._sum_rows(d["cell_heat"], g.ncells)
             if self.bodies is not None:
                 heat = heat + self._listed_heat
                 momentum = momentum + self.bodies.sampled_momentum()
