@@ -40,6 +40,7 @@ run = commands.add_parser("run")
 run.add_argument("scene")
 run.add_argument("--out", required=True)
 run.add_argument("--threads", type=int, default=1)
+run.add_argument("--device", choices=("cpu", "gpu"), default="cpu")
 run.add_argument("--checkpoint-every", type=int, default=0)
 run.add_argument("--resume", action="store_true")
 run.add_argument("--cost", default=None)
@@ -204,6 +205,15 @@ def test_a_sweep_keeps_its_reference_figures_in_its_own_folder(repo_copy):
     code, output = snakemake("-n", "reference", "--configfile", taken, workdir=repo_copy, check=False)
     assert code != 0 and "Job stats" not in output
     assert "reference = 'results/reference/stability' is a folder of the stability target's stored results" in output
+
+
+def test_engine_device_gpu_runs_each_engine_job_on_one_gpu(repo_copy):
+    config = write_config(repo_copy / "gpu.yaml", {**SMALL, "engine": {**SMALL["engine"], "device": "gpu"}})
+    _, output = snakemake("-n", "-p", "--cores", "2", "--until", "run_engine", "--configfile", config, workdir=repo_copy)
+    assert output.count("--device gpu") == 4 and "gpu=1" in output  # 2 grid points x 2 seeds
+    _, output = snakemake("-n", "-p", "--cores", "2", "--until", "run_engine", "--configfile",
+                          write_config(repo_copy / "cpu.yaml", SMALL), workdir=repo_copy)
+    assert output.count("--device cpu") == 4 and "gpu=1" not in output
 
 
 def test_the_default_config_needs_no_configfile_and_takes_config_overrides(repo_copy):

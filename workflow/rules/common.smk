@@ -135,6 +135,9 @@ def run_file(run, name):
 # whatever `python` the PATH finds first.
 ENGINE_PYTHON = sys.executable
 
+# The device of every engine run (config engine.device): a param of the run, so a change reruns it.
+ENGINE_DEVICE = config["engine"]["device"]
+
 # Checkpoints go beside run.nc as run.ckpt.npz, which is not a declared output: Snakemake deletes
 # declared outputs before a job starts, and a restarted job resumes from the checkpoint. The
 # checkpoint interval is not a param, so changing it reruns nothing.

@@ -28,10 +28,12 @@ rule run_engine:
         run_file("{run}", "engine.log"),
     params:
         engine=ENGINE_FINGERPRINT,
+        device=ENGINE_DEVICE,
     threads: config["engine"]["threads"]
     resources:
         mem_mb=lambda wildcards: int(SWEEP.at[wildcards.run, "mem_mb"]),
         runtime=run_engine_runtime,
+        gpu=1 if ENGINE_DEVICE == "gpu" else 0,
     shell:
         # Snakemake deletes a job's log before every attempt, so each attempt's log is also
         # hard-linked as engine.log.N (N = 1, 2, ...), which Snakemake leaves alone: the logs of
@@ -42,7 +44,7 @@ rule run_engine:
         "n=1; while [ -e {log}.$n ]; do n=$((n + 1)); done; "
         ": > {log}; ln -f {log} {log}.$n; "
         "echo \"== attempt $n: $(date -u +%Y-%m-%dT%H:%M:%SZ) on $(uname -n), pid $$${{resume:+, resumed from the checkpoint}}\" >> {log}; "
-        "exec {ENGINE_PYTHON:q} -m engine run {input.scene} --out {output.run} --cost {output.cost} --threads {threads}{CHECKPOINT_OPTION}$resume "
+        "exec {ENGINE_PYTHON:q} -m engine run {input.scene} --out {output.run} --cost {output.cost} --threads {threads} --device {params.device}{CHECKPOINT_OPTION}$resume "
         ">> {log} 2>&1"
 
 

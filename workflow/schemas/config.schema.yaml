@@ -63,6 +63,15 @@ properties:
         exclusiveMinimum: 0
         maximum: 1
         default: 0.8
+      device:
+        description: >
+          Where each run's steps go (`engine run --device`): cpu, or gpu (numba-cuda; each run
+          job then asks for one GPU, resources gpu=1, which a local run limits with
+          --resources gpu=N and the SLURM plugin turns into a GPU request). Changing it reruns
+          the runs (the devices round differently). Set cost_ns_per_particle_step to the
+          device's figure for the cost estimates.
+        enum: [cpu, gpu]
+        default: cpu
       checkpoint_every:
         description: Steps between engine checkpoints (0 = none).
         type: integer
