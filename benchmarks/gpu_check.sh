@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# The GPU engine's check on a bare machine with one NVIDIA GPU (H100 or H200), in under
-# 8 minutes: the GPU tests on the device, then `engine bench --device gpu` beside the card's
-# copy bandwidth. Prepare the wheels here first (benchmarks/gpu_wheels.sh), then, with the
-# device tool: run command "bash benchmarks/gpu_check.sh", carry [".gpu-wheels"],
-# timeout_s 540. Everything it prints is also written under $OUT (or /tmp/gpu_check).
-#
-# Not in it yet: a Poiseuille viscosity run against the CPU's, a shortened paper-scale pair run.
+# The GPU engine's check on a bare machine with one NVIDIA GPU (H100 or H200), each step under
+# its own timeout (9.5 minutes at most in all): the GPU tests on the device; `engine bench
+# --device gpu` beside the card's copy bandwidth (periodic 64^3 and 128^3, the paper's slit
+# and pair slit); the slit's Poiseuille viscosity on the GPU beside the CPU's
+# (benchmarks/gpu_viscosity.py). Prepare the wheels here first (benchmarks/gpu_wheels.sh),
+# then, with the device tool: run command "bash benchmarks/gpu_check.sh", carry
+# [".gpu-wheels"], timeout_s 590. Everything it prints is also written under $OUT (or
+# /tmp/gpu_check), so it comes back as a file too.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 out=${OUT:-/tmp/gpu_check}
@@ -25,7 +26,9 @@ if cuda.is_available():
     print("device", d.name, "compute capability", d.compute_capability)
 PY
 echo "== $(( $(date +%s) - started )) s: the GPU tests on the device (tests/test_gpu.py)"
-NUMBA_ENABLE_CUDASIM=0 timeout 240 python3 -m pytest -q -p no:cacheprovider tests/test_gpu.py -x
+NUMBA_ENABLE_CUDASIM=0 timeout 240 python3 -m pytest -q -p no:cacheprovider tests/test_gpu.py
 echo "== $(( $(date +%s) - started )) s: engine bench --device gpu"
-NUMBA_ENABLE_CUDASIM=0 timeout 200 python3 -m engine bench --device gpu --repeats 3 --steps 50
+NUMBA_ENABLE_CUDASIM=0 timeout 200 python3 -m engine bench --device gpu --repeats 2 --steps 50
+echo "== $(( $(date +%s) - started )) s: the Poiseuille viscosity on the GPU and on the CPU"
+NUMBA_ENABLE_CUDASIM=0 timeout 120 python3 benchmarks/gpu_viscosity.py --threads 16
 echo "== $(( $(date +%s) - started )) s: done"
