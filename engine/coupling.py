@@ -214,6 +214,13 @@ def body_cell_scratch():
 
 
 @njit(cache=True, inline="always")
+def ghost_cap(density):
+    """The most body-ghost candidates drawn for one body in one cell: their count is
+    Poisson(density), which exceeds this with a probability far below 1e-15."""
+    return int(8.0 * density) + 64
+
+
+@njit(cache=True, inline="always")
 def cell_centre_from(pack, b, k0, k1, k2, geom):
     """The centre of the cell with corner k, relative to the centre of body b (minimum image)."""
     periodic_y = not geom.walls
@@ -288,7 +295,7 @@ def _collide_body_unit(lo, hi, p, cell_start, geom, fluid, what, pack, listed, s
     nb = pack.shape[0]
     B = BLOCK_CELLS
     sums, rules, ids, walls = scratch.sums, scratch.rules, scratch.ids, scratch.walls
-    cap = int(8.0 * fluid.density) + 64  # Poisson(density) candidates per body and cell fit
+    cap = ghost_cap(fluid.density)
     nc = hi - lo
     need = 0  # the most body ghosts the unit's cells can hold
     ncut = 0

@@ -50,7 +50,7 @@ from . import cells, coupling, diagnostics, fluid_pass
 from .cell_sums import NSUMS, add_particle
 from .collision import NRULE, R_E2, R_KAPPA, cell_rule, cell_rule_exact, collided
 from .coupling import (NTRANSFER, _draw_body_ghosts, add_transfer, bounce_off_bodies, cell_centre_from,
-                       may_touch_body)
+                       ghost_cap, may_touch_body)
 from .geometry import cell_corner, cell_layer, cell_of, is_cut_layer, wrap_into
 from .simulation import Simulation
 from .walls import add_wall_ghosts
@@ -76,11 +76,6 @@ else:
     @register_jitable
     def _raw(a):
         return a
-
-
-def ghost_cap(density):
-    """The most body-ghost candidates of one body in one cell (as `coupling._collide_body_unit`)."""
-    return int(8.0 * density) + 64
 
 
 def unsupported(scene):
@@ -334,7 +329,7 @@ def _build_kernels():
         iy = cell_layer(c, geom)
         if is_cut_layer(iy, geom):
             add_wall_ghosts(s, 0, 1, c, iy, s1, geom, fluid.density, fluid.kT, fluid.seed, step, wall_exp)
-        cap = int(8.0 * fluid.density) + 64
+        cap = ghost_cap(fluid.density)
         exp_minus_density = math.exp(-fluid.density)
         ng = 0
         for b in range(nb):
@@ -581,7 +576,8 @@ class GpuSimulation(Simulation):
         nxt = self._body_cells_next
         self._list_body_cells(nxt, self.step + 1)
         d = self._device
-        d["cells_next"].copy_to_device(nxt.cells)
+        if nxt.n:
+            d["cells_next"][:nxt.n].copy_to_device(nxt.cells[:nxt.n])
         self._kernels["set_flags"][_blocks(nxt.n), THREADS_PER_BLOCK](d["flags_next"], d["cells_next"], nxt.n, 1)
 
     def _collide(self, sample):

@@ -89,15 +89,6 @@ def test_gpu_conserves_momentum_and_every_cells_angular_momentum():
     assert changed > 0  # SRD+a exchanges energy: the test compares moments that did move
 
 
-def test_gpu_runs_are_deterministic():
-    scene = make_scene(**TINY, collision="srd+a", thermostat="mbs")
-    a, b = GpuSimulation(scene), GpuSimulation(scene)
-    for _ in range(2):
-        a.do_step()
-        b.do_step()
-    assert a.state.tobytes() == b.state.tobytes()
-
-
 def test_scenes_the_gpu_cannot_run_are_refused_before_work(tmp_path):
     bodies = [{"bz": 2.0, "bx": 1.0, "B1": 0.0, "beta": 0.0, "position": [x, 8.0, z], "orientation": [0, 0, 1]}
               for x in (4.0, 12.0) for z in (4.0, 12.0)]
@@ -131,7 +122,7 @@ def test_a_gpu_run_extends_to_the_bytes_of_one_longer_gpu_run_and_not_on_the_cpu
     assert "--device gpu" in capsys.readouterr().err
     assert run("long.yaml", "a.nc", "--resume") == 0
     assert run("long.yaml", "b.nc") == 0
-    assert _sha(tmp_path / "a.nc") == _sha(tmp_path / "b.nc")
+    assert _sha(tmp_path / "a.nc") == _sha(tmp_path / "b.nc")  # and so two GPU runs give the same bytes
     with xr.open_dataset(tmp_path / "b.nc") as ds:
         assert ds.attrs["device"] == "gpu" and ds.sizes["time"] == 3
         assert np.isfinite(ds["temperature"].values[1:]).all()
