@@ -6,9 +6,9 @@
 # runtime_minutes, with engine.cost_ns_per_particle_step), the runtime doubled on a retry.
 # Site-specific keys (partition, account) go into default-resources below or on the command
 # line (--default-resources slurm_account=...).
-# On GPUs: --config engine='{device: gpu, ...}' in the sweep's config (engine.device) makes each
-# run job ask for one GPU (resources gpu=1, the plugin's GPU request); name the GPU partition
-# with --set-resources run_engine:slurm_partition=gpu.
+# On GPUs: `device: gpu` under `engine:` in the sweep's config makes each run job ask for one
+# GPU (resources gpu=1, the plugin's GPU request); name the GPU partition with
+# --set-resources run_engine:slurm_partition=gpu.
 executor: slurm
 jobs: 100
 latency-wait: 60
