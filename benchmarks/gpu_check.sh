@@ -15,8 +15,11 @@ exec > >(tee "$out/gpu_check.txt") 2>&1
 started=$(date +%s)
 echo "== $(date -u +%FT%TZ) gpu_check at $(git rev-parse --short HEAD 2>/dev/null || echo '?')"
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader
-python3 -m pip install -q --no-index --no-deps .gpu-wheels/*.whl || echo "!! carried wheels not installed"
-export PYTHONPATH=$PWD
+# the carried wheels unpacked into .gpu-site (a wheel is a zip of its installed files): no pip,
+# no write to the system's Python, whatever it allows
+python3 -c "import glob, zipfile; [zipfile.ZipFile(w).extractall('.gpu-site') for w in glob.glob('.gpu-wheels/*.whl')]"
+export PYTHONPATH=$PWD:$PWD/.gpu-site
+python3 -c "import jsonschema, netCDF4, xarray, yaml, scipy, filelock, tqdm" || { echo "!! a dependency is missing"; exit 1; }
 python3 - <<'PY'
 import numba, numpy
 from numba import cuda

@@ -324,6 +324,19 @@ def fly_range(p, lo, hi, near_body, geom, fluid, next_shift, pack, transfer, ch,
             counts[cell[i]] += 1
 
 
+@njit(cache=True, inline="always")
+def profile_bins(edge, nbins, walls):
+    """The two y bins of the profile that a layer of cells spans, the layer's particles below
+    `edge` (an integer y) going to the lower, the others to the upper: edge - 1 and edge; the
+    upper of the last layer is bin 0 if periodic, the last bin in a slit (whose first layer
+    has no lower bin: -1)."""
+    lo_bin = int(edge) - 1
+    hi_bin = lo_bin + 1
+    if hi_bin >= nbins:
+        hi_bin = nbins - 1 if walls else 0
+    return lo_bin, hi_bin
+
+
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
 def block_sums(p, cell_start, done, c_lo, nc, geom, s0, s1, s2, angular, sums, profile):
     """The sums of cells c_lo .. c_lo + nc - 1 into columns 0 .. nc - 1 of `sums` (a count of 0
@@ -419,10 +432,7 @@ def block_sums(p, cell_start, done, c_lo, nc, geom, s0, s1, s2, angular, sums, p
         sums[V2 * B + j] = q2
         ix, iy, iz = next_cell(ix, iy, iz, geom)
         if ix == 0 or j == nc - 1:  # the row ends: its cells span the y bins edge - 1 and edge
-            lo_bin = int(edge) - 1
-            hi_bin = lo_bin + 1
-            if hi_bin >= nbins:
-                hi_bin = nbins - 1 if geom.walls else 0
+            lo_bin, hi_bin = profile_bins(edge, nbins, geom.walls)
             for k in range(4):
                 if lo_bin >= 0:
                     profile[lo_bin, k] += row_lo[k]

@@ -6,15 +6,16 @@ own `@njit` function (the flight `fluid_pass.fly`, `geometry.cell_of`, the sums
 thermostat draw, `collision.collided`); numba-cuda compiles a CPU function called from a
 CUDA kernel as a device function. The same counter-based random numbers (seed, purpose,
 step, cell) are drawn, so a GPU step agrees with the CPU step up to floating-point rounding
-(the CPU contracts a * b + c into fused multiply-adds where the GPU may not, and Kolmogorov
-forcing takes the device's sine).
+(both contract a * b + c into fused multiply-adds, not always the same ones; the simulator
+not at all; Kolmogorov forcing takes the device's sine).
 
 What this module adds is the parallel layout, one thread per cell or per particle:
 
     collide   one thread per cell: its 23 sums over its particles in storage order (and over
               a cut cell's wall ghosts, `walls.add_wall_ghosts`: the same numbers), its rule
               (the exact scalar samplers: the same rule as the CPU's vector loop), its
-              particles' new velocities; the cell's share of the velocity profile, and on
+              particles' new velocities; the cell's share of the velocity profile added to
+              its running row (a layer's two bins do not move with the grid shift), and on
               sampled steps its momentum and temperature terms, into per-cell rows
     fly       one thread per particle: the flight into the next grid and its cell there;
               the histogram by integer atomics (exact, so deterministic)
@@ -39,6 +40,7 @@ Scenes the GPU cannot run (more bodies or ghosts than a thread holds) are refuse
 work (`unsupported`), saying why.
 """
 
+import contextlib
 import math
 
 import numba
@@ -113,7 +115,7 @@ def kernels():
 def _build_kernels():
     # `cuda` is this module's global: the simulator swaps it for its own in the kernels
 
-    @cuda.jit
+    @cuda.jit(cache=True)
     def collide(p, cell_start, done, geom, fluid, step, s0, s1, s2, wall_exp, sample, cell_profile, cell_heat,
                 cell_momentum):
         """One thread per cell: sums (and a cut cell's wall ghosts), rule, collided velocities,
@@ -143,8 +145,8 @@ def _build_kernels():
             prof[up + 1] += w1
             prof[up + 2] += w2
             prof[up + 3] += 1.0
-        for k in range(NPROFILE):
-            cell_profile[c, k] = prof[k]
+        for k in range(NPROFILE):  # running sums since the profile was last taken
+            cell_profile[c, k] += prof[k]
         kappa = -1.0
         if done[c] == 0:
             if is_cut_layer(iy, geom) and end > start:
@@ -170,34 +172,29 @@ def _build_kernels():
             cell_heat[c, 0] = r[R_E2] if kappa >= 0.0 else 0.0
             cell_heat[c, 1] = 3.0 * (s[0] - 1.0) if kappa >= 0.0 else 0.0
 
-    @cuda.jit
-    def layer_profile(cell_profile, geom, s1, profile):
-        """One thread per y layer: its cells' profile rows summed in cell order, added to the
-        layer's two y bins (the upper bin of the last layer: bin 0 if periodic, the last bin
-        itself in a slit, whose first layer has no lower bin)."""
+    @cuda.jit(cache=True)
+    def layer_rows(cell_profile, geom, rows):
+        """One thread per y layer: its cells' profile rows summed in cell order (each thread
+        its own row: the host adds the rows to the bins, `GpuSimulation._profile_bins`)."""
         iy = cuda.grid(1)
         if iy >= geom.ncy:
             return
-        acc = cuda.local.array(NPROFILE, float64)
         for k in range(NPROFILE):
-            acc[k] = 0.0
+            rows[iy, k] = 0.0
         for iz in range(geom.ncz):
             row = (iz * geom.ncy + iy) * geom.ncx
             for ix in range(geom.ncx):
                 for k in range(NPROFILE):
-                    acc[k] += cell_profile[row + ix, k]
-        nbins = profile.shape[0]
-        lo_bin = int(math.floor(iy - (1.0 if geom.walls else 0.0) + s1))
-        hi_bin = lo_bin + 1
-        if hi_bin >= nbins:
-            hi_bin = nbins - 1 if geom.walls else 0
-        for k in range(4):
-            if lo_bin >= 0:
-                profile[lo_bin, k] += acc[k]
-        for k in range(4):
-            profile[hi_bin, k] += acc[4 + k]
+                    rows[iy, k] += cell_profile[row + ix, k]
 
-    @cuda.jit
+    @cuda.jit(cache=True)
+    def zero_float(a):
+        i = cuda.grid(1)
+        if i < a.shape[0]:
+            for k in range(a.shape[1]):
+                a[i, k] = 0.0
+
+    @cuda.jit(cache=True)
     def fly(p, geom, fluid, t0, t1, t2, cell, counts, near_body, pack, rows, hit):
         """One thread per particle: the flight into the grid shifted by t, the bounce-back off
         a body if it ends in a cell near one (near_body; what it gave the body into rows[i],
@@ -236,7 +233,7 @@ def _build_kernels():
         cell[i] = c
         cuda.atomic.add(counts, c, 1)
 
-    @cuda.jit
+    @cuda.jit(cache=True)
     def scan(counts, cell_start):
         """One block: cell_start = the exclusive prefix of counts (cell_start[n] = the total)."""
         partial = cuda.shared.array(SCAN_THREADS, dtype=np.int64)
@@ -263,7 +260,7 @@ def _build_kernels():
             cell_start[c] = running
             running += counts[c]
 
-    @cuda.jit
+    @cuda.jit(cache=True)
     def place(cell, cell_start, fill, order):
         """One thread per particle: a slot in its cell's range (in an order of thread timing)."""
         i = cuda.grid(1)
@@ -272,7 +269,7 @@ def _build_kernels():
         c = cell[i]
         order[cell_start[c] + cuda.atomic.add(fill, c, 1)] = i
 
-    @cuda.jit
+    @cuda.jit(cache=True)
     def sort_cells(cell_start, order):
         """One thread per cell: its range of `order` sorted ascending (insertion sort: a cell
         holds about ten particles), which makes the counting sort stable."""
@@ -288,7 +285,7 @@ def _build_kernels():
                 b -= 1
             order[b + 1] = key
 
-    @cuda.jit
+    @cuda.jit(cache=True)
     def gather(src, order, dst):
         """One thread per particle slot: every row of the particle that goes there."""
         j = cuda.grid(1)
@@ -298,7 +295,7 @@ def _build_kernels():
         for row in range(src.shape[0]):
             dst[row, j] = src[row, i]
 
-    @cuda.jit
+    @cuda.jit(cache=True)
     def body_cells(p, cell_start, geom, fluid, step, s0, s1, s2, wall_exp, pack, listed, n, transfer, heat):
         """One thread per listed body cell (`coupling._collide_body_unit`, cell by cell): the
         sums of its fluid, its wall ghosts and its body ghosts, in that order; the rule; the
@@ -354,7 +351,7 @@ def _build_kernels():
             add_transfer(transfer, k, owner[g], ghost[6, g], ghost[7, g], ghost[8, g],
                          n0 - ghost[3, g], n1 - ghost[4, g], n2 - ghost[5, g])
 
-    @cuda.jit
+    @cuda.jit(cache=True)
     def bounce_sums(rows, hit, partial):
         """One thread per chunk of BOUNCE_CHUNK particles: the transfers of its bounced ones, in
         order, into partial[chunk] (the host adds the chunks in order)."""
@@ -371,7 +368,7 @@ def _build_kernels():
                     for m in range(NTRANSFER):
                         partial[ch, b, m] += rows[i, b, m]
 
-    @cuda.jit
+    @cuda.jit(cache=True)
     def sum_rows(table, n, out):
         """out[j] = the sum of table[k, j] over k < n, in order (`coupling.sum_rows` on the
         device): one thread per column, so that only the sums leave the device."""
@@ -383,21 +380,21 @@ def _build_kernels():
             total += table[k, j]
         out[j] = total
 
-    @cuda.jit
+    @cuda.jit(cache=True)
     def set_flags(flags, listed, n, value):
         k = cuda.grid(1)
         if k < n:
             flags[listed[k]] = value
 
-    @cuda.jit
+    @cuda.jit(cache=True)
     def zero_int(a):
         i = cuda.grid(1)
         if i < a.shape[0]:
             a[i] = 0
 
-    return {"collide": collide, "layer_profile": layer_profile, "fly": fly, "scan": scan, "place": place,
-            "sort_cells": sort_cells, "gather": gather, "zero_int": zero_int, "body_cells": body_cells,
-            "bounce_sums": bounce_sums, "set_flags": set_flags, "sum_rows": sum_rows}
+    return {"collide": collide, "layer_rows": layer_rows, "zero_float": zero_float, "fly": fly, "scan": scan,
+            "place": place, "sort_cells": sort_cells, "gather": gather, "zero_int": zero_int,
+            "body_cells": body_cells, "bounce_sums": bounce_sums, "set_flags": set_flags, "sum_rows": sum_rows}
 
 
 def copy_bandwidth(nbytes=1 << 28, repeats=10):
@@ -442,24 +439,39 @@ class GpuSimulation(Simulation):
         self._cuda = cuda_module()
         self._kernels = kernels()
         self._device = None  # the device arrays, once the CPU set-up is done
+        self._read_only = False
         super().__init__(scene, track_particles=track_particles)
         self._to_device()
         self.components = self.components + ["on the GPU"]
 
     # --- the host's copy, kept in step with the device's -----------------------------------
 
+    def _fetch(self):
+        """The host's copy of the particles, fetched if a GPU step made it stale."""
+        d = self._device
+        if d is not None and d["host_stale"]:
+            self._host_state = d["state"].copy_to_host()
+            self._host_start = d["cell_start"].copy_to_host()
+            d["host_stale"] = False
+        return self._host_state
+
+    @contextlib.contextmanager
+    def _reading(self):
+        """Reads of the state inside it leave the device's copy valid (the observables)."""
+        self._read_only = True
+        try:
+            yield
+        finally:
+            self._read_only = False
+
     @property
     def state(self):
-        """The particles on the host. Reading it after a GPU step fetches them; the copy handed
-        out may be edited, so it is sent back before the next step."""
-        d = self._device
-        if d is not None:
-            if d["host_stale"]:
-                self._host_state = d["state"].copy_to_host()
-                self._host_start = d["cell_start"].copy_to_host()
-                d["host_stale"] = False
-            d["device_stale"] = True
-        return self._host_state
+        """The particles on the host, fetched after a GPU step. The copy handed out may be
+        edited, so it is sent back before the next step (unless read inside `_reading`)."""
+        state = self._fetch()
+        if self._device is not None and not self._read_only:
+            self._device["device_stale"] = True
+        return state
 
     @state.setter
     def state(self, value):
@@ -469,7 +481,9 @@ class GpuSimulation(Simulation):
 
     @property
     def cell_start(self):
-        self.state  # noqa: B018 - fetches both
+        self._fetch()
+        if self._device is not None and not self._read_only:
+            self._device["device_stale"] = True
         return self._host_start
 
     @cell_start.setter
@@ -479,14 +493,44 @@ class GpuSimulation(Simulation):
             self._device["device_stale"] = True
 
     @property
+    def x(self):
+        with self._reading():  # a view to read: assigning `sim.x = ...` goes through the setter
+            return Simulation.x.fget(self)
+
+    @x.setter
+    def x(self, value):
+        Simulation.x.fset(self, value)
+
+    def momentum(self):
+        with self._reading():
+            return super().momentum()
+
+    def kinetic_temperature(self):
+        with self._reading():
+            return super().kinetic_temperature()
+
+    def shear_wave_amplitude(self):
+        with self._reading():
+            return super().shear_wave_amplitude()
+
+    @property
+    def tags(self):
+        with self._reading():
+            return Simulation.tags.fget(self)
+
+    @property
     def n_particles(self):
         return self._host_state.shape[1]  # the same on both sides: no fetch
 
-    def _to_device(self):
+    def _to_device(self, cell_profile=None):
+        """Every device array from the host's state; the profile's running cell rows from
+        `cell_profile` (ncells, NPROFILE), zero if None."""
         cuda = self._cuda
         g = self.geometry
         n = self.n_particles
         nb = 0 if self.bodies is None else self.bodies.n
+        if cell_profile is None:
+            cell_profile = np.zeros((g.ncells, NPROFILE))
         self._device = {
             "state": cuda.to_device(np.ascontiguousarray(self._host_state)),
             "spare": cuda.device_array_like(np.ascontiguousarray(self._host_state)),
@@ -496,10 +540,12 @@ class GpuSimulation(Simulation):
             "counts": cuda.to_device(np.zeros(g.ncells, dtype=np.int32)),
             "fill": cuda.to_device(np.zeros(g.ncells, dtype=np.int32)),
             "order": cuda.device_array(n, dtype=np.int64),
-            "cell_profile": cuda.device_array((g.ncells, NPROFILE)),
+            # the velocity profile: each cell's running (sum v, count) below and above its
+            # layer's bin edge since the profile was last taken (a layer's bins do not move)
+            "cell_profile": cuda.to_device(np.ascontiguousarray(cell_profile)),
+            "layer_rows": cuda.device_array((g.ncy, NPROFILE)),
             "cell_heat": cuda.device_array((g.ncells, 2)),
             "cell_momentum": cuda.device_array((g.ncells, 3)),
-            "profile": cuda.to_device(np.ascontiguousarray(self.profile_partial.sum(axis=0))),
             # the bodies: their pack, the body cells of this grid (now) and the next (flags,
             # list), what each listed cell's ghosts gave, and the bounce-back's rows
             "pack": cuda.to_device(np.ascontiguousarray(self._pack)),
@@ -521,11 +567,11 @@ class GpuSimulation(Simulation):
         """Send the host's copy back if it was handed out since the last step."""
         d = self._device
         if d["device_stale"]:
-            if self._host_state.shape != d["state"].shape:  # replace_particles
-                self._to_device()
+            if self._host_state.shape != d["state"].shape:  # replace_particles: new particle arrays
+                self._to_device(d["cell_profile"].copy_to_host())
                 return
-            d["state"] = self._cuda.to_device(np.ascontiguousarray(self._host_state))
-            d["cell_start"] = self._cuda.to_device(self._host_start)
+            d["state"].copy_to_device(np.ascontiguousarray(self._host_state))
+            d["cell_start"].copy_to_device(self._host_start)
             d["device_stale"] = False
 
     # --- the step --------------------------------------------------------------------------
@@ -564,7 +610,8 @@ class GpuSimulation(Simulation):
         k["body_cells"][_blocks(now.n), THREADS_PER_BLOCK](
             d["state"], d["cell_start"], g, self.params, self.step, s0, s1, s2, tuple(self._wall_exp()), d["pack"],
             d["cells_now"], now.n, d["listed_transfer"], d["listed_heat"])
-        self._listed_heat = self._sum_rows(d["listed_heat"], now.n)
+        if sample:
+            self._listed_heat = self._sum_rows(d["listed_heat"], now.n)
         self.bodies.receive(self._sum_rows(d["listed_transfer"], now.n))
         self.bodies.wrap()
         self.bodies.end_step()
@@ -589,7 +636,6 @@ class GpuSimulation(Simulation):
         k["collide"][_blocks(g.ncells), THREADS_PER_BLOCK](
             d["state"], d["cell_start"], d["flags_now"], g, self.params, self.step, s0, s1, s2,
             tuple(self._wall_exp()), sample, d["cell_profile"], d["cell_heat"], d["cell_momentum"])
-        k["layer_profile"][_blocks(g.ncy), THREADS_PER_BLOCK](d["cell_profile"], g, s1, d["profile"])
         d["host_stale"] = True
 
     def _gpu_step(self, sample):
@@ -645,21 +691,39 @@ class GpuSimulation(Simulation):
 
     # --- samples and checkpoints -----------------------------------------------------------
 
+    def _profile_bins(self):
+        """The running profile sums (nbins, 4): each layer's cell rows summed on the device in
+        cell order, added to the layer's two bins here in layer order (`fluid_pass.profile_bins`)."""
+        d, g = self._device, self.geometry
+        self._kernels["layer_rows"][_blocks(g.ncy), THREADS_PER_BLOCK](d["cell_profile"], g, d["layer_rows"])
+        rows = d["layer_rows"].copy_to_host()
+        bins = np.zeros((int(self.box[1]), 4))
+        for iy in range(g.ncy):
+            lo, hi = fluid_pass.profile_bins(iy + (0 if g.walls else 1), bins.shape[0], g.walls)
+            if lo >= 0:
+                bins[lo] += rows[iy, :4]
+            bins[hi] += rows[iy, 4:]
+        return bins
+
     def take_velocity_profile(self):
         if self._device is None:
             return super().take_velocity_profile()
-        rows = self._device["profile"].copy_to_host()
-        self._device["profile"] = self._cuda.to_device(np.zeros_like(rows))
-        return diagnostics.reduce_profile(rows[None])
+        bins = self._profile_bins()
+        profile = self._device["cell_profile"]
+        self._kernels["zero_float"][_blocks(profile.shape[0]), THREADS_PER_BLOCK](profile)
+        return diagnostics.reduce_profile(bins[None])
 
     def state_arrays(self):
+        """As on the CPU, and the profile's running cell rows (a resumed run continues those
+        sums, so it writes the bytes of an uninterrupted one)."""
         arrays = super().state_arrays()
-        arrays["profile_partial"] = self._device["profile"].copy_to_host()[None]
+        arrays["profile_partial"] = self._profile_bins()[None]
+        arrays["gpu_cell_profile"] = self._device["cell_profile"].copy_to_host()
         return arrays
 
     def restore(self, arrays):
         super().restore(arrays)
-        self._to_device()
+        self._to_device(arrays.get("gpu_cell_profile"))
 
     def memory_bytes(self):
         """Bytes of the host's arrays plus the device's."""

@@ -9,6 +9,8 @@ returns the same value as a select. numba here has no vector math library (SVML)
 `math.log` never vectorises: `log_approx` does, with a stated error.
 """
 
+import math
+
 from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
@@ -22,6 +24,10 @@ def _unary(name):
         sig = x(x)
 
         def codegen(context, builder, signature, args):
+            if name == "llvm.sqrt" and getattr(context, "target_name", "cpu") == "cuda":
+                # on a GPU (engine/gpu.py), libdevice's sqrt: correctly rounded as well, and
+                # NVVM's acceptance of llvm.sqrt is not documented
+                return context.get_function(math.sqrt, signature)(builder, args)
             fn = builder.module.declare_intrinsic(name, [args[0].type])
             return builder.call(fn, args)
 

@@ -6,9 +6,10 @@ tiny scenes, a few steps). On a machine with a GPU, `NUMBA_ENABLE_CUDASIM=0 pyte
 tests/test_gpu.py` runs them on the device (benchmarks/gpu_check.sh).
 
 Tolerances: the GPU step is built from the CPU engine's own functions and draws the same
-random numbers, so the two differ only by rounding (the CPU contracts a * b + c into fused
-multiply-adds, the simulator and the device may not): a few 1e-16 relative per operation,
-1e-13 after a few steps. A wrong cell, rule or random number gives differences of order 1.
+random numbers, so the two differ only by rounding (the CPU and the device contract a * b + c
+into fused multiply-adds, not always the same ones; the simulator not at all): a few 1e-16
+relative per operation, 1e-13 after a few steps. A wrong cell, rule or random number gives
+differences of order 1.
 """
 
 import hashlib
@@ -101,6 +102,21 @@ def test_scenes_the_gpu_cannot_run_are_refused_before_work(tmp_path):
     out = tmp_path / "out.nc"
     assert cli.main(["run", str(path), "--out", str(out), "--quiet", "--device", "gpu"]) == 2
     assert not out.exists() and not (tmp_path / "out.nc.lock").exists()
+
+
+def test_a_gpu_simulation_restored_mid_interval_continues_to_the_same_bytes():
+    scene = make_scene(**TINY, collision="srd+a", thermostat="mbs")
+    whole = GpuSimulation(scene)
+    for _ in range(2):
+        whole.do_step()
+    first = GpuSimulation(scene)
+    first.do_step()
+    arrays = {k: np.copy(v) for k, v in first.state_arrays().items()}  # a checkpoint between samples
+    resumed = GpuSimulation(scene)
+    resumed.restore(arrays)
+    resumed.do_step()
+    assert resumed.state.tobytes() == whole.state.tobytes()
+    assert resumed.take_velocity_profile().tobytes() == whole.take_velocity_profile().tobytes()
 
 
 def _sha(path):
