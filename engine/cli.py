@@ -19,7 +19,7 @@ def _parser():
     run.add_argument("--out", required=True, help="output netCDF file (appears only when complete)")
     run.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
     run.add_argument("--device", choices=("cpu", "gpu"), default="cpu",
-                     help="where the steps run (default: cpu); gpu needs numba-cuda and a CUDA device, "
+                     help="where the steps run (default: cpu); gpu needs numba-cuda and a CUDA device "
                           "(engine/gpu.py)")
     run.add_argument("--checkpoint-every", type=int, default=0, metavar="N",
                      help="write the full state every N steps (0: never)")
@@ -106,8 +106,8 @@ def _compile(args):
 
 def _resumable(checkpoint_meta, scene, ckpt_path, scene_path, device="cpu"):
     """Why the checkpoint cannot continue `scene` (None if it can): another scene, another
-    engine or device, or more steps done than the scene asks for. Only run.steps may differ, so a run
-    can be extended."""
+    engine or device, or more steps done than the scene asks for. Only run.steps may differ,
+    so a run can be extended."""
     from . import SOURCE_HASH
     from .runner import fingerprint_but_steps
 
