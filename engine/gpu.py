@@ -19,7 +19,8 @@ What this module adds is the parallel layout, one thread per cell or per particl
               sampled steps its momentum and temperature terms, into per-cell rows
     fly       one thread per particle: the flight into the next grid and its cell there;
               the histogram by integer atomics (exact, so deterministic)
-    scan      the histogram's exclusive prefix: the next grid's cell starts
+    scan      the histogram's exclusive prefix, the next grid's cell starts: chunk totals, their
+              prefix in one block, then each chunk's cells
     place     every particle into its cell's range by an integer atomic: an order within
               each cell that depends on thread timing, so then
     order     one thread per cell sorts its range by the particles' storage index: the
@@ -62,7 +63,9 @@ from .walls import add_wall_ghosts
 # thread, so it gets small blocks.
 SIMULATOR = bool(numba.config.ENABLE_CUDASIM)
 THREADS_PER_BLOCK = 32 if SIMULATOR else 128
-SCAN_THREADS = 32 if SIMULATOR else 256  # one block of the histogram's prefix
+SCAN_THREADS = 32 if SIMULATOR else 256  # one block of the prefix of the chunks' totals
+SCAN_CHUNK = 16 if SIMULATOR else 256  # cells whose histogram one thread adds up, then fills in
+SUM_CHUNK = 16 if SIMULATOR else 512  # rows one thread adds up, in order, in a reduction's first pass
 NPROFILE = 8  # a cell's share of the velocity profile: (sum v, count) below and above its bin edge
 MAX_BODIES = 8  # bodies a bounce-back thread holds the transfer of (a local array)
 MAX_GHOSTS = 512  # body ghosts a body cell's thread holds (a local array): candidates per body and cell
@@ -261,6 +264,32 @@ def _build_kernels():
             running += counts[c]
 
     @cuda.jit(cache=True)
+    def chunk_totals(counts, totals):
+        """One thread per chunk of SCAN_CHUNK cells: its particles, the prefix's first pass."""
+        t = cuda.grid(1)
+        if t >= totals.shape[0]:
+            return
+        total = 0
+        for c in range(t * SCAN_CHUNK, min(counts.shape[0], (t + 1) * SCAN_CHUNK)):
+            total += counts[c]
+        totals[t] = total
+
+    @cuda.jit(cache=True)
+    def chunk_starts(counts, offsets, cell_start):
+        """One thread per chunk: its cells' starts from the chunk's offset (the prefix of the
+        totals, `scan`); the last thread writes the end."""
+        t = cuda.grid(1)
+        nchunks = offsets.shape[0] - 1
+        if t >= nchunks:
+            return
+        running = offsets[t]
+        for c in range(t * SCAN_CHUNK, min(counts.shape[0], (t + 1) * SCAN_CHUNK)):
+            cell_start[c] = running
+            running += counts[c]
+        if t == nchunks - 1:
+            cell_start[counts.shape[0]] = offsets[nchunks]
+
+    @cuda.jit(cache=True)
     def place(cell, cell_start, fill, order):
         """One thread per particle: a slot in its cell's range (in an order of thread timing)."""
         i = cuda.grid(1)
@@ -381,6 +410,20 @@ def _build_kernels():
         out[j] = total
 
     @cuda.jit(cache=True)
+    def chunk_rows(table, n, partial):
+        """partial[ch, j] = the sum of table[k, j] over the rows k < n of chunk ch (SUM_CHUNK
+        rows), in order: one thread per (chunk, column), the first pass of `_sum_rows`."""
+        i = cuda.grid(1)
+        ncols = partial.shape[1]
+        if i >= partial.shape[0] * ncols:
+            return
+        ch, j = i // ncols, i % ncols
+        total = 0.0
+        for k in range(ch * SUM_CHUNK, min(n, (ch + 1) * SUM_CHUNK)):
+            total += table[k, j]
+        partial[ch, j] = total
+
+    @cuda.jit(cache=True)
     def set_flags(flags, listed, n, value):
         k = cuda.grid(1)
         if k < n:
@@ -394,7 +437,8 @@ def _build_kernels():
 
     return {"collide": collide, "layer_rows": layer_rows, "zero_float": zero_float, "fly": fly, "scan": scan,
             "place": place, "sort_cells": sort_cells, "gather": gather, "zero_int": zero_int,
-            "body_cells": body_cells, "bounce_sums": bounce_sums, "set_flags": set_flags, "sum_rows": sum_rows}
+            "body_cells": body_cells, "bounce_sums": bounce_sums, "set_flags": set_flags, "sum_rows": sum_rows,
+            "chunk_rows": chunk_rows, "chunk_totals": chunk_totals, "chunk_starts": chunk_starts}
 
 
 def copy_bandwidth(nbytes=1 << 28, repeats=10):
@@ -536,6 +580,8 @@ class GpuSimulation(Simulation):
             "spare": cuda.device_array_like(np.ascontiguousarray(self._host_state)),
             "cell_start": cuda.to_device(self._host_start),
             "next_start": cuda.device_array(g.ncells + 1, dtype=np.int64),
+            "totals": cuda.device_array((g.ncells + SCAN_CHUNK - 1) // SCAN_CHUNK, dtype=np.int64),
+            "offsets": cuda.device_array((g.ncells + SCAN_CHUNK - 1) // SCAN_CHUNK + 1, dtype=np.int64),
             "cell": cuda.device_array(n, dtype=np.int32),
             "counts": cuda.to_device(np.zeros(g.ncells, dtype=np.int32)),
             "fill": cuda.to_device(np.zeros(g.ncells, dtype=np.int32)),
@@ -589,11 +635,15 @@ class GpuSimulation(Simulation):
         return steps + [(name, self._gpu_step)]
 
     def _sum_rows(self, table, n):
-        """coupling.sum_rows(table, n) of a device table, summed on the device in the same
-        order: only the sums travel."""
+        """The sum of the rows table[:n] of a device table, on the device in a fixed order
+        (chunks of SUM_CHUNK rows in order, then the chunks in order): only the sums travel."""
         flat = _flat(table)
-        out = self._cuda.device_array(flat.shape[1])
-        self._kernels["sum_rows"][_blocks(flat.shape[1]), THREADS_PER_BLOCK](flat, n, out)
+        ncols = flat.shape[1]
+        nchunks = max(1, (n + SUM_CHUNK - 1) // SUM_CHUNK)
+        partial = self._cuda.device_array((nchunks, ncols))
+        self._kernels["chunk_rows"][_blocks(nchunks * ncols), THREADS_PER_BLOCK](flat, n, partial)
+        out = self._cuda.device_array(ncols)
+        self._kernels["sum_rows"][_blocks(ncols), THREADS_PER_BLOCK](partial, nchunks, out)
         return out.copy_to_host().reshape(table.shape[1:])
 
     def _send_pack(self):
@@ -653,7 +703,11 @@ class GpuSimulation(Simulation):
             partial = d["bounce_partial"]
             k["bounce_sums"][_blocks(partial.shape[0]), THREADS_PER_BLOCK](d["rows"], d["hit"], partial)
             self.bodies.receive(self._sum_rows(partial, partial.shape[0]))
-        k["scan"][1, SCAN_THREADS](d["counts"], d["next_start"])
+        # the histogram's prefix: chunk totals, their prefix in one block, each chunk's starts
+        k["chunk_totals"][_blocks(d["totals"].shape[0]), THREADS_PER_BLOCK](d["counts"], d["totals"])
+        k["scan"][1, SCAN_THREADS](d["totals"], d["offsets"])
+        k["chunk_starts"][_blocks(d["totals"].shape[0]), THREADS_PER_BLOCK](d["counts"], d["offsets"],
+                                                                            d["next_start"])
         k["place"][_blocks(n), THREADS_PER_BLOCK](d["cell"], d["next_start"], d["fill"], d["order"])
         k["sort_cells"][_blocks(g.ncells), THREADS_PER_BLOCK](d["next_start"], d["order"])
         k["gather"][_blocks(n), THREADS_PER_BLOCK](d["state"], d["order"], d["spare"])
