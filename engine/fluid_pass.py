@@ -246,6 +246,19 @@ def wrap_once(xa, origin, length):
     return w + origin, far
 
 
+@njit(cache=True, inline="always")
+def back_into_grid(x0, x1, x2, t0, t1, t2, geom):
+    """A particle bounced off a body, back into the frame of the grid shifted by t (periodic
+    wrap; inside a slit's walls), and its cell there."""
+    x0 = wrap_into(x0, t0, geom.lx)
+    x2 = wrap_into(x2, t2, geom.lz)
+    if geom.walls:
+        x1 = min(max(x1, 0.0), geom.ly)
+    else:
+        x1 = wrap_into(x1, t1, geom.ly)
+    return x0, x1, x2, cell_of(x0, x1, x2, t0, t1, t2, geom)
+
+
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
 def fly_range(p, lo, hi, near_body, geom, fluid, next_shift, pack, transfer, ch, flight):
     """Fly particles lo .. hi - 1 into the next grid (`fly`, bounce-back from bodies) and bin
@@ -310,13 +323,7 @@ def fly_range(p, lo, hi, near_body, geom, fluid, next_shift, pack, transfer, ch,
                 hit, x0, x1, x2, w0, w1, w2 = bounce_off_bodies(
                     x0, x1, x2, w0, w1, w2, fluid.dt, geom, pack, transfer, ch)
                 if hit:
-                    x0 = wrap_into(x0, t0, geom.lx)
-                    x2 = wrap_into(x2, t2, geom.lz)
-                    if geom.walls:
-                        x1 = min(max(x1, 0.0), geom.ly)
-                    else:
-                        x1 = wrap_into(x1, t1, geom.ly)
-                    cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
+                    x0, x1, x2, cn = back_into_grid(x0, x1, x2, t0, t1, t2, geom)
             cell[i] = cn
             p[0, i], p[1, i], p[2, i] = x0, x1, x2
             p[3, i], p[4, i], p[5, i] = w0, w1, w2

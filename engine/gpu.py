@@ -54,7 +54,7 @@ from .cell_sums import NSUMS, add_particle
 from .collision import NRULE, R_E2, R_KAPPA, cell_rule, cell_rule_exact, collided
 from .coupling import (NTRANSFER, _draw_body_ghosts, add_transfer, bounce_off_bodies, cell_centre_from,
                        ghost_cap, may_touch_body)
-from .geometry import cell_corner, cell_layer, cell_of, is_cut_layer, wrap_into
+from .geometry import cell_corner, cell_layer, cell_of, is_cut_layer
 from .simulation import Simulation
 from .walls import add_wall_ghosts
 
@@ -220,13 +220,7 @@ def _build_kernels():
                 bounced, x0, x1, x2, v0, v1, v2 = bounce_off_bodies(x0, x1, x2, v0, v1, v2, fluid.dt, geom, pack,
                                                                      given, 0)
                 if bounced:
-                    x0 = wrap_into(x0, t0, geom.lx)
-                    x2 = wrap_into(x2, t2, geom.lz)
-                    if geom.walls:
-                        x1 = min(max(x1, 0.0), geom.ly)
-                    else:
-                        x1 = wrap_into(x1, t1, geom.ly)
-                    c = cell_of(x0, x1, x2, t0, t1, t2, geom)
+                    x0, x1, x2, c = fluid_pass.back_into_grid(x0, x1, x2, t0, t1, t2, geom)
                     for b in range(nb):
                         for m in range(NTRANSFER):
                             rows[i, b, m] = given[0, b, m]
@@ -513,27 +507,29 @@ class GpuSimulation(Simulation):
         """The particles on the host, fetched after a GPU step. The copy handed out may be
         edited, so it is sent back before the next step (unless read inside `_reading`)."""
         state = self._fetch()
-        if self._device is not None and not self._read_only:
-            self._device["device_stale"] = True
+        self._handed_out()
         return state
 
     @state.setter
     def state(self, value):
         self._host_state = value
-        if self._device is not None:
-            self._device["device_stale"] = True
+        self._handed_out()
 
     @property
     def cell_start(self):
         self._fetch()
-        if self._device is not None and not self._read_only:
-            self._device["device_stale"] = True
+        self._handed_out()
         return self._host_start
 
     @cell_start.setter
     def cell_start(self, value):
         self._host_start = value
-        if self._device is not None:
+        self._handed_out()
+
+    def _handed_out(self):
+        """The host's copy was handed out or replaced: send it back before the next step
+        (not for the reads of `_reading`)."""
+        if self._device is not None and not self._read_only:
             self._device["device_stale"] = True
 
     @property

@@ -64,6 +64,12 @@ def test_srd_plus_a_conserves_angular_momentum_of_every_cell():
     sim = Simulation(make_scene(box=(3, 4, 5), collision="srd+a", density=6))
     for _ in range(3):
         sim.do_step()
+    assert_collision_keeps_every_cells_momenta(sim)
+
+
+def assert_collision_keeps_every_cells_momenta(sim):
+    """Collide sim's current step in place: every cell keeps its momentum and angular momentum
+    (1e-12), and some cell's energy changes (SRD+a exchanges it: the moments compared did move)."""
     before = _cell_moments(sim, sim.v.copy())
     sim.collide_in_place()
     after = _cell_moments(sim, sim.v)
@@ -72,7 +78,7 @@ def test_srd_plus_a_conserves_angular_momentum_of_every_cell():
         assert np.allclose(p1, p0, rtol=0, atol=1e-12)
         assert np.allclose(L1, L0, rtol=0, atol=1e-12)
         changed += not np.isclose(e1, e0)
-    assert changed > 0  # SRD+a exchanges energy: the test compares moments that did move
+    assert changed > 0
 
 
 def test_plain_srd_conserves_energy_of_every_cell_but_not_angular_momentum():

@@ -71,7 +71,7 @@ def test_gpu_steps_with_two_squirmers_in_a_slit_agree_with_the_cpu_engine():
 
 
 def test_gpu_conserves_momentum_and_every_cells_angular_momentum():
-    from test_collision import _cell_moments
+    from test_collision import assert_collision_keeps_every_cells_momenta
 
     scene = make_scene(**TINY, collision="srd+a", thermostat="none")  # MBS rescales L on purpose
     gpu = GpuSimulation(scene)
@@ -79,15 +79,7 @@ def test_gpu_conserves_momentum_and_every_cells_angular_momentum():
     p0 = gpu.momentum()
     gpu.do_step()
     assert np.linalg.norm(gpu.momentum() - p0) <= 1e-12 * np.linalg.norm(p0)
-    before = _cell_moments(gpu, gpu.v.copy())
-    gpu.collide_in_place()
-    after = _cell_moments(gpu, gpu.v)
-    changed = 0
-    for (q0, L0, e0), (q1, L1, e1) in zip(before, after):
-        assert np.allclose(q1, q0, rtol=0, atol=1e-12)
-        assert np.allclose(L1, L0, rtol=0, atol=1e-12)
-        changed += not np.isclose(e1, e0)
-    assert changed > 0  # SRD+a exchanges energy: the test compares moments that did move
+    assert_collision_keeps_every_cells_momenta(gpu)
 
 
 def test_scenes_the_gpu_cannot_run_are_refused_before_work(tmp_path):
