@@ -40,7 +40,7 @@ def _pass(p, cell_start, binning, geom, fluid, what, bodies, out, upto):
     rules = np.zeros(NRULE * B)
     redo = np.zeros(B, dtype=np.uint32)
     ghosts = ghost_scratch(B)
-    flight = fluid_pass.Flight(binning.counts[0], binning.cell, np.empty((6, fluid_pass.FLIGHT_BATCH)))
+    flight = fluid_pass.Flight(binning.counts[0], binning.cell)
     shift = what.shift
     fly = fluid_pass.PassStep(what.step, what.shift, what.next_shift, what.wall_exp, True, upto >= FLY, False)
     for ch in range(out.profile.shape[0]):

@@ -45,10 +45,9 @@ PassStep.__doc__ = """What one pass does: the step, the current and the next gri
 the wall ghosts' counts in the bottom and top layers (`walls.layer_exp_minus_mean`), and
 whether it collides (False only for a run's first flight), streams and samples."""
 
-Flight = namedtuple("Flight", ["counts", "cell", "start"])
+Flight = namedtuple("Flight", ["counts", "cell"])
 Flight.__doc__ = """Where a thread range's flight bins its particles (`cells.Binning`): its histogram
-counts[c'] of the next grid's cells and every particle's next cell cell[i]; start (6,
-FLIGHT_BATCH), scratch for the state of a batch before its flight."""
+counts[c'] of the next grid's cells and every particle's next cell cell[i]."""
 
 BodyCellFlags = namedtuple("BodyCellFlags", ["done", "near_body", "pack"])
 BodyCellFlags.__doc__ = """The bodies as the pass sees them: done[c], cell c of the current grid was collided
@@ -165,7 +164,7 @@ def _pass_range(t, p, cell_start, binning, geom, fluid, what, bodies, out):
     rules = np.empty(NRULE * B)
     redo = np.empty(B, dtype=np.uint32)
     ghosts = ghost_scratch(B)
-    flight = Flight(binning.counts[t], binning.cell, np.empty((6, FLIGHT_BATCH)))
+    flight = Flight(binning.counts[t], binning.cell)
     ch_lo, ch_hi = range_chunks(t, nranges, nchunks)
     for ch in range(ch_lo, ch_hi):
         c_chunk_lo, c_chunk_hi = chunk_cells(ch, ncells)
@@ -265,11 +264,12 @@ def fly_range(p, lo, hi, near_body, geom, fluid, next_shift, pack, transfer, ch,
     them into its cells (`Flight`), FLIGHT_BATCH at a time.
 
     Three loops per batch: the flight as a vector loop (`fly` with `wrap_once`, for a constant
-    force), which keeps each particle's start and marks those it cannot fly exactly (a slit
-    wall crossed, a periodic box length crossed) with the cell -1; a scalar loop that flies
-    the marked ones by `fly` from their start and bounces the ones ending near a body; the
-    histogram. Every particle ends as `fly` and `bounce_off_bodies` leave it, in the same
-    order. Kolmogorov forcing (a sine of y) takes `fly` for every particle.
+    force), which leaves the particles it cannot fly exactly (a slit wall crossed, a periodic
+    box length crossed) where they were, marked with the cell -1 (a select per row, where
+    keeping every start in scratch cost 8 % of the flight); a scalar loop that flies the
+    marked ones by `fly` and bounces the ones ending near a body; the histogram. Every
+    particle ends as `fly` and `bounce_off_bodies` leave it, in the same order. Kolmogorov
+    forcing (a sine of y) takes `fly` for every particle.
     """
     t0, t1, t2 = next_shift[0], next_shift[1], next_shift[2]
     has_bodies = pack.shape[0] > 0
@@ -278,22 +278,16 @@ def fly_range(p, lo, hi, near_body, geom, fluid, next_shift, pack, transfer, ch,
     hh = 0.5 * h * h
     f0, f1, f2 = fluid.f0, fluid.f1, fluid.f2
     walls = geom.walls
-    counts, cell, start = flight.counts, flight.cell, flight.start
+    counts, cell = flight.counts, flight.cell
     for a in range(lo, hi, FLIGHT_BATCH):
         ua = uint64(a)
         ub = uint64(min(hi, a + FLIGHT_BATCH))
         if vector:
             for i in range(ua, ub):
-                j = i - ua
-                x0, x1, x2, v0, v1, v2 = p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i]
-                start[0, j], start[1, j], start[2, j] = x0, x1, x2
-                start[3, j], start[4, j], start[5, j] = v0, v1, v2
-                x0 = x0 + v0 * h + f0 * hh
-                x1 = x1 + v1 * h + f1 * hh
-                x2 = x2 + v2 * h + f2 * hh
-                v0 = v0 + f0 * h
-                v1 = v1 + f1 * h
-                v2 = v2 + f2 * h
+                y0, y1, y2, u0, u1, u2 = p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i]
+                x0 = y0 + u0 * h + f0 * hh
+                x1 = y1 + u1 * h + f1 * hh
+                x2 = y2 + u2 * h + f2 * hh
                 x0, far0 = wrap_once(x0, t0, geom.lx)
                 x2, far2 = wrap_once(x2, t2, geom.lz)
                 if walls:
@@ -301,18 +295,18 @@ def fly_range(p, lo, hi, near_body, geom, fluid, next_shift, pack, transfer, ch,
                 else:
                     x1, out = wrap_once(x1, t1, geom.ly)
                 c = cell_of(x0, x1, x2, t0, t1, t2, geom)
-                cell[i] = np.int32(-1) if far0 | far2 | out else c
-                p[0, i], p[1, i], p[2, i] = x0, x1, x2
-                p[3, i], p[4, i], p[5, i] = v0, v1, v2
+                stay = far0 | far2 | out  # flown by `fly` in the next loop, from where it is
+                cell[i] = np.int32(-1) if stay else c
+                p[0, i] = y0 if stay else x0
+                p[1, i] = y1 if stay else x1
+                p[2, i] = y2 if stay else x2
+                p[3, i] = u0 if stay else u0 + f0 * h
+                p[4, i] = u1 if stay else u1 + f1 * h
+                p[5, i] = u2 if stay else u2 + f2 * h
         for i in range(ua, ub):
             if not vector or cell[i] < 0:
-                j = i - ua
-                if vector:
-                    x0, x1, x2, w0, w1, w2 = fly(start[0, j], start[1, j], start[2, j], start[3, j], start[4, j],
-                                                 start[5, j], geom, fluid, t0, t1, t2)
-                else:
-                    x0, x1, x2, w0, w1, w2 = fly(p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], geom, fluid,
-                                                 t0, t1, t2)
+                x0, x1, x2, w0, w1, w2 = fly(p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], geom, fluid,
+                                             t0, t1, t2)
                 cn = cell_of(x0, x1, x2, t0, t1, t2, geom)
             elif has_bodies and near_body[cell[i]]:
                 x0, x1, x2, w0, w1, w2 = p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i]
