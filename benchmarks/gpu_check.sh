@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The GPU engine's check on a bare machine with one NVIDIA GPU (H100 or H200), each step under
-# its own timeout (9.5 minutes at most in all): the GPU tests on the device; `engine bench
+# its own timeout (8 minutes at most in all): the GPU tests on the device; `engine bench
 # --device gpu` beside the card's copy bandwidth (periodic 64^3 and 128^3, the paper's slit
 # and pair slit); the slit's Poiseuille viscosity on the GPU beside the CPU's
-# (benchmarks/gpu_viscosity.py). Prepare the wheels here first (benchmarks/gpu_wheels.sh),
+# (benchmarks/gpu_viscosity.py); the paper's pair scene (config/scenes/pair_slit.yaml, 567 000
+# particles) cut to 4000 steps, run by `engine run --device gpu` to a netCDF file, with its
+# cost. Prepare the wheels here first (benchmarks/gpu_wheels.sh),
 # then, with the device tool: run command "bash benchmarks/gpu_check.sh", carry
 # [".gpu-wheels"], timeout_s 590. Everything it prints is also written under $OUT (or
 # /tmp/gpu_check), so it comes back as a file too.
@@ -29,9 +31,23 @@ if cuda.is_available():
     print("device", d.name, "compute capability", d.compute_capability)
 PY
 echo "== $(( $(date +%s) - started )) s: the GPU tests on the device (tests/test_gpu.py)"
-NUMBA_ENABLE_CUDASIM=0 timeout 240 python3 -m pytest -q -p no:cacheprovider tests/test_gpu.py
+NUMBA_ENABLE_CUDASIM=0 timeout 180 python3 -m pytest -q -p no:cacheprovider tests/test_gpu.py
 echo "== $(( $(date +%s) - started )) s: engine bench --device gpu"
-NUMBA_ENABLE_CUDASIM=0 timeout 200 python3 -m engine bench --device gpu --repeats 2 --steps 50
+NUMBA_ENABLE_CUDASIM=0 timeout 150 python3 -m engine bench --device gpu --repeats 2 --steps 50
 echo "== $(( $(date +%s) - started )) s: the Poiseuille viscosity on the GPU and on the CPU"
-NUMBA_ENABLE_CUDASIM=0 timeout 120 python3 benchmarks/gpu_viscosity.py --threads 16
+NUMBA_ENABLE_CUDASIM=0 timeout 75 python3 benchmarks/gpu_viscosity.py --threads 16
+echo "== $(( $(date +%s) - started )) s: the paper's pair scene, 4000 steps, engine run --device gpu"
+python3 - "$out" <<'PY'
+import sys, yaml
+scene = yaml.safe_load(open("config/scenes/pair_slit.yaml"))
+scene["run"].update(steps=4000, sample_every=400)
+yaml.safe_dump(scene, open(f"{sys.argv[1]}/pair_short.yaml", "w"))
+PY
+NUMBA_ENABLE_CUDASIM=0 timeout 60 python3 -m engine run "$out/pair_short.yaml" --out "$out/pair_short.nc" --device gpu \
+    --cost "$out/pair_short_cost.json" --quiet && cat "$out/pair_short_cost.json" && python3 - "$out" <<'PY'
+import sys, xarray as xr
+with xr.open_dataset(f"{sys.argv[1]}/pair_short.nc") as d:
+    print("device", d.attrs.get("device"), "temperature", d.temperature.values.round(4))
+    print("body positions at the end", d.position.isel(time=-1).values.round(3).tolist())
+PY
 echo "== $(( $(date +%s) - started )) s: done"
