@@ -2,11 +2,15 @@
 
     python benchmarks/profile_step.py [--box 64 64 64] [--walls] [--steps 10] [--threads 1]
     python benchmarks/profile_step.py --scene config/scenes/pair_slit.yaml --steps 200
+    python benchmarks/profile_step.py --scene SCENE --steps 300 --threads 1 2
 
 Times each operation of `Simulation.phases` (the same calls, in the same order, that a run
 makes), so every component the scene assembled is listed with its cost. CPU time
 (time.process_time) rather than wall time, so that a single-threaded profile stays meaningful
 on a shared machine; with more threads it sums over threads; --wall reports wall time.
+Several thread counts: wall time, the steps in five rounds that alternate the counts (so that
+a drift of a shared machine hits each), and how much faster each phase runs on the last count
+than on the first.
 """
 
 import argparse
@@ -25,10 +29,11 @@ def main():
     p.add_argument("--collision", default="srd+a")
     p.add_argument("--thermostat", default="mbs")
     p.add_argument("--steps", type=int, default=20)
-    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--threads", type=int, nargs="+", default=[1], help="one or more thread counts")
     p.add_argument("--wall", action="store_true", help="wall time instead of CPU time")
     args = p.parse_args()
-    numba.set_num_threads(args.threads)
+    counts = args.threads
+    numba.set_num_threads(counts[0])
     warnings.simplefilter("ignore")
     from engine.bench import _scene
     from engine.scene import load_scene
@@ -46,25 +51,40 @@ def main():
     for _ in range(3):  # compile (or load the cached kernels)
         sim.do_step()
     phases = sim.phases()
-    clock = time.perf_counter if args.wall else time.process_time
-    cpu = np.zeros((args.steps, len(phases)))
-    for s in range(args.steps):
-        for k, (_, phase) in enumerate(phases):
-            t0 = clock()
-            phase(False)
-            cpu[s, k] = clock() - t0
-    per_particle = cpu * 1e9 / sim.n_particles
-    print(f"{what}: {sim.n_particles} particles, {args.threads} thread(s); "
-          f"{'wall' if args.wall else 'CPU'} ns per particle-step, mean over {args.steps} steps (median in brackets)")
-    for k, (name, _) in enumerate(phases):
-        print(f"  {name:40s} {per_particle[:, k].mean():8.2f}  ({np.median(per_particle[:, k]):.2f})")
-    if sim.bodies is not None:
-        listed = sim._body_cells_now.n
-        body = cpu[:, 0].mean() * 1e9 / max(listed, 1)
-        print(f"  body cells listed per step: {listed} ({100.0 * listed / sim.geometry.ncells:.1f} % of the cells), "
-              f"{body:.0f} ns per listed cell (kernel and the bodies' bookkeeping)")
-    print(f"  {'total':40s} {per_particle.sum(axis=1).mean():8.2f}")
-
+    wall = args.wall or len(counts) > 1
+    clock = time.perf_counter if wall else time.process_time
+    rounds = 5 if len(counts) > 1 else 1
+    per_round = max(1, args.steps // rounds)
+    times = {nt: [] for nt in counts}
+    for _ in range(rounds):
+        for nt in counts:
+            numba.set_num_threads(nt)
+            sim.do_step()  # untimed: the step after a change of count splits the work anew
+            for _ in range(per_round):
+                row = []
+                for _, phase in phases:
+                    t0 = clock()
+                    phase(False)
+                    row.append(clock() - t0)
+                times[nt].append(row)
+    per_particle = {nt: np.array(rows) * 1e9 / sim.n_particles for nt, rows in times.items()}
+    for nt, ns in per_particle.items():
+        print(f"{what}: {sim.n_particles} particles, {nt} thread(s); {'wall' if wall else 'CPU'} ns per "
+              f"particle-step, mean over {len(ns)} steps (median in brackets)")
+        for k, (name, _) in enumerate(phases):
+            print(f"  {name:40s} {ns[:, k].mean():8.2f}  ({np.median(ns[:, k]):.2f})")
+        if sim.bodies is not None:
+            listed = sim._body_cells_now.n
+            body = ns[:, 0].mean() * sim.n_particles / max(listed, 1)
+            print(f"  body cells listed per step: {listed} ({100.0 * listed / sim.geometry.ncells:.1f} % of the "
+                  f"cells), {body:.0f} ns per listed cell (kernel and the bodies' bookkeeping)")
+        print(f"  {'total':40s} {ns.sum(axis=1).mean():8.2f}")
+    if len(counts) > 1:
+        first, last = per_particle[counts[0]], per_particle[counts[-1]]
+        print(f"{counts[-1]} threads against {counts[0]}: how many times faster (medians)")
+        for k, (name, _) in enumerate(phases):
+            print(f"  {name:40s} {np.median(first[:, k]) / np.median(last[:, k]):8.2f}")
+        print(f"  {'total':40s} {np.median(first.sum(axis=1)) / np.median(last.sum(axis=1)):8.2f}")
 
 if __name__ == "__main__":
     main()

@@ -15,9 +15,11 @@ def variant_module(module, edits, script):
     """`module` with each (old, new) of `edits` replaced once in its source, as a new module;
     stops with a message naming `script` if the source no longer contains an `old`."""
     src = inspect.getsource(module)
-    for old, new in edits + PACKAGE_EDITS:
+    for old, new in edits:
         if old not in src:
             sys.exit(f"{script}: {module.__file__} no longer contains {old!r}; update the script")
+        src = src.replace(old, new)
+    for old, new in PACKAGE_EDITS:  # where the module has them
         src = src.replace(old, new)
     name = module.__name__.rsplit(".", 1)[-1] + "_variant"
     path = Path(tempfile.mkdtemp()) / f"{name}.py"
