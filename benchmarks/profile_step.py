@@ -86,5 +86,6 @@ def main():
             print(f"  {name:40s} {np.median(first[:, k]) / np.median(last[:, k]):8.2f}")
         print(f"  {'total':40s} {np.median(first.sum(axis=1)) / np.median(last.sum(axis=1)):8.2f}")
 
+
 if __name__ == "__main__":
     main()
