@@ -277,6 +277,26 @@ def critical_betas(table: pd.DataFrame, base: dict, by: str, criterion: Criterio
     return out
 
 
+def critical_beta_scans(table: pd.DataFrame, base: dict, criterion: Criterion = Criterion()) -> list[tuple]:
+    """(scan name, value, CriticalBeta, the paper's value or "") of every beta scan at the base
+    point: one per aspect ratio and one per slit width that has two or more beta >= 0."""
+    return [(name, value, fit, PAPER_CRITICAL_BETA.get(value, "") if by == "aspect" else "")
+            for by, name in (("aspect", "bz/bx"), ("Ly", "Ly"))
+            for value, fit in critical_betas(table, base, by, criterion).items()]
+
+
+def grid_point_markdown(table: pd.DataFrame) -> list[str]:
+    """The fixed-point table as markdown lines: the parameters that vary (beta if none), the
+    seeds, captures, verdict, <cos theta> with its interval, <d_s> and the speed."""
+    varied = [name for name in GRID_PARAMETERS if table[name].nunique() > 1] or ["beta"]
+    columns = [*varied, "seeds", "captured", "verdict", "cos_theta", "cos_theta_low", "cos_theta_high",
+               "surface_distance", "speed"]
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    for row in table[columns].sort_values(varied).itertuples(index=False):
+        lines.append("| " + " | ".join(f"{v:.3f}" if isinstance(v, float) else str(v) for v in row) + " |")
+    return lines
+
+
 # --------------------------------------------------------------------------------------------
 # The paper's numbers (Theers et al. 2016, Sec. VI and Figs. 7-11) beside ours
 

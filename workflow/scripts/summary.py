@@ -4,8 +4,7 @@ from dataclasses import asdict
 
 import pandas as pd
 
-from analysis.fixed_points import PAPER_CRITICAL_BETA, Criterion, critical_betas, paper_comparison
-from analysis.sweep import GRID_PARAMETERS
+from analysis.fixed_points import Criterion, critical_beta_scans, grid_point_markdown, paper_comparison
 
 p = snakemake.params  # noqa: F821 - set by Snakemake
 table = pd.read_csv(snakemake.input.fixed_points)  # noqa: F821
@@ -50,9 +49,7 @@ lines += [
     "| scan at | critical beta | paper |",
     "|---|---|---|",
 ]
-scans = [(name, value, fit, PAPER_CRITICAL_BETA.get(value, "") if by == "aspect" else "")
-         for by, name in (("aspect", "bz/bx"), ("Ly", "Ly"))
-         for value, fit in critical_betas(table, p.base, by, fixed_point_criterion).items()]
+scans = critical_beta_scans(table, p.base, fixed_point_criterion)
 lines += [f"| {name} = {value:g} | {fit.text()} | {paper} |" for name, value, fit, paper in scans]
 if not scans:
     lines += ["| (none: this sweep has no scan of two or more beta >= 0 at the base point) | | |"]
@@ -61,13 +58,7 @@ lines += [
     "## Every grid point",
     "",
 ]
-varied = [name for name in GRID_PARAMETERS if table[name].nunique() > 1] or ["beta"]
-columns = [*varied, "seeds", "captured", "verdict", "cos_theta", "cos_theta_low", "cos_theta_high", "surface_distance", "speed"]
-shown = table[columns].sort_values(varied)
-lines.append("| " + " | ".join(columns) + " |")
-lines.append("|" + "---|" * len(columns))
-for row in shown.itertuples(index=False):
-    lines.append("| " + " | ".join(f"{v:.3f}" if isinstance(v, float) else str(v) for v in row) + " |")
+lines += grid_point_markdown(table)
 
 with open(snakemake.output[0], "w") as f:  # noqa: F821
     f.write("\n".join(lines) + "\n")

@@ -1,0 +1,96 @@
+"""What a sweep has found so far: the fixed points of its finished runs, while the rest run.
+
+    python -m analysis.progress [--configfile config/paper_local_beta_scan.yaml]
+
+A long sweep (the paper's geometry runs for hours) writes each run's `run.nc` only when that
+run is complete. This reads the run files that exist among the config's runs, reduces and
+aggregates them as the workflow does (`analysis.aggregate`), applies the config's fixed-point
+criterion (`analysis.fixed_points`) and prints, per grid point, the seeds finished, the
+captures, the verdict and <cos theta>, then the critical beta so far. Points with fewer
+finished seeds than the criterion's min_seeds are "undecided", as in the workflow. It writes
+nothing and takes no Snakemake lock, so it runs beside the sweep; run it from the repository
+(the runs are under results/runs/). The figures and summary.md come from the workflow once
+every run is there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+from pathlib import Path
+
+import jsonschema
+import pandas as pd
+import xarray as xr
+import yaml
+
+from analysis.aggregate import aggregate_timeseries, reduce_run
+from analysis.fixed_points import Criterion, critical_beta_scans, fixed_point_table, grid_point_markdown
+from analysis.sweep import expand_sweep
+
+REPO = Path(__file__).resolve().parent.parent
+SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
+
+
+def load_config(path) -> dict:
+    """The config as the workflow sees it: validated against its schema, with the schema's
+    defaults filled in (as snakemake.utils.validate does: the recipe of jsonschema's FAQ; the
+    analysis does not import Snakemake)."""
+    schema = yaml.safe_load(SCHEMA.read_text())
+    check = jsonschema.Draft202012Validator.VALIDATORS["properties"]
+
+    def properties_with_defaults(validator, properties, instance, subschema):
+        for name, spec in properties.items():
+            if "default" in spec:
+                instance.setdefault(name, spec["default"])
+        yield from check(validator, properties, instance, subschema)
+
+    validator = jsonschema.validators.extend(jsonschema.Draft202012Validator, {"properties": properties_with_defaults})
+    config = yaml.safe_load(Path(path).read_text())
+    validator(schema).validate(config)
+    return config
+
+
+def finished_runs(config: dict, root=".") -> tuple[list[str], list[str]]:
+    """(finished, missing): the config's runs with and without a run.nc under root/results/runs."""
+    template = yaml.safe_load((REPO / config["scene_template"]).read_text())
+    runs = list(expand_sweep(config, template).index)
+    done = [run for run in runs if (Path(root) / "results/runs" / run / "run.nc").exists()]
+    return done, [run for run in runs if run not in done]
+
+
+def progress_table(config: dict, runs: list[str], root=".") -> pd.DataFrame:
+    """The fixed-point table (`fixed_point_table`) of the given finished runs."""
+    observables = []
+    for run in runs:
+        with xr.open_dataset(Path(root) / "results/runs" / run / "run.nc") as data:
+            observables.append(reduce_run(data.load(), run))
+    timeseries = aggregate_timeseries(observables, config["sampling"]["samples_per_time_unit"])
+    with warnings.catch_warnings():  # undecided points with too few seeds warn; the table says so
+        warnings.simplefilter("ignore")
+        return fixed_point_table(timeseries, Criterion(**config["fixed_points"]))
+
+
+def report(config: dict, root=".") -> str:
+    done, missing = finished_runs(config, root)
+    lines = [f"{config['name']}: {len(done)} of {len(done) + len(missing)} runs finished"]
+    if not done:
+        return "\n".join(lines + ["(no fixed points yet)"])
+    criterion = Criterion(**config["fixed_points"])
+    table = progress_table(config, done, root)
+    lines += ["", *grid_point_markdown(table), "", "critical beta so far:"]
+    scans = critical_beta_scans(table, config["base"], criterion)
+    lines += [f"  {name} = {value:g}: {fit.text()}" + (f"; paper {paper}" if paper != "" else "")
+              for name, value, fit, paper in scans] or ["  (no scan of two or more beta >= 0 finished yet)"]
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--configfile", default="config/config.yaml")
+    args = p.parse_args(argv)
+    print(report(load_config(args.configfile)))
+
+
+if __name__ == "__main__":
+    main()
