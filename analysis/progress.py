@@ -24,7 +24,7 @@ import pandas as pd
 import xarray as xr
 import yaml
 
-from analysis.aggregate import aggregate_timeseries, reduce_run
+from analysis.aggregate import AggregationError, aggregate_timeseries, reduce_run
 from analysis.fixed_points import Criterion, critical_beta_scans, fixed_point_table, grid_point_markdown
 from analysis.sweep import expand_sweep
 
@@ -59,25 +59,35 @@ def finished_runs(config: dict, root=".") -> tuple[list[str], list[str]]:
     return done, [run for run in runs if run not in done]
 
 
-def progress_table(config: dict, runs: list[str], root=".") -> pd.DataFrame:
-    """The fixed-point table (`fixed_point_table`) of the given finished runs."""
-    observables = []
+def progress_table(config: dict, runs: list[str], root=".") -> tuple[pd.DataFrame | None, dict]:
+    """The fixed-point table (`fixed_point_table`) of the given finished runs, and {run: why}
+    for those that could not be read (a file of an older engine without the sweep's labels,
+    say: the workflow would rerun it); no table if none could."""
+    observables, skipped = [], {}
     for run in runs:
-        with xr.open_dataset(Path(root) / "results/runs" / run / "run.nc") as data:
-            observables.append(reduce_run(data.load(), run))
+        try:
+            with xr.open_dataset(Path(root) / "results/runs" / run / "run.nc") as data:
+                observables.append(reduce_run(data.load(), run))
+        except (AggregationError, OSError, KeyError, ValueError) as error:
+            skipped[run] = str(error)
+    if not observables:
+        return None, skipped
     timeseries = aggregate_timeseries(observables, config["sampling"]["samples_per_time_unit"])
     with warnings.catch_warnings():  # undecided points with too few seeds warn; the table says so
         warnings.simplefilter("ignore")
-        return fixed_point_table(timeseries, Criterion(**config["fixed_points"]))
+        return fixed_point_table(timeseries, Criterion(**config["fixed_points"])), skipped
 
 
 def report(config: dict, root=".") -> str:
     done, missing = finished_runs(config, root)
     lines = [f"{config['name']}: {len(done)} of {len(done) + len(missing)} runs finished"]
-    if not done:
+    if not (Path(root) / "results/runs").is_dir():
+        lines.append(f"(no results/runs/ in {Path(root).resolve()}: run this where the sweep runs)")
+    table, skipped = progress_table(config, done, root) if done else (None, {})
+    lines += [f"skipped {run}: {why}" for run, why in skipped.items()]
+    if table is None:
         return "\n".join(lines + ["(no fixed points yet)"])
     criterion = Criterion(**config["fixed_points"])
-    table = progress_table(config, done, root)
     lines += ["", *grid_point_markdown(table), "", "critical beta so far:"]
     scans = critical_beta_scans(table, config["base"], criterion)
     lines += [f"  {name} = {value:g}: {fit.text()}" + (f"; paper {paper}" if paper != "" else "")

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The GPU engine's check on a bare machine with one NVIDIA GPU (H100 or H200), each step under
-# its own timeout (8 minutes at most in all): the GPU tests on the device; `engine bench
+# its own timeout (7 min 45 s in all, besides unpacking the wheels and a few imports): the GPU tests on the device; `engine bench
 # --device gpu` beside the card's copy bandwidth (periodic 64^3 and 128^3, the paper's slit
 # and pair slit); the slit's Poiseuille viscosity on the GPU beside the CPU's
 # (benchmarks/gpu_viscosity.py); the paper's pair scene (config/scenes/pair_slit.yaml, 567 000
@@ -50,4 +50,5 @@ with xr.open_dataset(f"{sys.argv[1]}/pair_short.nc") as d:
     print("device", d.attrs.get("device"), "temperature", d.temperature.values.round(4))
     print("body positions at the end", d.position.isel(time=-1).values.round(3).tolist())
 PY
+[ -s "$out/pair_short.nc" ] || echo "!! the pair run failed or ran out of time (no $out/pair_short.nc)"
 echo "== $(( $(date +%s) - started )) s: done"

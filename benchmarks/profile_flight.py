@@ -12,8 +12,8 @@ restored before each), over every particle of the box after three steps:
     vector loop       the first alone
 
 The variants are made from the engine's own source (`source_variant.py`), so they stay the
-engine's loops; each row is checked to leave the same state as the engine (the histogram
-aside).
+engine's loops; the row without the histogram is checked to leave the engine's state (the
+vector loop alone cannot: it leaves the particles it could not fly where they were).
 """
 
 import argparse
@@ -61,8 +61,8 @@ def main():
         return time.perf_counter() - t0, p
 
     _, reference = run(fluid_pass.fly_range)
-    for name, f in rows[1:2]:  # the fix-up loop left in: the same state
-        if not np.array_equal(run(f)[1], reference):
+    for name, f in rows:  # compiles each; the rows that keep the fix-up loop leave the engine's state
+        if name != "vector loop" and not np.array_equal(run(f)[1], reference):
             raise SystemExit(f"{name}: not the engine's flight")
     results = {name: [] for name, _ in rows}
     for _ in range(args.repeats):

@@ -8,9 +8,9 @@ Times each operation of `Simulation.phases` (the same calls, in the same order, 
 makes), so every component the scene assembled is listed with its cost. CPU time
 (time.process_time) rather than wall time, so that a single-threaded profile stays meaningful
 on a shared machine; with more threads it sums over threads; --wall reports wall time.
-Several thread counts: wall time, the steps in five rounds that alternate the counts (so that
-a drift of a shared machine hits each), and how much faster each phase runs on the last count
-than on the first.
+Several thread counts: wall time, `--steps` steps for each count (rounded down to a multiple
+of 5) in five rounds that alternate the counts (so that a drift of a shared machine hits
+each), and how much faster each phase runs on the last count than on the first.
 """
 
 import argparse
@@ -32,7 +32,9 @@ def main():
     p.add_argument("--threads", type=int, nargs="+", default=[1], help="one or more thread counts")
     p.add_argument("--wall", action="store_true", help="wall time instead of CPU time")
     args = p.parse_args()
-    counts = args.threads
+    counts = list(dict.fromkeys(args.threads))  # each count once, in the order given
+    if max(counts) > numba.config.NUMBA_NUM_THREADS:
+        p.error(f"--threads {max(counts)}: numba has {numba.config.NUMBA_NUM_THREADS} threads here")
     numba.set_num_threads(counts[0])
     warnings.simplefilter("ignore")
     from engine.bench import _scene

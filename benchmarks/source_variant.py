@@ -1,5 +1,6 @@
 """A variant of an engine module made from its source text, for the profiling scripts that
-switch parts of a kernel off (`profile_body_cells.py`, `profile_wall_ghosts.py`)."""
+switch parts of a kernel off (`profile_body_cells.py`, `profile_wall_ghosts.py`,
+`profile_flight.py`)."""
 
 import importlib.util
 import inspect

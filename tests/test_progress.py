@@ -40,7 +40,9 @@ def test_the_finished_runs_give_the_verdicts_and_the_rest_are_missing(tmp_path):
         write_run(tmp_path, run, captured=False)
     done, missing = progress.finished_runs(config, tmp_path)
     assert sorted(done) == sorted(pullers + pushers[:2]) and len(missing) == 8
-    table = progress.progress_table(config, done, tmp_path).set_index("beta")
+    table, skipped = progress.progress_table(config, done, tmp_path)
+    assert skipped == {}
+    table = table.set_index("beta")
     assert list(table.index) == [-4.0, 4.0]
     assert table.loc[4.0, "seeds"] == 5 and table.loc[4.0, "captured"] == 5 and table.loc[4.0, "verdict"] == "yes"
     np.testing.assert_allclose(table.loc[4.0, "cos_theta"], 1.0)
@@ -49,6 +51,34 @@ def test_the_finished_runs_give_the_verdicts_and_the_rest_are_missing(tmp_path):
     assert table.loc[-4.0, "verdict"] == "undecided"
     text = progress.report(config, tmp_path)
     assert "7 of 15 runs finished" in text and "| 4.000 | 5 | 5 | yes |" in text
+    assert "no scan of two or more beta >= 0 finished yet" in text
+    # the neutral squirmers, none captured: a scan of beta >= 0 with its critical beta
+    for run in [run for run in missing if "/beta~0/" in run]:
+        write_run(tmp_path, run, captured=False)
+    text = progress.report(config, tmp_path)
+    assert "12 of 15 runs finished" in text
+    line = next(line for line in text.splitlines() if line.startswith("  bz/bx = 2:"))
+    estimate = float(line.split(":")[1].split()[0])
+    assert 0.0 < estimate < 4.0 and line.endswith("; paper 3.7")
+
+
+def test_a_run_file_it_cannot_read_is_named_and_the_rest_reported(tmp_path):
+    config = progress.load_config(progress.REPO / "config/config.yaml")
+    _, runs = progress.finished_runs(config, tmp_path)
+    pullers = [run for run in runs if "/beta~4/" in run]
+    for run in pullers[1:]:
+        write_run(tmp_path, run, captured=True)
+    (tmp_path / "results/runs" / pullers[0]).mkdir(parents=True)
+    (tmp_path / "results/runs" / pullers[0] / "run.nc").write_text("not a netCDF file")
+    text = progress.report(config, tmp_path)
+    assert "5 of 15 runs finished" in text and f"skipped {pullers[0]}:" in text
+    assert "| 4.000 | 4 | 4 | undecided |" in text  # four readable seeds of the five min_seeds
+
+
+def test_outside_the_sweeps_folder_it_says_so(tmp_path):
+    config = progress.load_config(progress.REPO / "config/config.yaml")
+    text = progress.report(config, tmp_path)
+    assert "0 of 15 runs finished" in text and "no results/runs/ in" in text and "no fixed points yet" in text
 
 
 def test_the_config_is_read_as_the_workflow_reads_it():
