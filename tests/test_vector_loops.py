@@ -63,13 +63,27 @@ def test_every_per_cell_loop_of_block_rules_vectorises(tmp_path):
 _COMPILE_PASS = """
 import llvmlite.binding as llvm
 llvm.set_option('', '-pass-remarks=loop-vectorize')
-import warnings
-from engine.bench import _scene
+import numpy as np
+from engine import coupling, fluid_pass
+from engine.cell_sums import NSUMS
+from engine.collision import NRULE
+from engine.geometry import make_geometry
 from engine.scene import scene_from_dict
-from engine.simulation import Simulation
-warnings.simplefilter("ignore")
-sim = Simulation(scene_from_dict(_scene((8, 5, 8), True)))
-sim.do_step()
+from engine.simulation import fluid_params
+# block_collide_fly alone (and what it calls), on arguments of the types the pass gives it: a
+# fresh compile of the loops in question without the rest of the engine's kernels
+scene = scene_from_dict({"box": [8, 5, 8], "walls": "slit", "run": {"steps": 1, "sample_every": 1}})
+geom, fluid = make_geometry(scene.box, True), fluid_params(scene)
+n, ncells, B = 16, geom.ncells, fluid_pass.CELLS_PER_BLOCK
+p, cell_start = np.zeros((6, n)), np.zeros(ncells + 1, dtype=np.int64)
+what = fluid_pass.PassStep(1, np.zeros(3), np.zeros(3), np.ones(2), True, True, False)
+flags = np.zeros(ncells, dtype=np.uint8)
+bodies = fluid_pass.BodyCellFlags(flags, flags.copy(), np.zeros((2, coupling.NPACK)))
+out = fluid_pass.PassSums(np.zeros((1, 5, 4)), np.zeros((1, 3)), np.zeros((1, 2)),
+                          np.zeros((1, 2, coupling.NTRANSFER)))
+flight = fluid_pass.Flight(np.zeros((1, ncells), dtype=np.int32)[0], np.zeros(n, dtype=np.int32))
+fluid_pass.block_collide_fly(p, cell_start, 0, 0, geom, fluid, what, bodies, out, 0, np.zeros(NSUMS * B),
+                             np.zeros(NRULE * B), flight)
 """
 
 
