@@ -1,16 +1,16 @@
 """What a sweep has found so far: the fixed points of its finished runs, while the rest run.
 
-    python -m analysis.progress [--configfile config/paper_local_beta_scan.yaml]
+    python -m analysis.progress [--configfile config/paper_local_beta_scan.yaml] [--figure STEM]
 
 A long sweep (the paper's geometry runs for hours) writes each run's `run.nc` only when that
 run is complete. This reads the run files that exist among the config's runs, reduces and
 aggregates them as the workflow does (`analysis.aggregate`), applies the config's fixed-point
 criterion (`analysis.fixed_points`) and prints, per grid point, the seeds finished, the
-captures, the verdict and <cos theta>, then the critical beta so far. Points with fewer
-finished seeds than the criterion's min_seeds are "undecided", as in the workflow. It writes
-nothing and takes no Snakemake lock, so it runs beside the sweep; run it from the repository
-(the runs are under results/runs/). The figures and summary.md come from the workflow once
-every run is there.
+captures, the verdict and <cos theta>, then the critical beta so far; with --figure, the phase
+diagram so far too. Points with fewer finished seeds than the criterion's min_seeds are
+"undecided", as in the workflow. It writes nothing but the figure asked for and takes no
+Snakemake lock, so it runs beside the sweep; run it from the repository (the runs are under
+results/runs/). The figures and summary.md come from the workflow once every run is there.
 """
 
 from __future__ import annotations
@@ -78,7 +78,10 @@ def progress_table(config: dict, runs: list[str], root=".") -> tuple[pd.DataFram
         return fixed_point_table(timeseries, Criterion(**config["fixed_points"])), skipped
 
 
-def report(config: dict, root=".") -> str:
+def report(config: dict, root=".", figure=None) -> str:
+    """The text the command prints; with `figure` (a path without suffix), also the phase
+    diagram so far (`analysis.figures.phase_diagram`, <cos theta> over beta and bz/bx) as
+    figure.png and figure.pdf."""
     done, missing = finished_runs(config, root)
     lines = [f"{config['name']}: {len(done)} of {len(done) + len(missing)} runs finished"]
     if not (Path(root) / "results/runs").is_dir():
@@ -88,6 +91,11 @@ def report(config: dict, root=".") -> str:
     if table is None:
         return "\n".join(lines + ["(no fixed points yet)"])
     criterion = Criterion(**config["fixed_points"])
+    if figure is not None:
+        from analysis import figures  # matplotlib only when a figure is asked for
+
+        paths = figures.save(figures.phase_diagram(table, config["base"], "aspect", criterion), figure)
+        lines.append(f"phase diagram so far: {', '.join(map(str, paths))}")
     lines += ["", *grid_point_markdown(table), "", "critical beta so far:"]
     scans = critical_beta_scans(table, config["base"], criterion)
     lines += [f"  {name} = {value:g}: {fit.text()}" + (f"; paper {paper}" if paper != "" else "")
@@ -98,8 +106,9 @@ def report(config: dict, root=".") -> str:
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--configfile", default="config/config.yaml")
+    p.add_argument("--figure", metavar="STEM", help="also draw the phase diagram so far to STEM.png and STEM.pdf")
     args = p.parse_args(argv)
-    print(report(load_config(args.configfile)))
+    print(report(load_config(args.configfile), figure=args.figure))
 
 
 if __name__ == "__main__":

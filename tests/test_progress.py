@@ -55,8 +55,8 @@ def test_the_finished_runs_give_the_verdicts_and_the_rest_are_missing(tmp_path):
     # the neutral squirmers, none captured: a scan of beta >= 0 with its critical beta
     for run in [run for run in missing if "/beta~0/" in run]:
         write_run(tmp_path, run, captured=False)
-    text = progress.report(config, tmp_path)
-    assert "12 of 15 runs finished" in text
+    text = progress.report(config, tmp_path, figure=tmp_path / "so_far")
+    assert "12 of 15 runs finished" in text and (tmp_path / "so_far.png").stat().st_size > 0
     line = next(line for line in text.splitlines() if line.startswith("  bz/bx = 2:"))
     estimate = float(line.split(":")[1].split()[0])
     assert 0.0 < estimate < 4.0 and line.endswith("; paper 3.7")
