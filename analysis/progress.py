@@ -108,7 +108,14 @@ def main(argv=None):
     p.add_argument("--configfile", default="config/config.yaml")
     p.add_argument("--figure", metavar="STEM", help="also draw the phase diagram so far to STEM.png and STEM.pdf")
     args = p.parse_args(argv)
-    print(report(load_config(args.configfile), figure=args.figure))
+    try:
+        config = load_config(args.configfile)
+    except OSError as error:
+        p.error(f"--configfile {args.configfile}: {error.strerror or error}")
+    except jsonschema.ValidationError as error:  # one line naming the key and its value
+        key = ".".join(map(str, error.absolute_path)) or "top level"
+        p.error(f"invalid config ({args.configfile}): {key} = {error.instance!r}: {error.message}")
+    print(report(config, figure=args.figure))
 
 
 if __name__ == "__main__":

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # The GPU engine's check on a bare machine with one NVIDIA GPU (H100 or H200), each step under
-# its own timeout (7 min 45 s in all, besides unpacking the wheels and a few imports): the GPU tests on the device; `engine bench
-# --device gpu` beside the card's copy bandwidth (periodic 64^3 and 128^3, the paper's slit
-# and pair slit); the slit's Poiseuille viscosity on the GPU beside the CPU's
-# (benchmarks/gpu_viscosity.py); the paper's pair scene (config/scenes/pair_slit.yaml, 567 000
-# particles) cut to 4000 steps, run by `engine run --device gpu` to a netCDF file, with its
-# cost. Prepare the wheels here first (benchmarks/gpu_wheels.sh),
+# its own timeout (7 min 45 s in all, besides unpacking the wheels and a few imports): the GPU
+# tests on the device; `engine bench --device gpu` beside the card's copy bandwidth (periodic
+# 64^3 and 128^3, the paper's slit and pair slit); the slit's Poiseuille viscosity on the GPU
+# beside the CPU's (benchmarks/gpu_viscosity.py); the paper's pair scene
+# (config/scenes/pair_slit.yaml, 567 000 particles) cut to 4000 steps, run by `engine run
+# --device gpu` to a netCDF file, with its cost. Prepare the wheels here first (benchmarks/gpu_wheels.sh),
 # then, with the device tool: run command "bash benchmarks/gpu_check.sh", carry
 # [".gpu-wheels"], timeout_s 590. Everything it prints is also written under $OUT (or
 # /tmp/gpu_check), so it comes back as a file too.

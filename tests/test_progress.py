@@ -12,7 +12,7 @@ from test_aggregate import contract_run
 
 
 def write_run(root, run, captured):
-    """A run file for `run` (a path of the sweep): two pullers side by side at a gap of 0.5
+    """A run file for `run` (a path of the sweep): its two swimmers side by side at a gap of 0.5
     (captured) or drifting apart to 20, swimming at 0.8 U0 along z."""
     p, seed_index = parse_run_path(run)
     bz, bx = p["aspect"] * p["bx"], p["bx"]
@@ -92,8 +92,16 @@ def test_the_config_is_read_as_the_workflow_reads_it():
     assert "device" in progress.load_config(path)["engine"]  # a default the file omits
 
 
-def test_a_bad_config_is_refused(tmp_path):
+def test_a_bad_config_is_refused_in_one_line_naming_the_key(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text((progress.REPO / "config/config.yaml").read_text().replace("seeds: 5", "seeds: -5"))
     with pytest.raises(jsonschema.ValidationError, match="-5"):
         progress.load_config(bad)
+    with pytest.raises(SystemExit) as stop:
+        progress.main(["--configfile", str(bad)])
+    assert stop.value.code == 2
+    message = capsys.readouterr().err.strip().splitlines()[-1]
+    assert f"invalid config ({bad}): seeds = -5:" in message
+    with pytest.raises(SystemExit):
+        progress.main(["--configfile", str(tmp_path / "missing.yaml")])
+    assert "missing.yaml: No such file or directory" in capsys.readouterr().err
