@@ -31,11 +31,13 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker as mticker  # noqa: E402
+import matplotlib.transforms as mtransforms  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from analysis.fixed_points import PAPER_CRITICAL_BETA, Criterion, critical_betas, matching_rows  # noqa: E402
+from analysis.fixed_points import PAPER_CRITICAL_BETA, PAPER_NO_FIXED_POINT_LY_OVER_BZ, Criterion, critical_betas, matching_rows  # noqa: E402
 from analysis.sweep import GRID_PARAMETERS, canonical_point  # noqa: E402
 
 STYLE = Path(__file__).with_name("style.mplstyle")
@@ -108,6 +110,8 @@ def _panel_labels(*axes):
 
 
 COS_LIMITS, DS_LIMITS = (-1.0, 1.0), (0.0, np.inf)
+# Half a phase-diagram square (s = 150 pt^2, ~6 pt) plus half the paper's tick (~5.5 pt) plus room.
+CRITICAL_MARK_OFFSET_PT = 15.0
 BAND_NOTE = "lines: mean over seeds; bands: ±1 SD over seeds"
 
 
@@ -185,15 +189,22 @@ def figure_9(timeseries: xr.Dataset, base: dict):
 
 
 def phase_diagram(table: pd.DataFrame, base: dict, y: str, criterion: Criterion = Criterion()):
-    """The fixed-point <cos theta> over (beta, y), y = "aspect" (bz/bx) or "Ly_over_bz"."""
+    """The fixed-point <cos theta> over (beta, y), y = "aspect" (bz/bx) or "Ly_over_bz".
+
+    The columns are the scan's beta values and the rows its y values, each evenly spaced (the
+    axes are piecewise linear between them, ticks at every value), so that a dense scan near
+    the critical beta stays readable beside far pushers and neutral squirmers."""
     use_style()
     free = ("beta", "aspect") if y == "aspect" else ("beta", "Ly")
     rows = rows_around_base(table, base, free).copy()
-    figure, ax = plt.subplots(figsize=(4.8, 3.4))
+    figure, ax = plt.subplots(figsize=(4.8, 3.6))
     if rows.empty:
         _note(ax, "the base point is not in this sweep")
         return figure
     rows["Ly_over_bz"] = rows["Ly"] / rows["bz"]
+    betas, values = np.unique(rows["beta"]), np.unique(rows[y])
+    uneven = _evenly_spaced(ax, "x", betas)
+    _evenly_spaced(ax, "y", values)
     found = rows[rows["verdict"] == "yes"]
     missing = rows[rows["verdict"] == "no"]
     undecided = rows[rows["verdict"] == "undecided"]
@@ -206,22 +217,32 @@ def phase_diagram(table: pd.DataFrame, base: dict, y: str, criterion: Criterion 
     for _, row in found.iterrows():
         ax.annotate(f"{row['cos_theta']:.2f}", (row["beta"], row[y]), xytext=(0, 9), textcoords="offset points", ha="center", fontsize=6.5)
     figure.colorbar(scatter, ax=ax, label=r"fixed-point $\langle\cos\theta\rangle$")
-    _critical_beta_marks(ax, table, base, y, rows, criterion)
+    # The critical-beta marks sit on a line of their own a fixed distance below their row, so
+    # they never cross a square or its label.
+    below_row = mtransforms.offset_copy(ax.transData, fig=figure, y=-CRITICAL_MARK_OFFSET_PT, units="points")
+    _critical_beta_marks(ax, table, base, y, rows, criterion, below_row)
     if y == "aspect":
+        label = r"paper's critical $\beta$"
         for aspect, beta_c in PAPER_CRITICAL_BETA.items():
             if not np.isclose(rows["aspect"], aspect).any():
                 continue
-            ax.plot([beta_c, beta_c], [aspect - 0.25, aspect + 0.25], color="tab:red", linewidth=1.2)
-        ax.plot([], [], color="tab:red", label=r"paper's critical $\beta$")
+            ax.plot([beta_c], [aspect], marker="|", markersize=11, markeredgewidth=1.6, color="tab:red",
+                    linestyle="none", transform=below_row, label=label)
+            label = None
         ax.set_ylabel(r"$b_z/b_x$")
     else:
-        ax.axhline(2.0, color="tab:red", linestyle="--", linewidth=1.0, label=r"paper: none for $L_y/b_z \geq 2$")
+        ax.axhline(PAPER_NO_FIXED_POINT_LY_OVER_BZ, color="tab:red", linestyle="--", linewidth=1.0,
+                   label=rf"paper: none for $L_y/b_z \geq {PAPER_NO_FIXED_POINT_LY_OVER_BZ:g}$")
         ax.set_ylabel(r"$L_y/b_z$")
-    values = np.unique(rows[y])
-    pad = 0.5 * (np.ptp(values) if values.size > 1 else 1.0)
-    ax.set_ylim(values.min() - pad, values.max() + pad)
-    ax.set_xlabel(r"$\beta = B_2/B_1$")
-    ax.legend(loc="lower left", fontsize=6.5)
+    ax.margins(x=0.6 / max(betas.size - 1, 1), y=0.6 / max(values.size - 1, 1))  # room for the outer squares
+    if values.size == 1:
+        ax.set_ylim(values[0] - 0.5, values[0] + 0.5)
+    if y == "Ly_over_bz":  # the paper's line in view, however narrow the scanned slits
+        low, high = ax.get_ylim()
+        ax.set_ylim(low, max(high, PAPER_NO_FIXED_POINT_LY_OVER_BZ + 0.1 * (high - low)))
+    ax.set_xlabel(r"$\beta = B_2/B_1$" + (" (the scan's values, evenly spaced)" if uneven else ""))
+    # Below the axes, never over data.
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2, fontsize=6.5)
     if values.size == 1:
         ax.set_title(f"only {y} = {values[0]:g} in this sweep; " + _base_title(base, exclude=free))
     else:
@@ -229,10 +250,38 @@ def phase_diagram(table: pd.DataFrame, base: dict, y: str, criterion: Criterion 
     return figure
 
 
-def _critical_beta_marks(ax, table, base, y, rows, criterion):
+def _evenly_spaced(ax, which, values):
+    """Put `values` (sorted, distinct) evenly along axis `which` ("x" or "y") of `ax`: a
+    piecewise-linear scale through them, continued beyond the ends with the end slopes, and a
+    tick with its label at each value. Returns whether the scale differs from a linear one."""
+    uneven = values.size >= 3 and not np.allclose(np.diff(values), values[1] - values[0])
+    if uneven:
+        index = np.arange(values.size, dtype=float)
+
+        def forward(x):
+            x = np.asarray(x, dtype=float)
+            below = (x - values[0]) / (values[1] - values[0])
+            above = index[-1] + (x - values[-1]) / (values[-1] - values[-2])
+            return np.where(x < values[0], below, np.where(x > values[-1], above, np.interp(x, values, index)))
+
+        def inverse(i):
+            i = np.asarray(i, dtype=float)
+            below = values[0] + i * (values[1] - values[0])
+            above = values[-1] + (i - index[-1]) * (values[-1] - values[-2])
+            return np.where(i < 0, below, np.where(i > index[-1], above, np.interp(i, index, values)))
+
+        getattr(ax, f"set_{which}scale")("function", functions=(forward, inverse))
+    axis = getattr(ax, f"{which}axis")
+    axis.set_major_locator(mticker.FixedLocator(values))
+    axis.set_major_formatter(mticker.FuncFormatter(lambda value, _: f"{value:g}".replace("-", "\N{MINUS SIGN}")))
+    axis.set_minor_locator(mticker.NullLocator())
+    return uneven
+
+
+def _critical_beta_marks(ax, table, base, y, rows, criterion, transform):
     """This sweep's critical beta per row of the diagram: the logistic fit's estimate and its
     interval at the criterion's confidence (analysis.critical_beta), an open side drawn to the
-    edge of the scan."""
+    edge of the scan; drawn with `transform` (the line below each row)."""
     by = "aspect" if y == "aspect" else "Ly"
     bz = rows["bz"].iloc[0]
     lo_edge, hi_edge = rows["beta"].min(), rows["beta"].max()
@@ -240,14 +289,9 @@ def _critical_beta_marks(ax, table, base, y, rows, criterion):
     for value, fit in critical_betas(table, base, by, criterion).items():
         row = value if y == "aspect" else value / bz
         low, high = max(fit.low, lo_edge), min(fit.high, hi_edge)
-        ax.errorbar(fit.estimate, row - 0.12 * _row_step(rows[y]), xerr=[[fit.estimate - low], [high - fit.estimate]],
-                    fmt="D", markersize=3.5, color="k", capsize=2.5, linewidth=1.0, label=label)
+        ax.errorbar(fit.estimate, row, xerr=[[fit.estimate - low], [high - fit.estimate]], fmt="D", markersize=3.5,
+                    color="k", capsize=2.5, linewidth=1.0, label=label, transform=transform)
         label = None
-
-
-def _row_step(values):
-    values = np.unique(values)
-    return float(np.min(np.diff(values))) if values.size > 1 else 1.0
 
 
 def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labels: tuple[str, str]):

@@ -303,6 +303,7 @@ def grid_point_markdown(table: pd.DataFrame) -> list[str]:
 PAPER_COS_THETA = {2.0: 0.77, 3.0: 0.84, 4.0: 0.88}  # fixed point at beta = 4, by bz/bx
 PAPER_CRITICAL_BETA = {2.0: 3.7, 3.0: 3.6, 4.0: 3.4}  # by bz/bx
 PAPER_SPEED = 0.8  # cooperative swimming speed / U0, pullers at the base point
+PAPER_NO_FIXED_POINT_LY_OVER_BZ = 2.0  # "For Ly/bz = 2 and higher, the fixed point disappears"
 
 
 @dataclass(frozen=True)

@@ -82,7 +82,8 @@ samples = {
 }
 if args.cost:
     write_cost(args.cost, {"labels": dict(scene.labels), "steps_timed": scene.run.steps - 1, "wall_s": 0.5,
-                           "cpu_s": 0.5, "first_step_s": 0.1, "ns_per_particle_step": 42.0})
+                           "cpu_s": 0.5, "first_step_s": 0.1, "ns_per_particle_step": 42.0,
+                           "engine_version": "fake", "engine_source_hash": SOURCE_HASH})
 write_run(args.out, scene, samples, engine_version="fake", git_revision="fake", source_hash=SOURCE_HASH)
 '''
 
@@ -335,6 +336,7 @@ def test_the_whole_pipeline_and_its_report(repo_copy):
     readme = (results / "reference/README.md").read_text()
     assert "python -m snakemake --cores 2 reference" in readme and "machine:" in readme
     assert "engine speed: median 42.0 ns per particle-step" in readme  # from the runs' cost records
+    assert re.search(r"^- engine that made the runs: fake\+[0-9a-f]{64}$", readme, re.M)  # the runs' own records
     assert (results / "reference/fig7_squirmer_types.png").stat().st_size > 10_000
 
 
@@ -402,6 +404,33 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
         paths = figures.save(figure, tmp_path / name)
         assert all(p.stat().st_size > 5_000 for p in paths)
     assert os.path.getsize(tmp_path / "fig7.pdf") > 5_000
+
+
+def test_phase_diagram_marks_and_legend_stay_off_the_data():
+    """The critical-beta marks (the paper's 3.7 beside a square at beta = 4, this sweep's
+    interval) sit below their row, clear of every square; the legend lies outside the axes; a
+    tick names each beta of the scan."""
+    from analysis import figures
+    from analysis.fixed_points import Criterion, fixed_point_table
+
+    base, timeseries = synthetic_aggregate()
+    figure = figures.phase_diagram(fixed_point_table(timeseries, Criterion()), base, y="aspect")
+    figure.canvas.draw()
+    ax = figure.axes[0]
+    to_pixels = figure.dpi / 72
+    squares = ax.transData.transform(ax.collections[0].get_offsets())
+    assert len(squares) == 2
+    half_square = 0.5 * np.sqrt(150) * to_pixels
+    marks = [line for line in ax.lines if line.get_marker() in ("|", "D")]
+    assert {line.get_marker() for line in marks} == {"|", "D"}  # the paper's and this sweep's
+    for line in marks:
+        half_mark = 0.5 * line.get_markersize() * to_pixels
+        for x, y in line.get_transform().transform(line.get_xydata()):
+            apart = np.abs(squares - [x, y])
+            assert not np.any((apart[:, 0] < half_square + half_mark) & (apart[:, 1] < half_square + half_mark)), line
+    legend, frame = ax.get_legend().get_window_extent(), ax.get_window_extent()
+    assert legend.y1 < frame.y0  # below the axes
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["\N{MINUS SIGN}4", "0", "4"]
 
 
 def test_bands_stay_inside_the_range_of_their_quantity():
