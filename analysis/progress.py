@@ -55,11 +55,11 @@ def finished_runs(config: dict, root=".") -> tuple[list[str], list[str]]:
     """(finished, missing): the config's runs with and without a run.nc under root/results/runs."""
     template = yaml.safe_load((REPO / config["scene_template"]).read_text())
     runs = list(expand_sweep(config, template).index)
-    done = [run for run in runs if (Path(root) / "results/runs" / run / "run.nc").exists()]
-    return done, [run for run in runs if run not in done]
+    finished = {run for run in runs if (Path(root) / "results/runs" / run / "run.nc").exists()}
+    return [run for run in runs if run in finished], [run for run in runs if run not in finished]
 
 
-def progress_table(config: dict, runs: list[str], root=".") -> tuple[pd.DataFrame | None, dict]:
+def progress_table(config: dict, runs: list[str], criterion: Criterion, root=".") -> tuple[pd.DataFrame | None, dict]:
     """The fixed-point table (`fixed_point_table`) of the given finished runs, and {run: why}
     for those that could not be read (a file of an older engine without the sweep's labels,
     say: the workflow would rerun it); no table if none could."""
@@ -75,7 +75,7 @@ def progress_table(config: dict, runs: list[str], root=".") -> tuple[pd.DataFram
     timeseries = aggregate_timeseries(observables, config["sampling"]["samples_per_time_unit"])
     with warnings.catch_warnings():  # undecided points with too few seeds warn; the table says so
         warnings.simplefilter("ignore")
-        return fixed_point_table(timeseries, Criterion(**config["fixed_points"])), skipped
+        return fixed_point_table(timeseries, criterion), skipped
 
 
 def report(config: dict, root=".", figure=None) -> str:
@@ -86,11 +86,11 @@ def report(config: dict, root=".", figure=None) -> str:
     lines = [f"{config['name']}: {len(done)} of {len(done) + len(missing)} runs finished"]
     if not (Path(root) / "results/runs").is_dir():
         lines.append(f"(no results/runs/ in {Path(root).resolve()}: run this where the sweep runs)")
-    table, skipped = progress_table(config, done, root) if done else (None, {})
+    criterion = Criterion(**config["fixed_points"])
+    table, skipped = progress_table(config, done, criterion, root) if done else (None, {})
     lines += [f"skipped {run}: {why}" for run, why in skipped.items()]
     if table is None:
         return "\n".join(lines + ["(no fixed points yet)"])
-    criterion = Criterion(**config["fixed_points"])
     if figure is not None:
         from analysis import figures  # matplotlib only when a figure is asked for
 

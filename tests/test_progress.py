@@ -6,6 +6,7 @@ import pytest
 import yaml
 
 from analysis import progress
+from analysis.fixed_points import Criterion
 from analysis.sweep import parse_run_path
 from analysis.theory import swim_speed
 from test_aggregate import contract_run
@@ -40,7 +41,7 @@ def test_the_finished_runs_give_the_verdicts_and_the_rest_are_missing(tmp_path):
         write_run(tmp_path, run, captured=False)
     done, missing = progress.finished_runs(config, tmp_path)
     assert sorted(done) == sorted(pullers + pushers[:2]) and len(missing) == 8
-    table, skipped = progress.progress_table(config, done, tmp_path)
+    table, skipped = progress.progress_table(config, done, Criterion(**config["fixed_points"]), tmp_path)
     assert skipped == {}
     table = table.set_index("beta")
     assert list(table.index) == [-4.0, 4.0]
