@@ -18,6 +18,7 @@ NaN with count 0.
 
 from __future__ import annotations
 
+import collections
 import os
 
 import numpy as np
@@ -179,6 +180,16 @@ def aggregate_timeseries(runs: list[xr.Dataset], samples_per_time_unit: float) -
 
 # --------------------------------------------------------------------------------------------
 # Files
+
+
+def engines_of_runs(cost_records) -> str:
+    """The engine (version+source hash) that made the runs of these cost records (`python -m
+    engine run --cost`), or each engine with its count of runs, most first; "unknown" without
+    records. A summary or figure redrawn later names the runs' engine, not the engine of the day."""
+    engines = collections.Counter(f"{r['engine_version']}+{r['engine_source_hash']}" for r in cost_records)
+    if len(engines) <= 1:
+        return next(iter(engines), "unknown")
+    return "; ".join(f"{engine} ({n} run{'s' if n != 1 else ''})" for engine, n in engines.most_common())
 
 
 def read_observables(paths) -> list[xr.Dataset]:

@@ -207,3 +207,12 @@ def test_a_run_file_without_the_sweeps_labels_is_refused_naming_them():
     run = contract_run(p, 0, [0.0, 20.0], e, e, c, c + [6, 0, 0], 0 * e, 0 * e, labelled_point={})
     with pytest.raises(aggregate.AggregationError, match=r"run x: the run file has no labels \['aspect', 'bx'"):
         aggregate.reduce_run(run, "x")
+
+
+def test_the_engine_of_the_runs_is_named_from_their_cost_records():
+    from analysis.aggregate import engines_of_runs
+
+    old, new = {"engine_version": "0.1.0", "engine_source_hash": "a" * 64}, {"engine_version": "0.1.0", "engine_source_hash": "b" * 64}
+    assert engines_of_runs([old, old]) == "0.1.0+" + "a" * 64
+    assert engines_of_runs([new, old, new]) == f"0.1.0+{'b' * 64} (2 runs); 0.1.0+{'a' * 64} (1 run)"
+    assert engines_of_runs([]) == "unknown"

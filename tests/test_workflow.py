@@ -327,6 +327,7 @@ def test_the_whole_pipeline_and_its_report(repo_copy):
         assert (results / f"figures/{name}.pdf").exists()
     summary = (results / "summary.md").read_text()
     assert "reduced sweep" in summary and "| 0.77 |" in summary
+    assert re.search(r"Engine that made the runs: fake\+[0-9a-f]{64}\.", summary)  # the runs' cost records
     _, output = run("--report", results / "report.html", "--configfile", config)
     report = (results / "report.html").read_text()
     assert "fig7_squirmer_types.png" in report and "Fig. 7 of the paper" in report

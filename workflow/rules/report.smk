@@ -9,6 +9,7 @@ rule summary:
     input:
         fixed_points=f"{AGGREGATE_DIR}/fixed_points.csv",
         timeseries=f"{AGGREGATE_DIR}/timeseries.nc",
+        costs=expand(run_file("{run}", "run.cost.json"), run=RUNS),  # which engine made the runs
     output:
         report(SUMMARY, caption="../report/summary.rst", category="Summary"),
     params:
@@ -20,7 +21,6 @@ rule summary:
         seeds=config["seeds"],
         core_hours=float(SWEEP["core_hours"].sum()),
         cost_ns=config["engine"]["cost_ns_per_particle_step"],
-        engine=ENGINE_FINGERPRINT,
         criterion=config["fixed_points"],
     script:
         "../scripts/summary.py"
@@ -72,7 +72,6 @@ rule reference:
         configfiles=CONFIG_SOURCES,
         runs=len(RUNS),
         threads=config["engine"]["threads"],
-        engine=ENGINE_FINGERPRINT,
         cost_ns=config["engine"]["cost_ns_per_particle_step"],
     localrule: True
     script:

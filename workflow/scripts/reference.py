@@ -2,7 +2,6 @@
 `reference`, results/reference for the default sweep) and say how they
 were made (command, date, machine, engine, the engine's measured speed)."""
 
-import collections
 import datetime
 import os
 import platform
@@ -10,6 +9,7 @@ import shutil
 import statistics
 from pathlib import Path
 
+from analysis.aggregate import engines_of_runs
 from engine.io import read_cost
 
 p = snakemake.params  # noqa: F821 - set by Snakemake
@@ -51,14 +51,6 @@ else:
     origin = f"`{'`, `'.join(sources)}`"
 if "--config" in p.configfiles:
     made_by += " with --config overrides"
-# The engine named by the runs' own records (a figure redrawn later keeps the runs' engine).
-engines = collections.Counter(f"{c['engine_version']}+{c['engine_source_hash']}" for c in costs)
-if len(engines) == 1:
-    made_with = next(iter(engines))
-elif engines:
-    made_with = "; ".join(f"{engine} ({n} runs)" for engine, n in engines.most_common())
-else:
-    made_with = p.engine
 lines = [
     f"# Reference figures: {p.name}",
     "",
@@ -67,7 +59,7 @@ lines = [
     f"- made by: {made_by} (after the sweep itself)",
     f"- date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}",
     f"- machine: {platform.node()}, {cpu_model()}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}",
-    f"- engine that made the runs: {made_with}",
+    f"- engine that made the runs: {engines_of_runs(costs)}",
     f"- runs: {p.runs}, {p.threads} thread(s) each",
 ]
 if speeds:

@@ -4,18 +4,21 @@ from dataclasses import asdict
 
 import pandas as pd
 
+from engine.io import read_cost
+from analysis.aggregate import engines_of_runs
 from analysis.fixed_points import Criterion, critical_beta_scans, grid_point_markdown, paper_comparison
 
 p = snakemake.params  # noqa: F821 - set by Snakemake
 table = pd.read_csv(snakemake.input.fixed_points)  # noqa: F821
 fixed_point_criterion = Criterion(**p.criterion)  # the config's, with the defaults it omits
+made_with = engines_of_runs([read_cost(path) for path in snakemake.input.costs])  # noqa: F821 - the runs' own records
 
 lines = [f"# Two squirmers in a slit: {p.name}", ""]
 if p.reduced:
     lines += [f"**This is a reduced sweep, not the paper's study.** {p.reduced.strip()}", ""]
 lines += [
     f"{p.runs} runs: {p.points} grid points x {p.seeds} seeds; estimated {p.core_hours:.3g} core-hours "
-    f"at {p.cost_ns} ns per particle-step. Engine {p.engine}.",
+    f"at {p.cost_ns} ns per particle-step. Engine that made the runs: {made_with}.",
     "",
     "Reference: Theers, Westphal, Gompper, Winkler, Soft Matter 12, 7372 (2016), Sec. VI. Each entry is taken "
     "at the sweep's base point with one parameter changed, as in the paper. Base point: "
