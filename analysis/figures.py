@@ -257,25 +257,22 @@ def _evenly_spaced(ax, which, values):
     uneven = values.size >= 3 and not np.allclose(np.diff(values), values[1] - values[0])
     if uneven:
         index = np.arange(values.size, dtype=float)
-
-        def forward(x):
-            x = np.asarray(x, dtype=float)
-            below = (x - values[0]) / (values[1] - values[0])
-            above = index[-1] + (x - values[-1]) / (values[-1] - values[-2])
-            return np.where(x < values[0], below, np.where(x > values[-1], above, np.interp(x, values, index)))
-
-        def inverse(i):
-            i = np.asarray(i, dtype=float)
-            below = values[0] + i * (values[1] - values[0])
-            above = values[-1] + (i - index[-1]) * (values[-1] - values[-2])
-            return np.where(i < 0, below, np.where(i > index[-1], above, np.interp(i, index, values)))
-
-        getattr(ax, f"set_{which}scale")("function", functions=(forward, inverse))
+        getattr(ax, f"set_{which}scale")(
+            "function", functions=(lambda x: _extended_interp(x, values, index), lambda i: _extended_interp(i, index, values)))
     axis = getattr(ax, f"{which}axis")
     axis.set_major_locator(mticker.FixedLocator(values))
     axis.set_major_formatter(mticker.FuncFormatter(lambda value, _: f"{value:g}".replace("-", "\N{MINUS SIGN}")))
     axis.set_minor_locator(mticker.NullLocator())
     return uneven
+
+
+def _extended_interp(x, xp, fp):
+    """np.interp through (xp, fp), continued beyond both ends with the end segments' slopes (a
+    scale must be invertible everywhere, margins included); with xp and fp swapped, its inverse."""
+    x = np.asarray(x, dtype=float)
+    below = fp[0] + (x - xp[0]) * (fp[1] - fp[0]) / (xp[1] - xp[0])
+    above = fp[-1] + (x - xp[-1]) * (fp[-1] - fp[-2]) / (xp[-1] - xp[-2])
+    return np.where(x < xp[0], below, np.where(x > xp[-1], above, np.interp(x, xp, fp)))
 
 
 def _critical_beta_marks(ax, table, base, y, rows, criterion, transform):

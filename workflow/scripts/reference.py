@@ -17,10 +17,10 @@ for source, target in zip(snakemake.input.figures, snakemake.output.figures):  #
     shutil.copyfile(source, target)
 shutil.copyfile(snakemake.input.summary, snakemake.output.summary)  # noqa: F821
 
-costs = [read_cost(path) for path in snakemake.input.costs]  # noqa: F821 - the engine's own records
-costs = [c for c in costs if c["steps_timed"]]
-speeds = [c["ns_per_particle_step"] for c in costs]
-seconds = [c["wall_s"] for c in costs]
+records = [read_cost(path) for path in snakemake.input.costs]  # noqa: F821 - the engine's own records
+timed = [c for c in records if c["steps_timed"]]
+speeds = [c["ns_per_particle_step"] for c in timed]
+seconds = [c["wall_s"] for c in timed]
 
 
 def cpu_model():
@@ -59,7 +59,7 @@ lines = [
     f"- made by: {made_by} (after the sweep itself)",
     f"- date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}",
     f"- machine: {platform.node()}, {cpu_model()}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}",
-    f"- engine that made the runs: {engines_of_runs(costs)}",
+    f"- engine that made the runs: {engines_of_runs(records)}",
     f"- runs: {p.runs}, {p.threads} thread(s) each",
 ]
 if speeds:
