@@ -1,0 +1,46 @@
+# Is the critical beta of the bz/bx = 2 scan (config/paper_local_beta_scan.yaml: 2.97 [2.52, 3.16],
+# against the paper's 3.7) an effect of its 8 bz box? The same pullers at beta = 3.5, where all 5
+# seeds were captured in the 8 bz box and the paper finds no fixed point, in the paper's box
+# (Lx = Lz = 15 bz, 90 x 7 x 90), 2 seeds: what one 2-core machine does in about 1.5 hours.
+#   python -m snakemake -n --cores 2 --configfile config/paper_local_box_check.yaml   # its cost
+#   python -m snakemake --cores 2 --configfile config/paper_local_box_check.yaml
+# Two seeds are fewer than the fixed-point verdict needs (min_seeds, "undecided" by design): read
+# the captured count against the 8 bz box's 5 of 5 (docs/records/validation.md, 2026-12-24).
+name: paper box check at beta = 3.5 (15 bz box)
+reduced: >
+  The paper's bodies, slit, run length and box (Lx = Lz = 15 bz) at one beta (3.5), 2 seeds
+  (the paper's seed count is not stated).
+scene_template: config/scenes/pair_slit.yaml
+outputs: results/paper_local_box_check
+seeds: 2
+engine:
+  threads: 1                      # two one-thread runs at a time on 2 cores
+  cost_ns_per_particle_step: 79   # the median of the 45 runs of the 8 bz beta scan, two at a time (2026-12-23)
+  parallel_efficiency: 0.8
+  checkpoint_every: 20000
+sampling:
+  samples_per_time_unit: 20
+base:
+  aspect: 2
+  bx: 3
+  beta: 3.5
+  B1: 0.05
+  Ly: 7
+  walls: slit
+  wall_potential: true
+  L_factor: 15
+  theta0_over_pi: 0.375
+  dcm_over_bz: 3
+  duration: 6
+studies:
+  box_check:
+    description: the pullers of the bz/bx = 2 scan at beta = 3.5 in the paper's 15 bz box
+    product:
+      beta: [3.5]
+fixed_points:
+  late_fraction: 0.34
+  capture_distance_over_bx: 0.5
+  min_captured_fraction: 0.5
+  min_seeds: 5
+  drift_margin_cos_theta: 0.05
+  drift_margin_over_bx: 0.1
