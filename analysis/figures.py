@@ -7,6 +7,8 @@
   where no fixed point exists.
 - ``comparison``: walls against periodic y, or spheres against spheroids: the time series of
   the base point and of its variant side by side.
+- ``capture_sensitivity``: every seed's late-window surface distance against beta, and the
+  critical beta against the capture distance (analysis.capture_sensitivity).
 - ``box_size``: the fixed-point <cos theta> and cooperative speed against the box side Lx/bz
   (the finite-size effect of the periodic images; config/box_size.yaml scans it).
 - ``body_frame_flow``: the phi-averaged flow field around a squirmer in its frame, theory
@@ -113,6 +115,7 @@ COS_LIMITS, DS_LIMITS = (-1.0, 1.0), (0.0, np.inf)
 # Half a phase-diagram square (s = 150 pt^2, ~6 pt) plus half the paper's tick (~5.5 pt) plus room.
 CRITICAL_MARK_OFFSET_PT = 15.0
 BAND_NOTE = "lines: mean over seeds; bands: ±1 SD over seeds"
+FIG7_SHADED_BETAS = 4  # more bands than this hide each other
 
 
 def _beta_style(beta, index, count):
@@ -131,29 +134,38 @@ def _beta_label(beta):
 
 
 def figure_7(timeseries: xr.Dataset, base: dict):
-    """<d_s> (top) and <cos theta> (bottom) for every beta at the base point."""
+    """<d_s> (top) and <cos theta> (bottom) for every beta at the base point. Up to
+    FIG7_SHADED_BETAS values of beta, the seed spread is shaded and the legend sits in the
+    upper panel's empty corner; a longer scan (the critical-beta one) draws the means only and
+    puts its legend below the axes, off the data."""
     use_style()
-    figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 5.0))
-    _panel_labels(top, bottom)
     data = around_base(timeseries, base, ("beta",))
+    betas = data["beta"].values if data is not None else np.array([])
+    few = betas.size <= FIG7_SHADED_BETAS
+    figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 5.0 if few else 6.2))
+    _panel_labels(top, bottom)
     if data is None:
         _note(top, "the base point is not in this sweep")
         return figure
     tau = data["tau"].values
-    betas = data["beta"].values
     for i, beta in enumerate(betas):
         color, linestyle = _beta_style(beta, i, len(betas))
         point = data.sel(beta=beta)
         label = _beta_label(beta) + f", {int(point['cos_theta_count'].max())} seeds"
         _band(top, tau, point["surface_distance_mean"], point["surface_distance_std"], color, linestyle, label,
-              limits=DS_LIMITS)
-        _band(bottom, tau, point["cos_theta_mean"], point["cos_theta_std"], color, linestyle, label, limits=COS_LIMITS)
+              shade=few, limits=DS_LIMITS)
+        _band(bottom, tau, point["cos_theta_mean"], point["cos_theta_std"], color, linestyle, label, shade=few,
+              limits=COS_LIMITS)
     top.set_ylabel(DS_LABEL)
     top.set_ylim(bottom=0)
     bottom.set_ylabel(COS_LABEL)
     bottom.set_xlabel(TAU_LABEL)
     bottom.set_xlim(tau[0], tau[-1])
-    top.legend(loc="upper left", title=BAND_NOTE, title_fontsize=6)
+    if few:
+        top.legend(loc="upper left", title=BAND_NOTE, title_fontsize=6)
+    else:
+        bottom.legend(*top.get_legend_handles_labels(), loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=2,
+                      fontsize=6.5, title="lines: mean over seeds", title_fontsize=6)
     top.set_title(_base_title(base, exclude=("beta",)))
     return figure
 
@@ -289,6 +301,78 @@ def _critical_beta_marks(ax, table, base, y, rows, criterion, transform):
         ax.errorbar(fit.estimate, row, xerr=[[fit.estimate - low], [high - fit.estimate]], fmt="D", markersize=3.5,
                     color="k", capsize=2.5, linewidth=1.0, label=label, transform=transform)
         label = None
+
+
+def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, criterion: Criterion):
+    """How the critical beta depends on the capture criterion (analysis.capture_sensitivity).
+
+    (a) Every seed's largest surface distance over the late window (criterion.late_fraction),
+    in units of bx, against beta (evenly spaced), the capture distances of `sensitivity` as
+    horizontal lines (the criterion's solid): a seed below a line is captured by that
+    distance. (b) The critical beta with its 95 % profile-likelihood interval against the
+    capture distance, one series per late fraction, beside the paper's value."""
+    use_style()
+    figure, (left, right) = plt.subplots(1, 2, figsize=(8.0, 3.6))
+    _panel_labels(left, right)
+    if distances.empty or sensitivity.empty:
+        _note(left, "no seeds at the base point in this sweep")
+        return figure
+    betas = np.unique(distances["beta"])
+    aspects = np.unique(distances["aspect"])
+    uneven = _evenly_spaced(left, "x", betas)
+    step = np.min(np.diff(betas)) if betas.size > 1 else 1.0
+    floor = 0.5 * np.nanmin(distances["late_max_over_bx"][distances["late_max_over_bx"] > 0])
+    for k, aspect in enumerate(aspects):
+        rows = distances[np.isclose(distances["aspect"], aspect)]
+        spread = 0.25 * step * (rows["seed"] - rows["seed"].mean()) / max(rows["seed"].max() - rows["seed"].min(), 1)
+        captured = rows["late_max_over_bx"] < criterion.capture_distance_over_bx
+        color = plt.get_cmap("tab10")(k)
+        label = rf"$b_z/b_x = {aspect:g}$" if aspects.size > 1 else "one seed"
+        y = np.maximum(rows["late_max_over_bx"], floor)
+        left.scatter((rows["beta"] + spread)[captured], y[captured], color=color, s=14, label=f"{label}, captured (below the solid line)")
+        left.scatter((rows["beta"] + spread)[~captured], y[~captured], facecolors="none", edgecolors=color, s=14,
+                     label=f"{label}, not captured")
+    left.set_yscale("log")
+    for distance in np.unique(sensitivity["capture_distance_over_bx"]):
+        own = np.isclose(distance, criterion.capture_distance_over_bx)
+        left.axhline(distance, color="0.3", linestyle="-" if own else ":", linewidth=0.9 if own else 0.7)
+        left.annotate(f"{distance:g}", (0.99, distance), xycoords=("axes fraction", "data"), xytext=(0, 1.5),
+                      textcoords="offset points", ha="right", va="bottom", fontsize=6.5, color="0.3")
+    left.set_xlabel(r"$\beta$" + (" (evenly spaced)" if uneven else ""))
+    left.set_ylabel(rf"largest $d_s/b_x$, last {100 * criterion.late_fraction:g} % of the run")
+    left.legend(loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2, fontsize=6.5,
+                title="lines: capture distances (solid: the config's)", title_fontsize=6)
+
+    late_fractions = np.unique(sensitivity["late_fraction"])
+    lo_edge, hi_edge = betas.min(), betas.max()
+    for k, aspect in enumerate(aspects):
+        for m, late in enumerate(late_fractions):
+            rows = sensitivity[np.isclose(sensitivity["aspect"], aspect) & np.isclose(sensitivity["late_fraction"], late)]
+            rows = rows[np.isfinite(rows["critical_beta"])].sort_values("capture_distance_over_bx")
+            if rows.empty:
+                continue
+            x = rows["capture_distance_over_bx"] * 1.06 ** (m - (late_fractions.size - 1) / 2)  # side by side
+            low = np.maximum(rows["critical_beta_low"], lo_edge)
+            high = np.minimum(rows["critical_beta_high"], hi_edge)
+            name = f"last {100 * late:g} % of the run" + (rf", $b_z/b_x = {aspect:g}$" if aspects.size > 1 else "")
+            right.errorbar(x, rows["critical_beta"], yerr=[rows["critical_beta"] - low, high - rows["critical_beta"]],
+                           marker="os^vD"[m % 5], color=plt.get_cmap("tab10")(k + m * aspects.size), capsize=2.5,
+                           linewidth=0.9, label=name)
+        paper = PAPER_CRITICAL_BETA.get(float(aspect))
+        if paper is not None:
+            right.axhline(paper, color="tab:red", linestyle="--", linewidth=1.0,
+                          label=r"paper's critical $\beta$" + (rf", $b_z/b_x = {aspect:g}$" if aspects.size > 1 else ""))
+    right.set_xscale("log")
+    ticks = np.unique(sensitivity["capture_distance_over_bx"])
+    right.xaxis.set_major_locator(mticker.FixedLocator(ticks))
+    right.xaxis.set_major_formatter(mticker.FuncFormatter(lambda value, _: f"{value:g}"))
+    right.xaxis.set_minor_locator(mticker.NullLocator())
+    right.set_xlabel(r"capture distance / $b_x$")
+    right.set_ylabel(r"critical $\beta$")
+    right.legend(loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2, fontsize=6.5,
+                 title="bars: 95 % profile-likelihood interval (open sides to the scan's edge)", title_fontsize=6)
+    figure.suptitle("the critical beta against the capture criterion", fontsize=9)
+    return figure
 
 
 def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labels: tuple[str, str]):

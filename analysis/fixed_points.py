@@ -139,6 +139,23 @@ def combined_verdict(*verdicts: str) -> str:
     return YES if all(v == YES for v in verdicts) else UNDECIDED
 
 
+def late_window(tau, series, late_fraction: float):
+    """(mask over tau, start, end) of the late window: the last `late_fraction` of the time
+    that `series` (seed, tau; NaN where no data) covers."""
+    end = tau[np.isfinite(series).any(axis=0)].max()
+    start = end * (1.0 - late_fraction)
+    return (tau >= start - 1e-12) & (tau <= end + 1e-12), start, end
+
+
+def late_max(series, late):
+    """Per seed, the largest value of `series` (seed, tau) in the late window `late` (NaN for
+    a seed without data there). A seed is captured if its surface distance's late_max is
+    below the capture distance: a seed without late data is not."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a seed without data stays NaN
+        return np.nanmax(np.where(late, series, np.nan), axis=1)
+
+
 def classify(tau, cos_theta, surface_distance, speed, bx: float, criterion: Criterion) -> FixedPoint:
     """Apply the criterion to one grid point: arrays of shape (seed, tau), NaN where a seed has
     no data (a missing run, or beyond the end of a shorter run)."""
@@ -152,16 +169,13 @@ def classify(tau, cos_theta, surface_distance, speed, bx: float, criterion: Crit
         return FixedPoint(0, 0, nan, nan, nan, UNDECIDED, UNDECIDED, UNDECIDED, UNDECIDED, False,
                           nan, nan, nan, nan, nan, nan, nan, nan, nan, nan)
 
-    end = tau[np.isfinite(cos_theta).any(axis=0)].max()
-    late_start = end * (1.0 - criterion.late_fraction)
-    late = (tau >= late_start - 1e-12) & (tau <= end + 1e-12)
+    late, late_start, end = late_window(tau, cos_theta, criterion.late_fraction)
     middle = late_start + (end - late_start) / 2.0
     first, second = late & (tau < middle), late & (tau >= middle)
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN rows stay NaN, on purpose
-        d_max = np.nanmax(np.where(late, surface_distance, -np.inf), axis=1)
-        captured = d_max < criterion.capture_distance_over_bx * bx
+        captured = late_max(surface_distance, late) < criterion.capture_distance_over_bx * bx
         cos_late = np.nanmean(np.where(late, cos_theta, np.nan), axis=1)
         d_late = np.nanmean(np.where(late, surface_distance, np.nan), axis=1)
         speed_late = np.nanmean(np.where(late, speed, np.nan), axis=1)

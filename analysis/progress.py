@@ -51,6 +51,18 @@ def load_config(path) -> dict:
     return config
 
 
+def config_or_exit(parser: argparse.ArgumentParser, path) -> dict:
+    """`load_config`, or the command's exit with one line naming the file, or the key and its
+    value that the schema refuses."""
+    try:
+        return load_config(path)
+    except OSError as error:
+        parser.error(f"--configfile {path}: {error.strerror or error}")
+    except jsonschema.ValidationError as error:  # one line naming the key and its value
+        key = ".".join(map(str, error.absolute_path)) or "top level"
+        parser.error(f"invalid config ({path}): {key} = {error.instance!r}: {error.message}")
+
+
 def finished_runs(config: dict, root=".") -> tuple[list[str], list[str]]:
     """(finished, missing): the config's runs with and without a run.nc under root/results/runs."""
     template = yaml.safe_load((REPO / config["scene_template"]).read_text())
@@ -108,14 +120,7 @@ def main(argv=None):
     p.add_argument("--configfile", default="config/config.yaml")
     p.add_argument("--figure", metavar="STEM", help="also draw the phase diagram so far to STEM.png and STEM.pdf")
     args = p.parse_args(argv)
-    try:
-        config = load_config(args.configfile)
-    except OSError as error:
-        p.error(f"--configfile {args.configfile}: {error.strerror or error}")
-    except jsonschema.ValidationError as error:  # one line naming the key and its value
-        key = ".".join(map(str, error.absolute_path)) or "top level"
-        p.error(f"invalid config ({args.configfile}): {key} = {error.instance!r}: {error.message}")
-    print(report(config, figure=args.figure))
+    print(report(config_or_exit(p, args.configfile), figure=args.figure))
 
 
 if __name__ == "__main__":

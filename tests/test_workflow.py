@@ -155,7 +155,7 @@ def test_default_sweep_prints_its_size_and_cost(repo_copy):
     assert re.search(r"\[default \(reduced\)\] Runs to make on --cores 2: 2 runs at a time, 1 thread each, [0-9.]+ core-hours, about \d+ min of wall time", output)
     counts = job_counts(output)
     assert counts["run_engine"] == 15 and counts["observables"] == 15 and counts["aggregate"] == 1
-    assert counts["summary"] == 1 and sum(v for k, v in counts.items() if k.startswith("figure_")) == 7
+    assert counts["summary"] == 1 and sum(v for k, v in counts.items() if k.startswith("figure_")) == 8
     assert "box_size_table" not in counts  # the box side is not swept here
 
 
@@ -322,7 +322,7 @@ def test_the_whole_pipeline_and_its_report(repo_copy):
     assert (timeseries["cos_theta_count"].isel(tau=-1) == 5).any()  # every run reaches the axis' end
     assert table.loc[4.0, "cos_theta"] == pytest.approx(1.0, abs=1e-6)  # the stand-in's pullers end parallel
     assert table.loc[4.0, "speed"] == pytest.approx(0.8, abs=1e-6)
-    for name in ("fig7_squirmer_types", "fig9_initial_angle", "phase_beta_aspect", "phase_beta_slit_width", "walls_vs_periodic", "spheres_vs_spheroids", "box_size"):
+    for name in ("fig7_squirmer_types", "fig9_initial_angle", "phase_beta_aspect", "phase_beta_slit_width", "walls_vs_periodic", "spheres_vs_spheroids", "box_size", "capture_sensitivity"):
         assert (results / f"figures/{name}.png").stat().st_size > 10_000
         assert (results / f"figures/{name}.pdf").exists()
     summary = (results / "summary.md").read_text()
@@ -344,7 +344,7 @@ def test_the_whole_pipeline_and_its_report(repo_copy):
 # --- the figures on a synthetic aggregate ------------------------------------------------------------
 
 
-def synthetic_aggregate():
+def synthetic_aggregate(betas=(-4, 0, 4)):
     import xarray as xr
 
     from analysis import aggregate
@@ -354,7 +354,7 @@ def synthetic_aggregate():
     tau = np.round(np.arange(61) / 20, 10)
     runs = []
     base = canonical_point(SMALL["base"] | {"duration": 3})
-    points = [{"beta": b} for b in (-4, 0, 4)] + [{"aspect": 3, "beta": b} for b in (0, 4)]
+    points = [{"beta": b} for b in betas] + [{"aspect": 3, "beta": b} for b in (0, 4)]
     points += [{"theta0_over_pi": t} for t in (0.125, 0.25)] + [{"walls": "none"}, {"aspect": 1}]
     points += [{"L_factor": 12, "beta": b} for b in (-4, 4)]
     for changes in points:
@@ -432,6 +432,21 @@ def test_phase_diagram_marks_and_legend_stay_off_the_data():
     legend, frame = ax.get_legend().get_window_extent(), ax.get_window_extent()
     assert legend.y1 < frame.y0  # below the axes
     assert [t.get_text() for t in ax.get_xticklabels()] == ["\N{MINUS SIGN}4", "0", "4"]
+
+
+def test_figure_7_of_a_long_beta_scan_keeps_its_legend_off_the_data():
+    """Six beta: no shaded bands (they would hide each other), the legend below the axes."""
+    from analysis import figures
+
+    base, timeseries = synthetic_aggregate(betas=(-4, 0, 2, 3, 4, 5))
+    figure = figures.figure_7(timeseries, base)
+    figure.canvas.draw()
+    top, bottom = figure.axes
+    assert len(top.lines) == 6 and len(top.collections) == 0 and len(bottom.collections) == 0
+    assert top.get_legend() is None
+    legend = bottom.get_legend()
+    assert len(legend.get_texts()) == 6 and legend.get_title().get_text() == "lines: mean over seeds"
+    assert legend.get_window_extent().y1 < bottom.get_window_extent().y0  # below the lower axes
 
 
 def test_bands_stay_inside_the_range_of_their_quantity():

@@ -8,6 +8,7 @@ FIGURES = (
     "walls_vs_periodic",
     "spheres_vs_spheroids",
     "box_size",
+    "capture_sensitivity",
 )
 
 

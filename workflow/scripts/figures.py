@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from analysis import figures
+from analysis import capture_sensitivity, figures
 from analysis.aggregate import open_timeseries
 from analysis.fixed_points import Criterion
 
@@ -28,6 +28,10 @@ elif name == "spheres_vs_spheroids":
     figure = figures.comparison(timeseries, base, "aspect", 1.0, (f"bz/bx = {base['aspect']:g}", "sphere"))
 elif name == "box_size":
     figure = figures.box_size(table, base)
+elif name == "capture_sensitivity":
+    sensitivity = capture_sensitivity.sensitivity_table(timeseries, base, criterion)
+    distances = capture_sensitivity.seed_distances(timeseries, base, criterion.late_fraction)
+    figure = figures.capture_sensitivity(distances, sensitivity, criterion)
 else:
     raise ValueError(f"figure = {name!r}: no such figure")
 
