@@ -5,7 +5,7 @@
 #   python -m snakemake -n --cores 2 --configfile config/paper_local_box_check.yaml   # its cost
 #   python -m snakemake --cores 2 --configfile config/paper_local_box_check.yaml
 # Two seeds are fewer than the fixed-point verdict needs (min_seeds, "undecided" by design): read
-# the captured count against the 8 bz box's 5 of 5 (docs/records/validation.md, 2026-12-24).
+# the captured count against the 8 bz box's 5 of 5 (docs/records/phase_diagrams.md, 2026-12-24).
 name: paper box check at beta = 3.5 (15 bz box)
 reduced: >
   The paper's bodies, slit, run length and box (Lx = Lz = 15 bz) at one beta (3.5), 2 seeds
