@@ -320,17 +320,18 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
     betas = np.unique(distances["beta"])
     aspects = np.unique(distances["aspect"])
     uneven = _evenly_spaced(left, "x", betas)
-    step = np.min(np.diff(betas)) if betas.size > 1 else 1.0
+    column = np.arange(betas.size, dtype=float)  # the seeds of a beta side by side, a fifth of a column wide
     floor = 0.5 * np.nanmin(distances["late_max_over_bx"][distances["late_max_over_bx"] > 0])
     for k, aspect in enumerate(aspects):
         rows = distances[np.isclose(distances["aspect"], aspect)]
-        spread = 0.25 * step * (rows["seed"] - rows["seed"].mean()) / max(rows["seed"].max() - rows["seed"].min(), 1)
+        offset = 0.2 * (rows["seed"] - rows["seed"].mean()) / max(rows["seed"].max() - rows["seed"].min(), 1)
+        x = _extended_interp(np.interp(rows["beta"], betas, column) + offset, column, betas) if betas.size > 1 else rows["beta"] + offset
         captured = rows["late_max_over_bx"] < criterion.capture_distance_over_bx
         color = plt.get_cmap("tab10")(k)
         label = rf"$b_z/b_x = {aspect:g}$" if aspects.size > 1 else "one seed"
         y = np.maximum(rows["late_max_over_bx"], floor)
-        left.scatter((rows["beta"] + spread)[captured], y[captured], color=color, s=14, label=f"{label}, captured (below the solid line)")
-        left.scatter((rows["beta"] + spread)[~captured], y[~captured], facecolors="none", edgecolors=color, s=14,
+        left.scatter(x[captured], y[captured], color=color, s=14, label=f"{label}, captured (below the solid line)")
+        left.scatter(x[~captured], y[~captured], facecolors="none", edgecolors=color, s=14,
                      label=f"{label}, not captured")
     left.set_yscale("log")
     for distance in np.unique(sensitivity["capture_distance_over_bx"]):
