@@ -64,6 +64,7 @@ def sensitivity_table(timeseries: xr.Dataset, base: dict, criterion: Criterion, 
     """One row per (late fraction, capture distance, aspect ratio): the captures by beta at the
     base point and the critical beta (estimate, low, high; NaN without a scan), the rest of
     `criterion` unchanged."""
+    at_base_point = {k: v for k, v in canonical_point(base).items() if k not in ("aspect", "beta")}
     rows = []
     for late_fraction in late_fractions:
         for distance in distances_over_bx:
@@ -72,9 +73,7 @@ def sensitivity_table(timeseries: xr.Dataset, base: dict, criterion: Criterion, 
                 warnings.simplefilter("ignore")
                 table = fixed_point_table(timeseries, varied)
             fits = critical_betas(table, base, "aspect", varied)
-            select = canonical_point(base)
-            at_base = matching_rows(table, {k: v for k, v in select.items() if k not in ("aspect", "beta")})
-            for aspect, group in at_base.groupby("aspect"):
+            for aspect, group in matching_rows(table, at_base_point).groupby("aspect"):
                 fit = fits.get(float(aspect))
                 group = group.sort_values("beta")
                 rows.append({
@@ -90,6 +89,7 @@ def sensitivity_table(timeseries: xr.Dataset, base: dict, criterion: Criterion, 
 
 
 def markdown(table: pd.DataFrame, criterion: Criterion) -> list[str]:
+    """`sensitivity_table` as markdown lines, the row of `criterion` itself marked."""
     lines = ["| late fraction | capture distance / bx | bz/bx | captured by beta (beta:captured/seeds) | critical beta [95 %] | paper |",
              "|---|---|---|---|---|---|"]
     for row in table.itertuples(index=False):
