@@ -287,6 +287,15 @@ def _extended_interp(x, xp, fp):
     return np.where(x < xp[0], below, np.where(x > xp[-1], above, np.interp(x, xp, fp)))
 
 
+def _bar_ends(estimate, low, high, lo_edge, hi_edge):
+    """The ends of a critical beta's error bar: its interval with an open (infinite) or far
+    side drawn to the edge of the scan [lo_edge, hi_edge], but never past the estimate itself
+    (a fit may put the estimate outside the scan: all seeds captured, or none)."""
+    low = np.minimum(np.maximum(low, lo_edge), estimate)
+    high = np.maximum(np.minimum(high, hi_edge), estimate)
+    return low, high
+
+
 def _critical_beta_marks(ax, table, base, y, rows, criterion, transform):
     """This sweep's critical beta per row of the diagram: the logistic fit's estimate and its
     interval at the criterion's confidence (analysis.critical_beta), an open side drawn to the
@@ -297,7 +306,7 @@ def _critical_beta_marks(ax, table, base, y, rows, criterion, transform):
     label = rf"critical $\beta$, this sweep ({100 * criterion.confidence:g} % interval)"
     for value, fit in critical_betas(table, base, by, criterion).items():
         row = value if y == "aspect" else value / bz
-        low, high = max(fit.low, lo_edge), min(fit.high, hi_edge)
+        low, high = _bar_ends(fit.estimate, fit.low, fit.high, lo_edge, hi_edge)
         ax.errorbar(fit.estimate, row, xerr=[[fit.estimate - low], [high - fit.estimate]], fmt="D", markersize=3.5,
                     color="k", capsize=2.5, linewidth=1.0, label=label, transform=transform)
         label = None
@@ -353,8 +362,8 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
             if rows.empty:
                 continue
             x = rows["capture_distance_over_bx"] * 1.06 ** (m - (late_fractions.size - 1) / 2)  # side by side
-            low = np.maximum(rows["critical_beta_low"], lo_edge)
-            high = np.minimum(rows["critical_beta_high"], hi_edge)
+            low, high = _bar_ends(rows["critical_beta"], rows["critical_beta_low"], rows["critical_beta_high"], lo_edge,
+                                  hi_edge)
             name = f"last {100 * late:g} % of the run" + (rf", $b_z/b_x = {aspect:g}$" if aspects.size > 1 else "")
             right.errorbar(x, rows["critical_beta"], yerr=[rows["critical_beta"] - low, high - rows["critical_beta"]],
                            marker="os^vD"[m % 5], color=plt.get_cmap("tab10")(k + m * aspects.size), capsize=2.5,

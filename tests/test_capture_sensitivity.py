@@ -83,3 +83,24 @@ def test_the_command_prints_the_table_and_draws_the_figure(tmp_path, monkeypatch
     out = capsys.readouterr().out
     assert "| 0.34 (the config's) | 0.5 | 2 | 0:0/5 2:0/5 3:5/5 4:5/5 |" in out
     assert (tmp_path / "fig.png").stat().st_size > 0 and (tmp_path / "fig.pdf").stat().st_size > 0
+
+
+def test_the_figure_draws_a_critical_beta_that_lies_outside_the_scan():
+    """Two beta, every seed captured at both under the loosest distance and none under the
+    tightest: the fit puts beta_c below or above the scan, and its bar stops at the estimate
+    (an error bar cannot be negative), where the scan's edge lies beyond it."""
+    from analysis import figures
+
+    timeseries = scan_timeseries({3.0: 0.4, 3.5: 0.3})
+    criterion = Criterion()
+    table = capture_sensitivity.sensitivity_table(timeseries, BASE, criterion, late_fractions=(0.34,),
+                                                  distances_over_bx=(0.25, 0.35, 2.0))
+    by_distance = table.set_index("capture_distance_over_bx")
+    assert by_distance.loc[2.0, "captures"] == "3:5/5 3.5:5/5" and by_distance.loc[2.0, "critical_beta"] < 3.0
+    assert by_distance.loc[0.25, "captures"] == "3:0/5 3.5:0/5" and by_distance.loc[0.25, "critical_beta"] > 3.5
+    distances = capture_sensitivity.seed_distances(timeseries, BASE, criterion.late_fraction)
+    figure = figures.capture_sensitivity(distances, table, criterion)
+    bars = figure.axes[1].containers[0]
+    low, high = figures._bar_ends(table["critical_beta"], table["critical_beta_low"], table["critical_beta_high"], 3.0, 3.5)
+    assert (low <= table["critical_beta"]).all() and (high >= table["critical_beta"]).all()
+    assert len(bars.lines[0].get_xdata()) == 3  # every distance drawn
