@@ -318,8 +318,9 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
     (a) Every seed's largest surface distance over the late window (criterion.late_fraction),
     in units of bx, against beta (evenly spaced), the capture distances of `sensitivity` as
     horizontal lines (the criterion's solid): a seed below a line is captured by that
-    distance. (b) The critical beta with its 95 % profile-likelihood interval against the
-    capture distance, one series per late fraction, beside the paper's value."""
+    distance. (b) The critical beta with its profile-likelihood interval (at
+    criterion.confidence) against the capture distance, one series per late fraction, beside
+    the paper's value."""
     use_style()
     figure, (left, right) = plt.subplots(1, 2, figsize=(8.0, 3.6))
     _panel_labels(left, right)
@@ -330,7 +331,8 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
     aspects = np.unique(distances["aspect"])
     uneven = _evenly_spaced(left, "x", betas)
     column = np.arange(betas.size, dtype=float)  # the seeds of a beta side by side, a fifth of a column wide
-    floor = 0.5 * np.nanmin(distances["late_max_over_bx"][distances["late_max_over_bx"] > 0])
+    positive = distances["late_max_over_bx"][distances["late_max_over_bx"] > 0]
+    floor = 0.5 * positive.min() if len(positive) else 1e-3  # touching pairs (d_s = 0) drawn at the floor of a log axis
     for k, aspect in enumerate(aspects):
         rows = distances[np.isclose(distances["aspect"], aspect)]
         offset = 0.2 * (rows["seed"] - rows["seed"].mean()) / max(rows["seed"].max() - rows["seed"].min(), 1)
@@ -380,7 +382,8 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
     right.set_xlabel(r"capture distance / $b_x$")
     right.set_ylabel(r"critical $\beta$")
     right.legend(loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2, fontsize=6.5,
-                 title="bars: 95 % profile-likelihood interval (open sides to the scan's edge)", title_fontsize=6)
+                 title=f"bars: {100 * criterion.confidence:g} % profile-likelihood interval (open sides to the scan's edge)",
+                 title_fontsize=6)
     figure.suptitle("the critical beta against the capture criterion", fontsize=9)
     return figure
 
