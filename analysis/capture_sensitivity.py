@@ -90,7 +90,8 @@ def sensitivity_table(timeseries: xr.Dataset, base: dict, criterion: Criterion, 
 
 def markdown(table: pd.DataFrame, criterion: Criterion) -> list[str]:
     """`sensitivity_table` as markdown lines, the row of `criterion` itself marked."""
-    lines = ["| late fraction | capture distance / bx | bz/bx | captured by beta (beta:captured/seeds) | critical beta [95 %] | paper |",
+    lines = ["| late fraction | capture distance / bx | bz/bx | captured by beta (beta:captured/seeds) "
+             f"| critical beta [{100 * criterion.confidence:g} %] | paper |",
              "|---|---|---|---|---|---|"]
     for row in table.itertuples(index=False):
         mark = " (the config's)" if (np.isclose(row.late_fraction, criterion.late_fraction)
@@ -116,12 +117,13 @@ def main(argv=None):
     args = p.parse_args(argv)
     config = config_or_exit(p, args.configfile)
     criterion = Criterion(**config["fixed_points"])
-    for name, values in (("--late", args.late), ("--distance", args.distance)):
-        for value in values:
+    for flag, field, values in (("--late", "late_fraction", args.late),
+                                ("--distance", "capture_distance_over_bx", args.distance)):
+        for value in values:  # the criterion's own range checks, before any work
             try:
-                replace(criterion, **{"late_fraction" if name == "--late" else "capture_distance_over_bx": value})
+                replace(criterion, **{field: value})
             except ValueError as error:
-                p.error(f"{name} {value:g}: {error}")
+                p.error(f"{flag} {value:g}: {error}")
     path = Path(config["outputs"]) / "aggregate/timeseries.nc"
     if not path.is_file():
         p.error(f"{path}: no aggregate; make it first with "

@@ -1,6 +1,8 @@
 """analysis.capture_sensitivity: the critical beta under other capture criteria, on synthetic
 beta scans whose late surface distances are known."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import yaml
@@ -65,8 +67,8 @@ def test_the_critical_beta_follows_the_capture_distance():
     assert any("0.34 (the config's) | 0.5 |" in line for line in lines)
 
 
-def test_the_command_prints_the_table_and_draws_the_figure(tmp_path, monkeypatch, capsys):
-    config = yaml.safe_load((capture_sensitivity.Path(__file__).parent.parent / "config/config.yaml").read_text())
+def test_the_command_prints_the_table_and_draws_the_figure(tmp_path, capsys):
+    config = yaml.safe_load((Path(__file__).parent.parent / "config/config.yaml").read_text())
     config["outputs"] = str(tmp_path / "sweep")
     config["base"] = BASE
     path = tmp_path / "config.yaml"
@@ -101,6 +103,13 @@ def test_the_figure_draws_a_critical_beta_that_lies_outside_the_scan():
     distances = capture_sensitivity.seed_distances(timeseries, BASE, criterion.late_fraction)
     figure = figures.capture_sensitivity(distances, table, criterion)
     bars = figure.axes[1].containers[0]
-    low, high = figures._bar_ends(table["critical_beta"], table["critical_beta_low"], table["critical_beta_high"], 3.0, 3.5)
-    assert (low <= table["critical_beta"]).all() and (high >= table["critical_beta"]).all()
     assert len(bars.lines[0].get_xdata()) == 3  # every distance drawn
+    # each drawn bar spans its estimate; an estimate beyond the scan (3 to 3.5) ends its bar on
+    # the estimate's side, the other side drawn at most to the scan's edge
+    ends = {float(x): (y0, y1) for (x, y0), (_, y1) in bars.lines[2][0].get_segments()}
+    assert sorted(ends) == pytest.approx([0.25, 0.35, 2.0])
+    for distance, (y0, y1) in ends.items():
+        assert y0 <= by_distance.loc[distance, "critical_beta"] <= y1
+    below, above = by_distance.loc[2.0, "critical_beta"], by_distance.loc[0.25, "critical_beta"]
+    assert ends[2.0][0] == pytest.approx(below) and ends[2.0][1] <= 3.5
+    assert ends[0.25][1] == pytest.approx(above) and ends[0.25][0] >= 3.0
