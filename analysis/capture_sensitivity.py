@@ -32,6 +32,8 @@ from analysis.sweep import canonical_point
 
 DEFAULT_LATE_FRACTIONS = (0.2, 0.34, 0.5)
 DEFAULT_DISTANCES_OVER_BX = (0.25, 0.5, 1.0, 2.0)
+SENSITIVITY_COLUMNS = ["late_fraction", "capture_distance_over_bx", "aspect", "captures", "critical_beta",
+                       "critical_beta_low", "critical_beta_high", "paper"]
 
 
 def seed_distances(timeseries: xr.Dataset, base: dict, late_fraction: float) -> pd.DataFrame:
@@ -85,7 +87,7 @@ def sensitivity_table(timeseries: xr.Dataset, base: dict, criterion: Criterion, 
                     "critical_beta_high": fit.high if fit else np.nan,
                     "paper": PAPER_CRITICAL_BETA.get(float(aspect), np.nan),
                 })
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=SENSITIVITY_COLUMNS)
 
 
 def markdown(table: pd.DataFrame, criterion: Criterion) -> list[str]:

@@ -312,7 +312,9 @@ def test_the_engine_job_execs_the_engine_and_keeps_the_log_of_every_attempt(repo
 def test_the_whole_pipeline_and_its_report(repo_copy):
     pytest.importorskip("analysis.observables")
     run = lambda *args, **kw: snakemake(*args, workdir=repo_copy, **kw)  # noqa: E731
-    config = write_config(repo_copy / "small.yaml", {**SMALL, "seeds": 5})
+    # beta = 0 too: a scan of two beta >= 0, so that the summary has a critical beta
+    config = write_config(repo_copy / "small.yaml", {**SMALL, "seeds": 5,
+                                                     "studies": {"squirmer_type": {"product": {"beta": [-4, 0, 4]}}}})
     run("--cores", "2", "--configfile", config)
     results = repo_copy / "results"
     table = pd.read_csv(results / "aggregate/fixed_points.csv").set_index("beta")
@@ -328,6 +330,14 @@ def test_the_whole_pipeline_and_its_report(repo_copy):
     summary = (results / "summary.md").read_text()
     assert "reduced sweep" in summary and "| 0.77 |" in summary
     assert re.search(r"Engine that made the runs: fake\+[0-9a-f]{64}\.", summary)  # the runs' cost records
+    # the capture-criterion table, written once by its rule, is the one the summary prints
+    sensitivity = pd.read_csv(results / "aggregate/capture_sensitivity.csv")
+    assert len(sensitivity) == 12  # 3 late windows x 4 capture distances at the one aspect ratio
+    assert "## Critical beta" in summary and "| bz/bx = 2 |" in summary
+    from analysis.capture_sensitivity import markdown
+    from analysis.fixed_points import Criterion
+    criterion = yaml.safe_load((repo_copy / "config/config.yaml").read_text())["fixed_points"]  # SMALL's is empty
+    assert "\n".join(markdown(sensitivity, Criterion(**criterion))) in summary
     _, output = run("--report", results / "report.html", "--configfile", config)
     report = (results / "report.html").read_text()
     assert "fig7_squirmer_types.png" in report and "Fig. 7 of the paper" in report

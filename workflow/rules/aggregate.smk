@@ -28,3 +28,20 @@ rule fixed_points:
         runtime=30,
     script:
         "../scripts/fixed_points.py"
+
+
+# The critical beta under other capture criteria (analysis.capture_sensitivity), once for the
+# summary and the figure that show it.
+rule capture_sensitivity:
+    localrule: True
+    input:
+        f"{AGGREGATE_DIR}/timeseries.nc",
+    output:
+        f"{AGGREGATE_DIR}/capture_sensitivity.csv",
+    params:
+        base=config["base"],
+        criterion=config["fixed_points"],
+    resources:
+        runtime=30,
+    script:
+        "../scripts/capture_sensitivity.py"

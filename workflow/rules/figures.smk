@@ -33,6 +33,7 @@ for _figure in FIGURES:
         input:
             timeseries=f"{AGGREGATE_DIR}/timeseries.nc",
             fixed_points=f"{AGGREGATE_DIR}/fixed_points.csv",
+            **({"sensitivity": f"{AGGREGATE_DIR}/capture_sensitivity.csv"} if _figure == "capture_sensitivity" else {}),
         output:
             **figure_outputs(_figure),
         params:

@@ -8,7 +8,7 @@ rule summary:
     localrule: True
     input:
         fixed_points=f"{AGGREGATE_DIR}/fixed_points.csv",
-        timeseries=f"{AGGREGATE_DIR}/timeseries.nc",
+        sensitivity=f"{AGGREGATE_DIR}/capture_sensitivity.csv",
         costs=expand(run_file("{run}", "run.cost.json"), run=RUNS),  # which engine made the runs
     output:
         report(SUMMARY, caption="../report/summary.rst", category="Summary"),
@@ -46,6 +46,7 @@ PIPELINE_TARGETS = [
     f"{AGGREGATE_DIR}/timeseries.nc",
     f"{AGGREGATE_DIR}/fixed_points.csv",
     f"{AGGREGATE_DIR}/fixed_points.nc",
+    f"{AGGREGATE_DIR}/capture_sensitivity.csv",
     *FIGURE_FILES,
     SUMMARY,
     *([BOX_SIZE_TABLE] if "L_factor" in SWEPT else []),

@@ -29,7 +29,7 @@ elif name == "spheres_vs_spheroids":
 elif name == "box_size":
     figure = figures.box_size(table, base)
 elif name == "capture_sensitivity":
-    sensitivity = capture_sensitivity.sensitivity_table(timeseries, base, criterion)
+    sensitivity = pd.read_csv(snakemake.input.sensitivity)  # noqa: F821
     distances = capture_sensitivity.seed_distances(timeseries, base, criterion.late_fraction)
     figure = figures.capture_sensitivity(distances, sensitivity, criterion)
 else:

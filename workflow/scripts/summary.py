@@ -6,7 +6,7 @@ import pandas as pd
 
 from engine.io import read_cost
 from analysis import capture_sensitivity
-from analysis.aggregate import engines_of_runs, open_timeseries
+from analysis.aggregate import engines_of_runs
 from analysis.fixed_points import Criterion, critical_beta_scans, grid_point_markdown, paper_comparison
 
 p = snakemake.params  # noqa: F821 - set by Snakemake
@@ -58,8 +58,7 @@ lines += [f"| {name} = {value:g} | {fit.text()} | {paper} |" for name, value, fi
 if not scans:
     lines += ["| (none: this sweep has no scan of two or more beta >= 0 at the base point) | | |"]
 else:  # the paper states no capture criterion: how much the critical beta owes to this one
-    sensitivity = capture_sensitivity.sensitivity_table(open_timeseries(snakemake.input.timeseries), p.base,  # noqa: F821
-                                                        fixed_point_criterion)
+    sensitivity = pd.read_csv(snakemake.input.sensitivity)  # noqa: F821
     lines += [
         "",
         "The same at the base point's aspect ratios under other capture criteria (late window, capture distance; "
