@@ -1,20 +1,19 @@
 # Is the critical beta of the bz/bx = 2 scan (config/paper_local_beta_scan.yaml: 2.97 [2.52, 3.16],
 # against the paper's 3.7) an effect of its 8 bz box? The same pullers in the paper's box
-# (Lx = Lz = 15 bz, 90 x 7 x 90), 3 seeds, at beta = 3.5 (all 5 seeds captured in the 8 bz box;
+# (Lx = Lz = 15 bz, 90 x 7 x 90), 5 seeds, at beta = 3.5 (all 5 seeds captured in the 8 bz box;
 # the paper finds no fixed point below 3.7) and at beta = 3 (3 of 5 captured in the 8 bz box):
-# 6 runs, about 2.5 h on 2 idle cores (275 min of engine time, 2026-12-24).
+# 10 runs, about 4 h on 2 idle cores (483 min of engine time, 2026-12-24).
 #   python -m snakemake -n --cores 2 --configfile config/paper_local_box_check.yaml   # its cost
 #   python -m snakemake --cores 2 --configfile config/paper_local_box_check.yaml
-# Three seeds are fewer than the fixed-point verdict needs (min_seeds, "undecided" by design): read
-# the captured counts against the 8 bz box's (docs/records/phase_diagrams.md, 2026-12-24).
+# Read the captured counts against the 8 bz box's (docs/records/phase_diagrams.md, 2026-12-24).
 name: paper box check at beta = 3 and 3.5 (15 bz box)
 reduced: >
-  The paper's bodies, slit, run length and box (Lx = Lz = 15 bz) at two beta (3, 3.5), 3 seeds
+  The paper's bodies, slit, run length and box (Lx = Lz = 15 bz) at two beta (3, 3.5), 5 seeds
   (the paper's seed count is not stated).
 scene_template: config/scenes/pair_slit.yaml
 outputs: results/paper_local_box_check
 reference: results/reference/paper_local_box_check   # `snakemake reference` copies its figures and summary here
-seeds: 3
+seeds: 5
 engine:
   threads: 1                      # two one-thread runs at a time on 2 cores
   cost_ns_per_particle_step: 79   # the median of the 45 runs of the 8 bz beta scan, two at a time (2026-12-23)
