@@ -9,8 +9,8 @@ pass and its sort) and end in the same flown, binned state one step later, bit f
     sort, then pass   the engine: `cells.sort_by_cell` moves every row into the cell order
                       (a scatter to memory), then `fluid_pass.collide_stream_bin` reads and
                       writes them again
-    fused, by row     the sort's prefix and destinations only, as a permutation (one int64 per
-                      particle); the pass gathers a block's particles into the new buffer
+    fused, by row     the engine's sort of the particles' numbers only, a permutation (one int64
+                      per particle); the pass gathers a block's particles into the new buffer
                       just before its sums, so its sums, rules, collision and flight read them
                       from cache (one trip to memory per row, not two); row by row
     fused, by particle  the same, the six rows of a particle gathered together
@@ -29,36 +29,13 @@ import numba
 import numpy as np
 from numba import njit, prange, uint64
 
-from engine import cells, fluid_pass
+from engine import cells, fluid_pass, walls
 from engine.bench import _scene
 from engine.cell_sums import NSUMS
 from engine.collision import NRULE, block_rules
 from engine.scene import scene_from_dict
 from engine.simulation import Simulation
 from engine.walls import ghost_scratch
-
-
-@njit(cache=False, parallel=True)
-def sort_permutation(bounds, binning, cell_start, perm):
-    """`cells.sort_by_cell` without moving rows: perm[k] = the particle that goes to place k."""
-    counts, cell = binning.counts, binning.cell
-    nranges, ncells = counts.shape
-    total = 0
-    for c in range(ncells):
-        cell_start[c] = total
-        for t in range(nranges):
-            k = counts[t, c]
-            counts[t, c] = total
-            total += k
-    cell_start[ncells] = total
-    for t in prange(nranges):
-        for i in range(bounds[t], bounds[t + 1]):
-            c = cell[i]
-            k = counts[t, c]
-            counts[t, c] = k + 1
-            perm[k] = i
-    for t in prange(nranges):
-        counts[t, :] = 0
 
 
 @njit(cache=False, parallel=True)
@@ -92,10 +69,10 @@ def _fused_range(t, src, p, perm, cell_start, binning, geom, fluid, what, bodies
             if by_row:
                 for r in range(rows):
                     for k in range(lo, hi):
-                        p[r, k] = src[r, perm[k]]
+                        p[r, k] = src[r, perm[0, k]]
             else:
                 for k in range(lo, hi):
-                    i = perm[k]
+                    i = perm[0, k]
                     for r in range(rows):
                         p[r, k] = src[r, i]
             fluid_pass.block_sums(p, cell_start, bodies.done, c_lo, nc, geom, s0, s1, s2, fluid.angular, sums,
@@ -122,22 +99,23 @@ def main():
             sim = Simulation(scene_from_dict(_scene(tuple(args.box), args.walls)))
         for _ in range(3):
             sim.do_step()
-        # the state between a pass and its sort: flown and binned into the next grid
-        sim._run_pass(cells.grid_shift(sim.seed, sim.step + 1), True, True, False)
+        # the state between a pass and its sort: flown and binned into the next grid (this_shift)
+        this_shift = cells.grid_shift(sim.seed, sim.step + 1)
+        sim._run_pass(this_shift, True, True, False)
         unsorted, cell, counts = sim.state.copy(), sim.binning.cell.copy(), sim.binning.counts.copy()
         bounds = sim._range_bounds()
-        this_shift = cells.grid_shift(sim.seed, sim.step + 1)
         next_shift = cells.grid_shift(sim.seed, sim.step + 2)
-        what = fluid_pass.PassStep(sim.step + 1, this_shift, next_shift, np.ones(2), True, True, False)
-        if args.walls:
-            from engine import walls
-            what = what._replace(wall_exp=np.array(walls.layer_exp_minus_mean(this_shift[1], sim.geometry,
-                                                                              sim.density)))
+        wall_exp = np.array(walls.layer_exp_minus_mean(this_shift[1], sim.geometry, sim.density)) if args.walls \
+            else np.ones(2)
+        what = fluid_pass.PassStep(sim.step + 1, this_shift, next_shift, wall_exp, True, True, False)
         bodies = fluid_pass.BodyCellFlags(sim._body_cells_now.flags, sim._body_cells_next.flags, sim._pack)
         n = sim.n_particles
         src = np.empty_like(unsorted)
         dst = np.empty_like(unsorted)
-        perm = np.empty(n, dtype=np.int64)
+        # the permutation is the engine's own sort of the particles' numbers: perm[0, k] = the
+        # particle that goes to place k
+        numbers = np.arange(n, dtype=np.int64).reshape(1, n)
+        perm = np.empty((1, n), dtype=np.int64)
         start = np.zeros_like(sim.cell_start)
 
         def restore():
@@ -160,7 +138,7 @@ def main():
             def run():
                 restore()
                 t0 = time.perf_counter()
-                sort_permutation(bounds, sim.binning, start, perm)
+                cells.sort_by_cell(numbers, perm, bounds, sim.binning, start)
                 fused_pass(src, dst, perm, start, sim.binning, sim.geometry, sim.params, what, bodies, out(), by_row)
                 return time.perf_counter() - t0
             return run
