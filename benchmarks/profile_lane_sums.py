@@ -39,12 +39,12 @@ from engine.scene import scene_from_dict
 from engine.simulation import Simulation
 
 LANES = 4
-KMAX = 64  # a lane's particles in the tile, at most (density 10: never reached; checked)
+KMAX = 64  # a lane's particles in the tile, at most (a cell with more is refused)
 ROWS = 7  # u0 u1 u2 v0 v1 v2 up
 H = NSUMS  # the profile's 4 sums (sum of up * v, sum of up) follow the 23 cell sums
 
-# (tile rows read, [(sum, slot, expression)]) for each of the three loops; as in block_sums, at
-# most 11 running sums per loop (x4 lanes: 11 of the 16 vector registers)
+# (tile rows read, [(sum, slot, expression)]) for each of the three loops: at most 9 running sums
+# per loop, each a four-lane vector (9 of the 16 vector registers)
 _LOOPS = [
     ([("w0", 3), ("w1", 4), ("w2", 5), ("up", 6)],
      [("a0", V + 0, "w0"), ("a1", V + 1, "w1"), ("a2", V + 2, "w2"), ("q2", V2, "w0 * w0 + w1 * w1 + w2 * w2"),

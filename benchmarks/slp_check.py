@@ -7,10 +7,10 @@ numba compiles with SLP vectorisation off by default since 0.57 (numba PR #8852:
 miscompilations); `NUMBA_SLP_VECTORIZE=1` turns it on. Each repeat runs the named cases of
 `python -m engine bench` (by the start of their names) in two child processes, SLP off then on,
 each with a numba cache of its own (kept in the temporary folder's slp_check_cache, so only
-a first call compiles). Prints
-wall ns per particle-step of at least `steps` steps and `min-seconds` after 3 warm-up steps,
-and whether the sha256 of the particles' state after 3 + `steps` steps is the same with SLP
-as without. Measured on 2026-12-24: see the performance record.
+a first call compiles). Prints wall ns per particle-step of at least `steps` steps and
+`min-seconds` after 3 warm-up steps, and whether the sha256 of the particles' state after
+3 + `steps` steps is the same with SLP as without. Measured on 2026-12-24: see the
+performance record.
 """
 
 import argparse
