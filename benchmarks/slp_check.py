@@ -37,16 +37,16 @@ for name, d in bench_cases():
     sim = Simulation(scene_from_dict(d))
     for _ in range(3):
         sim.do_step()
-    t0 = time.perf_counter()
-    steps = 0
-    while steps < req["steps"] or time.perf_counter() - t0 < req["min_s"]:
+    steps, wall, sha = 0, 0.0, None
+    while steps < req["steps"] or wall < req["min_s"]:
+        t0 = time.perf_counter()
         sim.do_step()
+        wall += time.perf_counter() - t0
         steps += 1
-    ns = 1e9 * (time.perf_counter() - t0) / (steps * sim.n_particles)
-    sim2 = Simulation(scene_from_dict(d))  # the bytes after a fixed number of steps
-    for _ in range(3 + req["steps"]):
-        sim2.do_step()
-    print(json.dumps({"name": name, "ns": ns, "sha256": hashlib.sha256(sim2.state.tobytes()).hexdigest()}))
+        if steps == req["steps"]:  # the bytes after a fixed number of steps, outside the timing
+            sha = hashlib.sha256(sim.state.tobytes()).hexdigest()
+    ns = 1e9 * wall / (steps * sim.n_particles)
+    print(json.dumps({"name": name, "ns": ns, "sha256": sha}))
 """
 
 
@@ -58,6 +58,8 @@ def main():
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
+    if args.steps < 1:
+        ap.error(f"--steps {args.steps}: the bytes are compared after --steps steps, so at least 1")
     repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     req = json.dumps({"cases": args.cases, "steps": args.steps, "min_s": args.min_seconds, "threads": args.threads})
     results = {}  # (slp, case) -> [ns], sha256s
