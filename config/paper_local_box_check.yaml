@@ -1,14 +1,15 @@
 # Is the critical beta of the bz/bx = 2 scan (config/paper_local_beta_scan.yaml: 2.97 [2.52, 3.16],
 # against the paper's 3.7) an effect of its 8 bz box? The same pullers in the paper's box
-# (Lx = Lz = 15 bz, 90 x 7 x 90), 5 seeds, at beta = 3 (3 of 5 captured in the 8 bz box), 3.5 and
-# 3.75 (all 5 captured in the 8 bz box; the paper finds no fixed point below 3.7):
-# 15 runs, about 6 h on 2 idle cores (680 min of engine time, 2026-12-24).
+# (Lx = Lz = 15 bz, 90 x 7 x 90), 5 seeds, at beta = 3 (3 of 5 captured in the 8 bz box), 3.25
+# (4 of 5), 3.5 and 3.75 (all 5 captured in the 8 bz box; the paper finds no fixed point below 3.7):
+# 20 runs, about 7 h on 2 idle cores (two one-thread runs of ≈ 41 min at a time; 872 min of
+# engine time measured on 2026-12-24, the machine often shared).
 #   python -m snakemake -n --cores 2 --configfile config/paper_local_box_check.yaml   # its cost
 #   python -m snakemake --cores 2 --configfile config/paper_local_box_check.yaml
 # Read the captured counts against the 8 bz box's (docs/records/phase_diagrams.md, 2026-12-24).
-name: paper box check at beta = 3, 3.5 and 3.75 (15 bz box)
+name: paper box check at beta = 3, 3.25, 3.5 and 3.75 (15 bz box)
 reduced: >
-  The paper's bodies, slit, run length and box (Lx = Lz = 15 bz) at three beta (3, 3.5, 3.75),
+  The paper's bodies, slit, run length and box (Lx = Lz = 15 bz) at four beta (3, 3.25, 3.5, 3.75),
   5 seeds (the paper's seed count is not stated).
 scene_template: config/scenes/pair_slit.yaml
 outputs: results/paper_local_box_check
@@ -35,9 +36,9 @@ base:
   duration: 6
 studies:
   box_check:
-    description: the pullers of the bz/bx = 2 scan at beta = 3, 3.5 and 3.75 in the paper's 15 bz box
+    description: the pullers of the bz/bx = 2 scan at beta = 3, 3.25, 3.5 and 3.75 in the paper's 15 bz box
     product:
-      beta: [3.5, 3, 3.75]
+      beta: [3.5, 3, 3.75, 3.25]
 fixed_points:
   late_fraction: 0.34
   capture_distance_over_bx: 0.5
