@@ -192,6 +192,21 @@ def engines_of_runs(cost_records) -> str:
     return "; ".join(f"{engine} ({n} run{'s' if n != 1 else ''})" for engine, n in engines.most_common())
 
 
+def threads_of_runs(cost_records) -> str:
+    """How many threads the runs of these cost records used: "1 thread each", or each count with
+    its number of runs, fewest threads first (a sweep's last run often gets both cores);
+    "unknown" without records. Taken from the records, not the config, which may have been
+    overridden on the command line (`--set-threads`)."""
+    counts = collections.Counter(r.get("threads") for r in cost_records)
+    if not counts or None in counts:
+        return "threads unknown"
+    if len(counts) == 1:
+        (threads,) = counts
+        return f"{threads} thread{'s' if threads != 1 else ''} each"
+    return ", ".join(f"{n} with {threads} thread{'s' if threads != 1 else ''}"
+                     for threads, n in sorted(counts.items()))
+
+
 def read_observables(paths) -> list[xr.Dataset]:
     runs = []
     for path in paths:

@@ -216,3 +216,15 @@ def test_the_engine_of_the_runs_is_named_from_their_cost_records():
     assert engines_of_runs([old, old]) == "0.1.0+" + "a" * 64
     assert engines_of_runs([new, old, new]) == f"0.1.0+{'b' * 64} (2 runs); 0.1.0+{'a' * 64} (1 run)"
     assert engines_of_runs([]) == "unknown"
+
+
+def test_the_thread_counts_of_the_runs_are_read_from_their_cost_records():
+    from analysis.aggregate import threads_of_runs
+
+    one, two = {"threads": 1}, {"threads": 2}
+    assert threads_of_runs([one, one]) == "1 thread each"
+    assert threads_of_runs([two]) == "2 threads each"
+    # a sweep's last run given both cores (--set-threads run_engine=2) is named, not hidden
+    assert threads_of_runs([one, two, one, one]) == "3 with 1 thread, 1 with 2 threads"
+    assert threads_of_runs([one, {}]) == "threads unknown"
+    assert threads_of_runs([]) == "threads unknown"

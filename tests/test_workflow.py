@@ -83,7 +83,7 @@ samples = {
 if args.cost:
     write_cost(args.cost, {"labels": dict(scene.labels), "steps_timed": scene.run.steps - 1, "wall_s": 0.5,
                            "cpu_s": 0.5, "first_step_s": 0.1, "ns_per_particle_step": 42.0,
-                           "engine_version": "fake", "engine_source_hash": SOURCE_HASH})
+                           "threads": args.threads, "engine_version": "fake", "engine_source_hash": SOURCE_HASH})
 write_run(args.out, scene, samples, engine_version="fake", git_revision="fake", source_hash=SOURCE_HASH)
 '''
 
@@ -348,6 +348,7 @@ def test_the_whole_pipeline_and_its_report(repo_copy):
     assert "python -m snakemake --cores 2 reference" in readme and "machine:" in readme
     assert "engine speed: median 42.0 ns per particle-step" in readme  # from the runs' cost records
     assert re.search(r"^- engine that made the runs: fake\+[0-9a-f]{64}$", readme, re.M)  # the runs' own records
+    assert re.search(r"^- runs: 15, 1 thread each$", readme, re.M)  # SMALL's engine.threads, as the runs recorded it
     assert (results / "reference/fig7_squirmer_types.png").stat().st_size > 10_000
 
 

@@ -72,7 +72,6 @@ rule reference:
         name=config["name"],
         configfiles=CONFIG_SOURCES,
         runs=len(RUNS),
-        threads=config["engine"]["threads"],
         cost_ns=config["engine"]["cost_ns_per_particle_step"],
     localrule: True
     script:

@@ -9,7 +9,7 @@ import shutil
 import statistics
 from pathlib import Path
 
-from analysis.aggregate import engines_of_runs
+from analysis.aggregate import engines_of_runs, threads_of_runs
 from engine.io import read_cost
 
 p = snakemake.params  # noqa: F821 - set by Snakemake
@@ -60,7 +60,7 @@ lines = [
     f"- date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}",
     f"- machine: {platform.node()}, {cpu_model()}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}",
     f"- engine that made the runs: {engines_of_runs(records)}",
-    f"- runs: {p.runs}, {p.threads} thread(s) each",
+    f"- runs: {p.runs}, {threads_of_runs(records)}",
 ]
 if speeds:
     lines.append(
