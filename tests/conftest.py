@@ -4,6 +4,10 @@ import os
 # environment chooses (NUMBA_ENABLE_CUDASIM=0 on a machine with a GPU); numba reads the variable
 # when it is first imported, so it is set before anything imports it.
 os.environ.setdefault("NUMBA_ENABLE_CUDASIM", "1")
+# The suite runs on every core (pytest -n auto): numba's default OpenMP layer would busy-wait for
+# a core another test holds; passive waiting keeps a two-thread test near its one-thread speed
+# (docs/records/performance.md, "Threads"). Read when numba first starts its threads.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 import pytest
 
