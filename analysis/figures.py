@@ -233,6 +233,7 @@ def phase_diagram(table: pd.DataFrame, base: dict, y: str, criterion: Criterion 
     # they never cross a square or its label.
     below_row = mtransforms.offset_copy(ax.transData, fig=figure, y=-CRITICAL_MARK_OFFSET_PT, units="points")
     _critical_beta_marks(ax, table, base, y, rows, criterion, below_row)
+    paper_betas = []
     if y == "aspect":
         label = r"paper's critical $\beta$"
         for aspect, beta_c in PAPER_CRITICAL_BETA.items():
@@ -240,6 +241,10 @@ def phase_diagram(table: pd.DataFrame, base: dict, y: str, criterion: Criterion 
                 continue
             ax.plot([beta_c], [aspect], marker="|", markersize=11, markeredgewidth=1.6, color="tab:red",
                     linestyle="none", transform=below_row, label=label)
+            if not betas[0] <= beta_c <= betas[-1]:  # no tick of the scan reads it off
+                ax.annotate(f"{beta_c:g}", (beta_c, aspect), xycoords=below_row, xytext=(4, 0), textcoords="offset points",
+                            ha="left", va="center", fontsize=6.5, color="tab:red")
+            paper_betas.append(beta_c)
             label = None
         ax.set_ylabel(r"$b_z/b_x$")
     else:
@@ -249,6 +254,10 @@ def phase_diagram(table: pd.DataFrame, base: dict, y: str, criterion: Criterion 
     ax.margins(x=0.6 / max(betas.size - 1, 1), y=0.6 / max(values.size - 1, 1))  # room for the outer squares
     if values.size == 1:
         ax.set_ylim(values[0] - 0.5, values[0] + 0.5)
+    if paper_betas:  # the paper's marks in view, however far short of them the scan stops
+        low, high = ax.get_xlim()
+        step = np.diff(betas) if betas.size > 1 else np.ones(1)  # past an end, its segment's spacing
+        ax.set_xlim(min(low, min(paper_betas) - 0.3 * step[0]), max(high, max(paper_betas) + 0.3 * step[-1]))
     if y == "Ly_over_bz":  # the paper's line in view, however narrow the scanned slits
         low, high = ax.get_ylim()
         ax.set_ylim(low, max(high, PAPER_NO_FIXED_POINT_LY_OVER_BZ + 0.1 * (high - low)))

@@ -445,6 +445,24 @@ def test_phase_diagram_marks_and_legend_stay_off_the_data():
     assert [t.get_text() for t in ax.get_xticklabels()] == ["\N{MINUS SIGN}4", "0", "4"]
 
 
+def test_the_paper_critical_beta_is_in_view_when_the_scan_stops_short_of_it():
+    """A scan over beta = -4 to 0 only: the axis reaches past the paper's 3.7 (the legend names
+    that mark, so it is drawn inside the axes, with its value beside it), and still starts at
+    the scan's first beta."""
+    from analysis import figures
+    from analysis.fixed_points import Criterion, fixed_point_table
+
+    base, timeseries = synthetic_aggregate(betas=(-4, -2, 0))
+    table = fixed_point_table(timeseries, Criterion())
+    ax = figures.phase_diagram(table[table["beta"] <= 0], base, y="aspect").axes[0]
+    paper = [line.get_xdata()[0] for line in ax.lines if line.get_marker() == "|"]
+    assert sorted(paper) == [figures.PAPER_CRITICAL_BETA[3.0], figures.PAPER_CRITICAL_BETA[2.0]]  # bz/bx = 3, 2
+    low, high = ax.get_xlim()
+    assert low < -4 and high > max(paper) and high < max(paper) + 1  # in view, and no further
+    assert {"3.6", "3.7"} <= {text.get_text() for text in ax.texts}  # no tick of the scan reads them off
+    assert "paper's critical" in " ".join(t.get_text() for t in ax.get_legend().get_texts())
+
+
 def test_figure_7_of_a_long_beta_scan_keeps_its_legend_off_the_data():
     """Six beta: no shaded bands (they would hide each other), the legend below the axes."""
     from analysis import figures
