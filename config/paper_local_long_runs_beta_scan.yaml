@@ -2,7 +2,7 @@
 # tU0/sigma = 12 against 3 of 5 at 6): the same long runs in the 8 bz box at beta = 3.25 and 3.5,
 # where 4 and 5 of the scan's 5 seeds (config/paper_local_beta_scan.yaml, to tU0/sigma = 6) are
 # captured and the paper finds no fixed point below 3.7. Do these pullers hold to tU0/sigma = 12?
-# And at beta = 3.75, the paper's first beta with a fixed point, so that the scan at 12 has an
+# And at beta = 3.75, just above the paper's critical 3.7, so that the scan at 12 has an
 # upper end. 5 new seeds at each beta; with the beta = 3 runs, a critical beta at tU0/sigma = 12.
 #   python -m snakemake -n --cores 2 --configfile config/paper_local_long_runs_beta_scan.yaml   # its cost
 #   python -m snakemake --cores 2 --configfile config/paper_local_long_runs_beta_scan.yaml
