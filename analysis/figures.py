@@ -256,8 +256,8 @@ def phase_diagram(table: pd.DataFrame, base: dict, y: str, criterion: Criterion 
         ax.set_ylim(values[0] - 0.5, values[0] + 0.5)
     if paper_betas:  # the paper's marks in view, however far short of them the scan stops
         low, high = ax.get_xlim()
-        step = np.diff(betas) if betas.size > 1 else np.ones(1)  # past an end, its segment's spacing
-        ax.set_xlim(min(low, min(paper_betas) - 0.3 * step[0]), max(high, max(paper_betas) + 0.3 * step[-1]))
+        pad = 0.1 * (high - low)
+        ax.set_xlim(min(low, min(paper_betas) - pad), max(high, max(paper_betas) + pad))
     if y == "Ly_over_bz":  # the paper's line in view, however narrow the scanned slits
         low, high = ax.get_ylim()
         ax.set_ylim(low, max(high, PAPER_NO_FIXED_POINT_LY_OVER_BZ + 0.1 * (high - low)))
