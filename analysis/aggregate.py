@@ -195,8 +195,8 @@ def engines_of_runs(cost_records) -> str:
 def threads_of_runs(cost_records) -> str:
     """How many threads the runs of these cost records used: "1 thread each", or each count with
     its number of runs, fewest threads first (a sweep's last run often gets both cores);
-    "threads unknown" without records or where a record lacks its count. Taken from the records, not the config, which may have been
-    overridden on the command line (`--set-threads`)."""
+    "threads unknown" without records or where a record lacks its count. Taken from the records,
+    not the config, which may have been overridden on the command line (`--set-threads`)."""
     counts = collections.Counter(r.get("threads") for r in cost_records)
     if not counts or None in counts:
         return "threads unknown"
