@@ -21,7 +21,7 @@
 The sweep's figures (all but the last three, which draw single-body validation runs) take the
 aggregate dataset (analysis.aggregate) and/or the fixed-point table (analysis.fixed_points)
 and the base point of the sweep; each draws what the sweep holds and says so in the panel
-when a parameter was not varied (the reduced default sweep varies beta only). ``save``
+when a parameter was not varied (the reduced default sweep varies beta and bz/bx only). ``save``
 writes PNG and PDF.
 """
 
@@ -350,7 +350,7 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
         color = plt.get_cmap("tab10")(k)
         label = rf"$b_z/b_x = {aspect:g}$" if aspects.size > 1 else "one seed"
         y = np.maximum(rows["late_max_over_bx"], floor)
-        left.scatter(x[captured], y[captured], color=color, s=14, label=f"{label}, captured (below the solid line)")
+        left.scatter(x[captured], y[captured], color=color, s=14, label=f"{label}, captured")
         left.scatter(x[~captured], y[~captured], facecolors="none", edgecolors=color, s=14,
                      label=f"{label}, not captured")
     left.set_yscale("log")
@@ -361,8 +361,9 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
                       textcoords="offset points", ha="right", va="bottom", fontsize=6.5, color="0.3")
     left.set_xlabel(r"$\beta$" + (" (evenly spaced)" if uneven else ""))
     left.set_ylabel(rf"largest $d_s/b_x$, last {100 * criterion.late_fraction:g} % of the run")
-    left.legend(loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2, fontsize=6.5,
-                title="lines: capture distances (solid: the config's)", title_fontsize=6)
+    # one column under each panel: two columns of one panel's labels would reach into the other's
+    left.legend(loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=1, fontsize=6.5,
+                title="lines: capture distances (solid: the config's, which 'captured' means)", title_fontsize=6)
 
     late_fractions = np.unique(sensitivity["late_fraction"])
     lo_edge, hi_edge = betas.min(), betas.max()
@@ -375,7 +376,7 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
             x = rows["capture_distance_over_bx"] * 1.06 ** (m - (late_fractions.size - 1) / 2)  # side by side
             low, high = _bar_ends(rows["critical_beta"], rows["critical_beta_low"], rows["critical_beta_high"], lo_edge,
                                   hi_edge)
-            name = f"last {100 * late:g} % of the run" + (rf", $b_z/b_x = {aspect:g}$" if aspects.size > 1 else "")
+            name = f"last {100 * late:g} %" + (rf", $b_z/b_x = {aspect:g}$" if aspects.size > 1 else "")
             right.errorbar(x, rows["critical_beta"], yerr=[rows["critical_beta"] - low, high - rows["critical_beta"]],
                            marker="os^vD"[m % 5], color=plt.get_cmap("tab10")(k + m * aspects.size), capsize=2.5,
                            linewidth=0.9, label=name)
@@ -391,7 +392,8 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
     right.set_xlabel(r"capture distance / $b_x$")
     right.set_ylabel(r"critical $\beta$")
     right.legend(loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2, fontsize=6.5,
-                 title=f"bars: {100 * criterion.confidence:g} % profile-likelihood interval (open sides to the scan's edge)",
+                 title=f"late windows (last % of the run); bars: {100 * criterion.confidence:g} % profile-likelihood\n"
+                       "interval (open sides to the scan's edge)",
                  title_fontsize=6)
     figure.suptitle("the critical beta against the capture criterion", fontsize=9)
     return figure

@@ -1,10 +1,11 @@
-# The box-size knob for the pair scene: the default sweep's pullers (beta = 4, which have
+# The box-size knob for the pair scene: the reduced pair's pullers (beta = 4, which have
 # a fixed point) and pushers (beta = -4, which should not) in boxes of side Lx = Lz = 6, 8, 12
 # and 15 bz (the paper's), 5 seeds each (the fewest the fixed-point verdicts can decide with), so that the fixed-point <cos theta> and whether a fixed point exists can
 # be compared with the largest box.
 #   python -m snakemake --cores 2 --configfile config/box_size.yaml
-# Outputs go to results/box_size/ (aggregate, figures, summary); the runs are shared with the
-# default sweep in results/runs/ (its Lx = 6 bz runs are the same runs). The dry run
+# Outputs go to results/box_size/ (aggregate, figures, summary). The body, slit and B1 = 0.05
+# are those of the default sweep before 2026-12-24 (tU0/sigma <= 3; the default now runs
+# B1 = 0.15 to 5, config/config.yaml), whose Lx = 6 bz runs were these runs. The dry run
 # (-n --cores 2) prints 4.92 core-hours, about 2.3 h on 2 cores, at the config's 160 ns per
 # particle-step (3 seeds took 75 min on 2 cores on 2026-12-15).
 name: box size (reduced pair scene)

@@ -1,6 +1,7 @@
-# The run length of the pair scene: do the default sweep's pushers (beta = -4) separate after
-# tU0/sigma = 3, as the paper's do? The default sweep stops at 3 (paper: 6) and finds 2 of 3
-# pusher pairs still together. Pushers and pullers (beta = 4) in the default 6 bz box, run to
+# The run length of the pair scene: do the reduced pair's pushers (beta = -4) separate after
+# tU0/sigma = 3, as the paper's do? The default sweep before 2026-12-24 (this body, slit and
+# B1 = 0.05) stopped at 3 (paper: 6) and found 2 of 3 pusher pairs still together; it now runs
+# B1 = 0.15 to 5 (config/config.yaml). Pushers and pullers (beta = 4) in its 6 bz box, run to
 # tU0/sigma = 6, 8 seeds each: enough for the verdict to say no when 1 pair of 8 stays together
 # (the Wilson interval of 1/8 ends at 0.47; of 1/5 at 0.62).
 #   python -m snakemake --cores 2 --configfile config/run_length.yaml

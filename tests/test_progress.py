@@ -12,6 +12,15 @@ from analysis.theory import swim_speed
 from test_aggregate import contract_run
 
 
+def fig7_config(tmp_path):
+    """The default sweep cut to its Fig. 7 study: beta -4, 0, 4 at bz/bx = 2, 5 seeds, 15 runs."""
+    config = yaml.safe_load((progress.REPO / "config/config.yaml").read_text())
+    config["studies"] = {"squirmer_type": config["studies"]["squirmer_type"]}
+    path = tmp_path / "fig7.yaml"
+    path.write_text(yaml.safe_dump(config))
+    return progress.load_config(path)
+
+
 def write_run(root, run, captured):
     """A run file for `run` (a path of the sweep): its two swimmers side by side at a gap of 0.5
     (captured) or drifting apart to 20, swimming at 0.8 U0 along z."""
@@ -29,7 +38,7 @@ def write_run(root, run, captured):
 
 
 def test_the_finished_runs_give_the_verdicts_and_the_rest_are_missing(tmp_path):
-    config = progress.load_config(progress.REPO / "config/config.yaml")  # beta -4, 0, 4; 5 seeds
+    config = fig7_config(tmp_path)
     done, missing = progress.finished_runs(config, tmp_path)
     assert done == [] and len(missing) == 15
     assert "0 of 15 runs finished" in progress.report(config, tmp_path)
@@ -64,7 +73,7 @@ def test_the_finished_runs_give_the_verdicts_and_the_rest_are_missing(tmp_path):
 
 
 def test_a_run_file_it_cannot_read_is_named_and_the_rest_reported(tmp_path):
-    config = progress.load_config(progress.REPO / "config/config.yaml")
+    config = fig7_config(tmp_path)
     _, runs = progress.finished_runs(config, tmp_path)
     pullers = [run for run in runs if "/beta~4/" in run]
     for run in pullers[1:]:
@@ -77,9 +86,9 @@ def test_a_run_file_it_cannot_read_is_named_and_the_rest_reported(tmp_path):
 
 
 def test_outside_the_sweeps_folder_it_says_so(tmp_path):
-    config = progress.load_config(progress.REPO / "config/config.yaml")
+    config = progress.load_config(progress.REPO / "config/config.yaml")  # the whole default sweep
     text = progress.report(config, tmp_path)
-    assert "0 of 15 runs finished" in text and "no results/runs/ in" in text and "no fixed points yet" in text
+    assert "0 of 70 runs finished" in text and "no results/runs/ in" in text and "no fixed points yet" in text
 
 
 def test_the_config_is_read_as_the_workflow_reads_it():

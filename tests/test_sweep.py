@@ -55,8 +55,8 @@ def test_distinct_values_make_distinct_paths():
 def test_path_is_readable_and_round_trips():
     point = base_point(beta=-4, walls="none", wall_potential=True, theta0_over_pi=0.0625)
     path = sweep.run_path(point, 3)
-    assert path.startswith("aspect~2/bx~2/beta~-4/B1~0.05/Ly~5/walls~none/wall_potential~true/")
-    assert path.endswith("theta0_over_pi~0.0625/dcm_over_bz~3/duration~3/seed~3")
+    assert path.startswith("aspect~2/bx~2/beta~-4/B1~0.15/Ly~5/walls~none/wall_potential~true/")
+    assert path.endswith("theta0_over_pi~0.0625/dcm_over_bz~3/duration~5/seed~3")
     parsed, seed_index = sweep.parse_run_path(path)
     assert parsed == point and seed_index == 3
 
@@ -102,9 +102,9 @@ def test_a_point_shared_by_two_studies_is_one_run(default_config):
     config = copy.deepcopy(default_config)
     config["studies"]["more"] = {"product": {"beta": [4, 5]}}
     grid = sweep.expand_points(config)
-    assert len(grid) == 4  # beta -4, 0, 4, 5
+    assert len(grid) == 15  # the default's 7 beta x 2 aspect ratios, and beta = 5
     shared = grid[sweep.point_path(base_point(beta=4))]
-    assert shared["studies"] == ["squirmer_type", "more"]
+    assert shared["studies"] == ["squirmer_type", "puller_strength_and_aspect_ratio", "more"]
 
 
 # --- the initial state and the run length ---------------------------------------------------------
@@ -126,7 +126,7 @@ def test_initial_state_is_eqs_59_60(sixteenths):
 
 
 def test_run_length_covers_the_duration_in_sigma_over_u0():
-    point = base_point(duration=3)
+    point = base_point(duration=3, B1=0.05)
     steps, sample_every = sweep.run_length(point, dt=0.02, samples_per_time_unit=20)
     U0, sigma = swim_speed(4, 2, 0.05), 8.0
     # the run ends with a sample, the first one at or past tau = 3
@@ -154,28 +154,30 @@ def test_the_template_is_the_papers_base_scene(template):
 
 def test_default_sweep_table(default_config, template):
     table = sweep.expand_sweep(default_config, template)
-    assert len(table) == 15 and table["point"].nunique() == 3
-    assert sorted(table["beta"].unique()) == [-4, 0, 4]
-    assert sweep.swept_parameters(table) == ["beta"]
-    row = table.iloc[0]
+    assert len(table) == 70 and table["point"].nunique() == 14
+    assert sorted(table["beta"].unique()) == [-4, 0, 1, 2, 3, 4, 6]
+    assert sorted(table["aspect"].unique()) == [1.5, 2]
+    assert sweep.swept_parameters(table) == ["aspect", "beta"]
+    row = table.iloc[0]  # the base body, bz = 4: a box of 6 bz = 24 and the slit Ly = 5
     assert row["particles"] == 10 * 24 * 5 * 24
+    assert table[table["aspect"] == 1.5]["particles"].unique().tolist() == [10 * 18 * 5 * 18]
     ns = default_config["engine"]["cost_ns_per_particle_step"]
     assert row["core_hours"] == pytest.approx(row["steps"] * row["particles"] * ns / 3.6e12)
     text = sweep.describe(table)
-    assert "15 runs (3 grid points x 5 seeds)" in text and "core-hours" in text
+    assert "70 runs (14 grid points x 5 seeds)" in text and "core-hours" in text
     done = sweep.describe(table, existing=table.index[:4])
-    assert "4 made by this engine already, 11 to make" in done
+    assert "4 made by this engine already, 66 to make" in done
     on_two = sweep.describe(table, existing=table.index[:4], cores=2)
     left = sweep.wall_minutes(table["core_hours"].iloc[4:], 2, 1)
     assert f"about {left:.0f} min of runs on 2 cores" in on_two
 
 
-def test_default_sweep_fits_the_15_minute_budget(default_config, template):
-    """The default sweep's runs on 2 cores, at the engine speed the config states (measured):
-    9 one-thread runs on two cores take 5 rounds, not 4.5."""
+def test_default_sweep_fits_the_30_minute_budget(default_config, template):
+    """The default sweep's runs on 2 cores, at the engine speed the config states (measured),
+    leave 5 of its 30 minutes for a fresh checkout's compilation and the analysis (README)."""
     table = sweep.expand_sweep(default_config, template)
     threads = default_config["engine"]["threads"]
-    assert sweep.wall_minutes(table["core_hours"], 2, threads) < 15
+    assert sweep.wall_minutes(table["core_hours"], 2, threads) < 25
 
 
 def test_wall_time_packs_runs_onto_the_cores():
@@ -233,7 +235,7 @@ def test_a_body_that_does_not_fit_the_slit_names_the_grid_point(default_config, 
     with pytest.raises(sweep.SweepError) as error:
         sweep.expand_sweep(config, template)
     message = str(error.value)
-    assert "grid point aspect~2/bx~2/beta~4/B1~0.05/Ly~4/" in message
+    assert "grid point aspect~2/bx~2/beta~4/B1~0.15/Ly~4/" in message
     assert "narrow" in message and "Ly = 4" in message
 
 

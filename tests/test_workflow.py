@@ -151,10 +151,10 @@ def repo_copy(tmp_path):
 
 def test_default_sweep_prints_its_size_and_cost(repo_copy):
     _, output = snakemake("-n", "--cores", "2", workdir=repo_copy)
-    assert re.search(r"\[default \(reduced\)\] Sweep: 15 runs \(3 grid points x 5 seeds\), estimated [0-9.]+ core-hours", output)
+    assert re.search(r"\[default \(reduced\)\] Sweep: 70 runs \(14 grid points x 5 seeds\), estimated [0-9.]+ core-hours", output)
     assert re.search(r"\[default \(reduced\)\] Runs to make on --cores 2: 2 runs at a time, 1 thread each, [0-9.]+ core-hours, about \d+ min of wall time", output)
     counts = job_counts(output)
-    assert counts["run_engine"] == 15 and counts["observables"] == 15 and counts["aggregate"] == 1
+    assert counts["run_engine"] == 70 and counts["observables"] == 70 and counts["aggregate"] == 1
     assert counts["summary"] == 1 and sum(v for k, v in counts.items() if k.startswith("figure_")) == 8
     assert "box_size_table" not in counts  # the box side is not swept here
 
@@ -219,12 +219,12 @@ def test_engine_device_gpu_runs_each_engine_job_on_one_gpu(repo_copy):
 
 def test_the_default_config_needs_no_configfile_and_takes_config_overrides(repo_copy):
     _, output = snakemake("-n", "--config", "seeds=1", "--until", "run_engine", workdir=repo_copy)
-    assert "[default (reduced)] Sweep: 3 runs (3 grid points x 1 seeds)" in output
+    assert "[default (reduced)] Sweep: 14 runs (14 grid points x 1 seeds)" in output
 
 
 def test_a_configfile_replaces_the_default_config(repo_copy):
-    # merged into config/config.yaml, the default's squirmer_type study (beta -4, 0, 4) would add
-    # two points to this one-point sweep; --config applies on top
+    # merged into config/config.yaml, the default's studies (beta x bz/bx) would add points to
+    # this one-point sweep; --config applies on top
     config = write_config(repo_copy / "one.yaml", {**SMALL, "studies": {"one": {}}})
     _, output = snakemake("-n", "--configfile", config, "--config", "seeds=1", "--until", "run_engine", workdir=repo_copy)
     assert "[test] Sweep: 1 runs (1 grid points x 1 seeds)" in output
