@@ -393,7 +393,7 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
     right.set_ylabel(r"critical $\beta$")
     right.legend(loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2, fontsize=6.5,
                  title=f"late windows (last % of the run); bars: {100 * criterion.confidence:g} % profile-likelihood\n"
-                       "interval (open sides to the scan's edge)",
+                       "interval (open sides, and sides past the scan, cut at its edges)",
                  title_fontsize=6)
     figure.suptitle("the critical beta against the capture criterion", fontsize=9)
     return figure
