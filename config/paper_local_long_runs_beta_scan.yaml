@@ -1,16 +1,17 @@
-# The next step after config/paper_local_long_runs.yaml (beta = 3: 2 of 5 pairs captured at
-# tU0/sigma = 12 against 3 of 5 at 6): the same long runs in the 8 bz box at beta = 3.25 and 3.5,
-# where 4 and 5 of the scan's 5 seeds (config/paper_local_beta_scan.yaml, to tU0/sigma = 6) are
-# captured and the paper finds no fixed point below 3.7. Do these pullers hold to tU0/sigma = 12?
-# And at beta = 3.75, just above the paper's critical 3.7, so that the scan at 12 has an
-# upper end. 5 new seeds at each beta; with the beta = 3 runs, a critical beta at tU0/sigma = 12.
+# Do the pullers of the 8 bz box hold to tU0/sigma = 12? The bz/bx = 2 scan
+# (config/paper_local_beta_scan.yaml, to the paper's tU0/sigma = 6) captures 3, 4 and 5 of 5
+# pairs at beta = 3, 3.25 and 3.5, where the paper finds no fixed point below 3.7, and in the
+# paper's 15 bz box 3 of 5 pairs at beta = 3 part after tU0/sigma ~ 2-4.5
+# (config/paper_local_box_check.yaml). The same pullers in the 8 bz box at beta = 3, 3.25, 3.5
+# and 3.75 (just above the paper's critical 3.7, so that the scan has an upper end), run twice as
+# long, 5 seeds each: a critical beta at tU0/sigma = 12.
 #   python -m snakemake -n --cores 2 --configfile config/paper_local_long_runs_beta_scan.yaml   # its cost
 #   python -m snakemake --cores 2 --configfile config/paper_local_long_runs_beta_scan.yaml
-# Read it against the beta = 3 long runs (docs/records/phase_diagrams.md, 2026-12-24).
-name: long runs at beta = 3.25, 3.5 and 3.75 (8 bz box, tU0/sigma = 12)
+# Read it against the scan at 6 (docs/records/phase_diagrams.md, 2026-12-24).
+name: long runs at beta = 3 to 3.75 (8 bz box, tU0/sigma = 12)
 reduced: >
-  The paper's bodies and slit in a box of Lx = Lz = 8 bz instead of 15 bz, three beta (3.25, 3.5,
-  3.75), runs of tU0/sigma = 12 instead of the paper's 6, 5 seeds.
+  The paper's bodies and slit in a box of Lx = Lz = 8 bz instead of 15 bz, four beta (3, 3.25,
+  3.5, 3.75), runs of tU0/sigma = 12 instead of the paper's 6, 5 seeds.
 scene_template: config/scenes/pair_slit.yaml
 outputs: results/paper_local_long_runs_beta_scan
 reference: results/reference/paper_local_long_runs_beta_scan   # `snakemake reference` copies its figures and summary here
@@ -36,9 +37,9 @@ base:
   duration: 12
 studies:
   long_runs:
-    description: the pullers of the bz/bx = 2 scan at beta = 3.25, 3.5 and 3.75 in its 8 bz box, run to tU0/sigma = 12
+    description: the pullers of the bz/bx = 2 scan at beta = 3 to 3.75 in its 8 bz box, run to tU0/sigma = 12
     product:
-      beta: [3.5, 3.25, 3.75]
+      beta: [3, 3.25, 3.5, 3.75]
 fixed_points:
   late_fraction: 0.34
   capture_distance_over_bx: 0.5
