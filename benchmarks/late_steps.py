@@ -11,13 +11,11 @@ round. A benchmark, not a run: nothing is written.
 """
 
 import argparse
-import copy
 import time
 import warnings
 
 import numba
 import numpy as np
-import yaml
 
 
 def main():
@@ -30,20 +28,19 @@ def main():
     args = p.parse_args()
     numba.set_num_threads(1)
     warnings.simplefilter("ignore")
-    from engine.scene import scene_from_dict
+    from engine.scene import load_scene, scene_from_dict
     from engine.simulation import Simulation
 
-    with open(args.scene) as f:
-        base = yaml.safe_load(f)
-    base.pop("labels", None)
+    scene = load_scene(args.scene)
+    if args.B1 is not None and not scene.has_bodies:
+        p.error(f"--B1 {args.B1}: the scene {args.scene} has no bodies")
 
     def simulation(B1=None):
-        d = copy.deepcopy(base)
-        if B1 is not None:
-            if not d.get("bodies"):
-                p.error(f"--B1 {B1}: the scene {args.scene} has no bodies")
-            for body in d["bodies"]:
-                body["B1"] = B1
+        if B1 is None:
+            return Simulation(scene)
+        d = scene.to_dict()  # fresh data each call; scene_from_dict checks the new B1
+        for body in d["bodies"]:
+            body["B1"] = B1
         return Simulation(scene_from_dict(d))
 
     sims = {"start": simulation()}
