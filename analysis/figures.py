@@ -307,8 +307,9 @@ def _bar_ends(estimate, low, high, lo_edge, hi_edge):
 
 def _critical_beta_marks(ax, table, base, y, rows, criterion, transform):
     """This sweep's critical beta per row of the diagram: the logistic fit's estimate and its
-    interval at the criterion's confidence (analysis.critical_beta), an open side drawn to the
-    edge of the scan; drawn with `transform` (the line below each row)."""
+    interval at the criterion's confidence (analysis.critical_beta), a side that is open or past
+    the scanned beta cut at the scan's edge (`_bar_ends`); drawn with `transform` (the line
+    below each row)."""
     by = "aspect" if y == "aspect" else "Ly"
     bz = rows["bz"].iloc[0]
     lo_edge, hi_edge = rows["beta"].min(), rows["beta"].max()
