@@ -208,6 +208,12 @@ def test_paper_comparison_reads_the_table_at_the_base_point():
     assert comparison["neutral squirmers (beta = 0)"].agrees == "yes"
     assert comparison["pushers (beta = -4)"].reproduced == "not in this sweep"
     assert comparison["initial angles theta0 in (0, pi/2), beta = 4"].reproduced == "one theta0 only"
+    # a sphere (bz = 3) in the slit of 7 is the spheres' control, not a slit of Ly >= 2 bz
+    assert comparison["Ly >= 2 bz, beta = 4"].reproduced == "not in this sweep"
+    wide = table_of(rows + [({"beta": 4, "Ly": 12}, False, 0.5), ({"beta": 4, "Ly": 12, "walls": "none"}, True, 0.5)])
+    comparison = {c.quantity: c for c in fp.paper_comparison(wide, BASE)}
+    assert comparison["Ly >= 2 bz, beta = 4"].reproduced == "bz/bx = 2, Ly = 12: none"  # the walled slit only
+    assert comparison["Ly >= 2 bz, beta = 4"].agrees == "yes"
     # an undecided point agrees with nothing and disagrees with nothing
     rows = [({"beta": 4}, "undecided", 0.77), ({"beta": 0}, "undecided", 0.3)]
     comparison = {c.quantity: c for c in fp.paper_comparison(table_of(rows), BASE)}
