@@ -402,7 +402,8 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
 
 def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labels: tuple[str, str]):
     """The base point (solid) against its variant `parameter` = `variant` (dashed), for every
-    beta: <d_s> (top) and <cos theta> (bottom)."""
+    beta: <d_s> (top) and <cos theta> (bottom), means over seeds (two bands per beta would
+    hide each other)."""
     use_style()
     figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 5.0))
     _panel_labels(top, bottom)
@@ -422,7 +423,7 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
             point = data.sel(beta=beta, **{parameter: value})
             if int(point["cos_theta_count"].max()) == 0:
                 continue
-            text = _beta_label(beta) + f", {label}"
+            text = _beta_label(beta) + f", {label}, {int(point['cos_theta_count'].max())} seeds"
             _band(top, tau, point["surface_distance_mean"], point["surface_distance_std"], color, linestyle, text, shade=False)
             _band(bottom, tau, point["cos_theta_mean"], point["cos_theta_std"], color, linestyle, text, shade=False)
     if variant not in present:
@@ -432,7 +433,7 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
     bottom.set_ylabel(COS_LABEL)
     bottom.set_xlabel(TAU_LABEL)
     bottom.set_xlim(tau[0], tau[-1])
-    top.legend(loc="upper left", fontsize=6.5)
+    top.legend(loc="upper left", fontsize=6.5, title="lines: mean over seeds", title_fontsize=6)
     top.set_title(_base_title(base, exclude=("beta", parameter)))
     return figure
 
