@@ -415,6 +415,9 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
     base_value = canonical_point(base)[parameter]
     betas = data["beta"].values
     present = list(data[parameter].values)
+    if variant not in present:  # the base alone compares nothing: a note, no lines under it
+        _note(top, f"no runs with {labels[1]} in this sweep: nothing to compare")
+        return figure
     for i, beta in enumerate(betas):
         color, _ = _beta_style(beta, i, len(betas))
         for value, linestyle, label in ((base_value, "-", labels[0]), (variant, "--", labels[1])):
@@ -426,8 +429,6 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
             text = _beta_label(beta) + f", {label}, {int(point['cos_theta_count'].max())} seeds"
             _band(top, tau, point["surface_distance_mean"], point["surface_distance_std"], color, linestyle, text, shade=False)
             _band(bottom, tau, point["cos_theta_mean"], point["cos_theta_std"], color, linestyle, text, shade=False)
-    if variant not in present:
-        _note(top, f"no runs with {labels[1]} in this sweep")
     top.set_ylabel(DS_LABEL)
     top.set_ylim(bottom=0)
     bottom.set_ylabel(COS_LABEL)

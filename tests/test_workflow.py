@@ -404,6 +404,9 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
     fig7 = made["fig7"]
     assert len(fig7.axes[0].lines) == 3 and len(fig7.axes[1].collections) == 3  # three beta, shaded
     assert len(made["fig9"].axes[0].lines) == 3  # theta0 = 1/8, 1/4, 3/8
+    walls_only = timeseries.sel(walls=["slit"])
+    lonely = figures.comparison(walls_only, base, "walls", "none", ("walls", "periodic y")).axes[0]
+    assert not lonely.lines and any("nothing to compare" in t.get_text() for t in lonely.texts)  # a note only
     legend = made["walls"].axes[0].get_legend()  # the comparisons say what their lines average
     assert legend.get_title().get_text() == "lines: mean over seeds"
     assert legend.get_texts() and all(re.search(r", \d+ seeds$", t.get_text()) for t in legend.get_texts())
