@@ -415,7 +415,7 @@ def paper_comparison(table: pd.DataFrame, base: dict, criterion: Criterion = Cri
         out.append(Comparison(quantity, expected, _exists_text(rows), agrees))
 
     # The paper's slit-width study: spheroids of the base point in slits of Ly >= 2 bz. A sphere
-    # (bz = bx = 3) fits Ly = 7 twice over too, but it is the spheres' control, a row of its own.
+    # (bz = 3) in the slit of 7 has Ly >= 2 bz too, but it is the spheres' control, a row above.
     around = matching_rows(table, {k: v for k, v in {**base, "beta": 4.0}.items() if k not in ("aspect", "Ly")})
     wide = around[(around["Ly"] >= 2.0 * around["bz"] - 1e-9) & (around["aspect"] > 1.0)]
     quantity = "Ly >= 2 bz, beta = 4"
