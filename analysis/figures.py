@@ -424,9 +424,10 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
             if value not in present:
                 continue
             point = data.sel(beta=beta, **{parameter: value})
-            if int(point["cos_theta_count"].max()) == 0:
+            seeds = int(point["cos_theta_count"].max())
+            if seeds == 0:
                 continue
-            text = _beta_label(beta) + f", {label}, {int(point['cos_theta_count'].max())} seeds"
+            text = _beta_label(beta) + f", {label}, {seeds} seeds"
             _band(top, tau, point["surface_distance_mean"], point["surface_distance_std"], color, linestyle, text, shade=False)
             _band(bottom, tau, point["cos_theta_mean"], point["cos_theta_std"], color, linestyle, text, shade=False)
     top.set_ylabel(DS_LABEL)
