@@ -1,8 +1,8 @@
 # The paper's controls in its geometry on one 2-core machine: do the pullers that hold each
 # other in the slit (beta = 4, bz/bx = 2: 5 of 5 pairs captured in
 # config/paper_local_beta_scan.yaml) lose their fixed point, as the paper finds (Sec. VI), when
-# the walls are removed (periodic y, the wall potential kept) or when the bodies are spheres
-# (bz = bx = 3)? The paper's bodies, slit and run length
+# the walls are removed (periodic y, the wall potential kept), when the bodies are spheres
+# (bz = bx = 3) or when the slit is widened to Ly = 2 bz = 12? The paper's bodies, slit and run length
 # tU0/sigma = 6 in a box of Lx = Lz = 8 bz (the smallest the box-size study trusts for
 # <cos theta> within 0.02), 5 seeds each, the base point included so that the figures compare
 # each control with it (config/paper_local.yaml: all the paper's studies).
@@ -44,6 +44,10 @@ studies:
     description: Spheres (bz = bx = 3) against spheroids (bz/bx = 2), pullers
     product:
       aspect: [1, 2]
+  slit_width_2bz:
+    description: A slit of Ly = 2 bz = 12 against Ly = 7, pullers
+    product:
+      Ly: [7, 12]
 fixed_points:
   late_fraction: 0.34
   capture_distance_over_bx: 0.5
