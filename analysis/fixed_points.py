@@ -156,13 +156,26 @@ def late_max(series, late):
         return np.nanmax(np.where(late, series, np.nan), axis=1)
 
 
+def seeds_with_data(cos_theta, surface_distance, speed):
+    """(mask over seeds, the three arrays of those seeds): the seeds of a grid point that have
+    data, from arrays of shape (seed, tau) with NaN where a seed has none (a missing run)."""
+    cos_theta, surface_distance, speed = (np.atleast_2d(np.asarray(a, float)) for a in (cos_theta, surface_distance, speed))
+    has_data = np.isfinite(cos_theta).any(axis=1) & np.isfinite(surface_distance).any(axis=1)
+    return has_data, cos_theta[has_data], surface_distance[has_data], speed[has_data]
+
+
+def late_means(series, late):
+    """Per seed, the mean of `series` (seed, tau) over the late window `late` (NaN without data)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN rows stay NaN, on purpose
+        return np.nanmean(np.where(late, series, np.nan), axis=1)
+
+
 def classify(tau, cos_theta, surface_distance, speed, bx: float, criterion: Criterion) -> FixedPoint:
     """Apply the criterion to one grid point: arrays of shape (seed, tau), NaN where a seed has
     no data (a missing run, or beyond the end of a shorter run)."""
     tau = np.asarray(tau, float)
-    cos_theta, surface_distance, speed = (np.atleast_2d(np.asarray(a, float)) for a in (cos_theta, surface_distance, speed))
-    has_data = np.isfinite(cos_theta).any(axis=1) & np.isfinite(surface_distance).any(axis=1)
-    cos_theta, surface_distance, speed = cos_theta[has_data], surface_distance[has_data], speed[has_data]
+    has_data, cos_theta, surface_distance, speed = seeds_with_data(cos_theta, surface_distance, speed)
     seeds = int(has_data.sum())
     nan = float("nan")
     if seeds == 0:
@@ -173,12 +186,10 @@ def classify(tau, cos_theta, surface_distance, speed, bx: float, criterion: Crit
     middle = late_start + (end - late_start) / 2.0
     first, second = late & (tau < middle), late & (tau >= middle)
 
+    captured = late_max(surface_distance, late) < criterion.capture_distance_over_bx * bx
+    cos_late, d_late, speed_late = (late_means(a, late) for a in (cos_theta, surface_distance, speed))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN rows stay NaN, on purpose
-        captured = late_max(surface_distance, late) < criterion.capture_distance_over_bx * bx
-        cos_late = np.nanmean(np.where(late, cos_theta, np.nan), axis=1)
-        d_late = np.nanmean(np.where(late, surface_distance, np.nan), axis=1)
-        speed_late = np.nanmean(np.where(late, speed, np.nan), axis=1)
         halves = {
             name: (np.nanmean(np.where(first, a, np.nan), axis=1)[captured], np.nanmean(np.where(second, a, np.nan), axis=1)[captured])
             for name, a in (("cos", cos_theta), ("d", surface_distance))
@@ -220,29 +231,111 @@ def classify(tau, cos_theta, surface_distance, speed, bx: float, criterion: Crit
     )
 
 
-def fixed_point_table(timeseries: xr.Dataset, criterion: Criterion) -> pd.DataFrame:
-    """One row per grid point that has runs: its parameters and its FixedPoint."""
-    rows = []
+# --------------------------------------------------------------------------------------------
+# Every seed: what each pair did, so that a verdict can be read back to its runs
+
+PARTING_FACTOR = 2.0  # a contact ends when d_s exceeds twice the capture distance: with this
+# hysteresis, thermal noise of d_s around the capture distance is not counted as partings
+
+
+@dataclass(frozen=True)
+class SeedHistory:
+    """One seed of a grid point: the late window as the criterion sees it, and its contacts
+    (d_s below the capture distance) over the whole run."""
+
+    captured: bool
+    late_max_surface_distance_over_bx: float
+    cos_theta: float  # late-window mean
+    speed: float  # late-window mean of e.U/U0, both bodies
+    contacts: int  # episodes of d_s < capture distance
+    partings: int  # contacts that ended with d_s > PARTING_FACTOR x the capture distance
+    first_contact: float  # tau where the first contact began (NaN: none)
+    longest_contact: float  # in units of tau, to its parting or the end of the run (0: none)
+
+
+def contact_episodes(tau, surface_distance, capture: float, parting: float) -> list[tuple[float, float, bool]]:
+    """(start, end, parted) of each contact of one seed: from d_s falling below `capture` to d_s
+    rising above `parting` (parted) or to the seed's last sample (not parted). NaN is skipped."""
+    episodes, start, last = [], None, None
+    for t, d in zip(np.asarray(tau, float), np.asarray(surface_distance, float)):
+        if not np.isfinite(d):
+            continue
+        if start is None and d < capture:
+            start = t
+        elif start is not None and d > parting:
+            episodes.append((float(start), float(t), True))
+            start = None
+        last = t
+    if start is not None:
+        episodes.append((float(start), float(last), False))
+    return episodes
+
+
+def seed_histories(tau, cos_theta, surface_distance, speed, bx: float, criterion: Criterion) -> dict[int, SeedHistory]:
+    """{seed index: SeedHistory} of one grid point, for the seeds with data (arrays as in
+    `classify`, whose late window and capture they share)."""
+    tau = np.asarray(tau, float)
+    has_data, cos_theta, surface_distance, speed = seeds_with_data(cos_theta, surface_distance, speed)
+    if not has_data.any():
+        return {}
+    late, _, _ = late_window(tau, cos_theta, criterion.late_fraction)
+    capture = criterion.capture_distance_over_bx * bx
+    largest = late_max(surface_distance, late)
+    cos_late, speed_late = late_means(cos_theta, late), late_means(speed, late)
+    out = {}
+    for row, seed in enumerate(np.flatnonzero(has_data)):
+        episodes = contact_episodes(tau, surface_distance[row], capture, PARTING_FACTOR * capture)
+        out[int(seed)] = SeedHistory(
+            captured=bool(largest[row] < capture),
+            late_max_surface_distance_over_bx=float(largest[row] / bx),
+            cos_theta=float(cos_late[row]),
+            speed=float(speed_late[row]),
+            contacts=len(episodes),
+            partings=sum(parted for _, _, parted in episodes),
+            first_contact=episodes[0][0] if episodes else float("nan"),
+            longest_contact=max((end - start for start, end, _ in episodes), default=0.0),
+        )
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Tables over the sweep
+
+
+def _grid_points(timeseries: xr.Dataset):
+    """(parameters, tau, cos theta, d_s, speed) of every grid point that has runs; the arrays of
+    shape (seed, tau), seed as the aggregate's `seed` coordinate orders them."""
     stacked = timeseries[["cos_theta", "surface_distance", "swimming_speed"]].stack(point=list(GRID_PARAMETERS))
     has_runs = stacked["cos_theta"].notnull().any(["seed", "tau"]).values
     tau = timeseries["tau"].values
     for index in np.flatnonzero(has_runs):
         cell = stacked.isel(point=index)
         params = {name: cell[name].item() for name in GRID_PARAMETERS}
-        verdict = classify(
-            tau,
-            cell["cos_theta"].transpose("seed", "tau").values,
-            cell["surface_distance"].transpose("seed", "tau").values,
-            cell["swimming_speed"].transpose("seed", "tau").values,
-            bx=float(params["bx"]),
-            criterion=criterion,
-        )
-        rows.append({**params, **asdict(verdict)})
-    table = pd.DataFrame(rows)
+        yield params, tau, *(cell[name].transpose("seed", "tau").values
+                             for name in ("cos_theta", "surface_distance", "swimming_speed"))
+
+
+def _typed(table: pd.DataFrame) -> pd.DataFrame:
     for name in BOOLEAN_PARAMETERS:
         table[name] = table[name].astype(bool)
     table["bz"] = table["aspect"] * table["bx"]
     return table
+
+
+def fixed_point_table(timeseries: xr.Dataset, criterion: Criterion) -> pd.DataFrame:
+    """One row per grid point that has runs: its parameters and its FixedPoint."""
+    rows = [{**params, **asdict(classify(tau, cos, d, speed, bx=float(params["bx"]), criterion=criterion))}
+            for params, tau, cos, d, speed in _grid_points(timeseries)]
+    return _typed(pd.DataFrame(rows))
+
+
+def seed_table(timeseries: xr.Dataset, criterion: Criterion) -> pd.DataFrame:
+    """One row per run (grid point and seed index, `seed`): its parameters and its SeedHistory."""
+    seeds = timeseries["seed"].values
+    rows = [{**params, "seed": int(seeds[index]), **asdict(history)}
+            for params, tau, cos, d, speed in _grid_points(timeseries)
+            for index, history in seed_histories(tau, cos, d, speed, float(params["bx"]), criterion).items()]
+    return _typed(pd.DataFrame(rows))
 
 
 VERDICT_CODES = {UNDECIDED: -1, NO: 0, YES: 1}
@@ -308,6 +401,25 @@ def grid_point_markdown(table: pd.DataFrame) -> list[str]:
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     for row in table[columns].sort_values(varied).itertuples(index=False):
         lines.append("| " + " | ".join(f"{v:.3f}" if isinstance(v, float) else str(v) for v in row) + " |")
+    return lines
+
+
+def seed_markdown(seeds: pd.DataFrame) -> list[str]:
+    """The per-seed table (`seed_table`) as markdown lines: the parameters that vary, the seed,
+    whether it was captured, the late window's largest d_s / bx, <cos theta> and speed, and
+    its contacts, partings and longest contact (in sigma/U0)."""
+    varied = [name for name in GRID_PARAMETERS if seeds[name].nunique() > 1]
+    columns = [*varied, "seed", "captured", "late_max_surface_distance_over_bx", "cos_theta", "speed",
+               "contacts", "partings", "first_contact", "longest_contact"]
+    header = [*varied, "seed", "captured", "late max d_s / bx", "late <cos theta>", "late speed / U0",
+              "contacts", "partings", "first contact at", "longest contact"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(columns)]
+    shown = seeds[columns].sort_values([*varied, "seed"])
+    shown["captured"] = shown["captured"].map({True: "yes", False: "no"})
+    for row in shown.itertuples(index=False):
+        cells = [f"{v:g}" if isinstance(v, float) else str(v) for v in row[:len(varied)]]  # parameters as given
+        cells += [f"{v:.2f}" if isinstance(v, float) else str(v) for v in row[len(varied):]]
+        lines.append("| " + " | ".join(cells) + " |")
     return lines
 
 

@@ -259,3 +259,41 @@ def test_fixed_point_table_and_dataset_from_an_aggregate(tmp_path):
     assert int(back["verdict"].sel(beta=4.0).squeeze()) == 1 and int(back["verdict"].sel(beta=0.0).squeeze()) == 0
     assert back["verdict"].attrs["flag_meanings"] == "undecided no yes"
     assert back.attrs["criterion_late_fraction"] == CRITERION.late_fraction
+
+
+# --- every seed -----------------------------------------------------------------------------------
+
+
+def test_contact_episodes_count_partings_with_hysteresis():
+    tau = np.arange(12.0)
+    # approach, contact at 2, noise across the capture distance (1) below the parting one (2),
+    # parting at 6, a second contact at 8 that lasts to the end; a missing sample is skipped
+    d = np.array([5, 3, 0.5, 1.2, 0.8, 1.5, 2.5, 3, 0.4, np.nan, 0.3, 0.2])
+    assert fp.contact_episodes(tau, d, capture=1.0, parting=2.0) == [(2.0, 6.0, True), (8.0, 11.0, False)]
+    assert fp.contact_episodes(tau, np.full(12, 4.0), 1.0, 2.0) == []
+    # without the hysteresis the noise at 3 and 5 would count as two partings
+    assert fp.contact_episodes(tau, d, capture=1.0, parting=1.0) == [(2.0, 3.0, True), (4.0, 5.0, True), (8.0, 11.0, False)]
+
+
+def test_seed_histories_agree_with_the_verdict_and_tell_the_seeds_apart():
+    rng = np.random.default_rng(21)
+    # 6 seeds settle in contact after the collision at tau = 1; seeds 1 and 4 separate from tau = 2
+    arrays = series(rng, 6, final_cos=0.8, final_ds=0.4, diverge=(1, 4), separate_at=2.0)
+    arrays[0][5] = arrays[1][5] = np.nan  # seed 5's run is missing
+    point = fp.classify(TAU, *arrays, bx=BX, criterion=CRITERION)
+    histories = fp.seed_histories(TAU, *arrays, bx=BX, criterion=CRITERION)
+    assert sorted(histories) == [0, 1, 2, 3, 4]  # the missing run has no row
+    assert sum(h.captured for h in histories.values()) == point.captured == 3
+    for seed, h in histories.items():
+        parted = seed in (1, 4)
+        assert h.captured is not parted and h.contacts == 1 and h.partings == int(parted)
+        # d_s = 6 (1 - tau) + 0.4 + noise: below 0.5 bx = 1.5 from tau ~ 0.82
+        assert h.first_contact == pytest.approx(0.85, abs=0.05)
+        # the separating seeds gain 1.5 per sigma/U0 and part (d_s > 1 bx = 3) at tau ~ 3.7
+        assert h.longest_contact == pytest.approx(3.7 - 0.85 if parted else 6.0 - 0.85, abs=0.1)
+        assert (h.late_max_surface_distance_over_bx > 1.0) is parted
+        assert h.cos_theta == pytest.approx(0.8, abs=0.05) and h.speed == pytest.approx(0.8, abs=0.01)
+    seeds = pd.DataFrame([{**BASE, "seed": s, **vars(h)} for s, h in histories.items()])
+    lines = fp.seed_markdown(seeds)
+    assert len(lines) == 2 + 5 and lines[0].startswith("| seed | captured |")
+    assert lines[3].startswith("| 1 | no | ") and lines[2].startswith("| 0 | yes | ")

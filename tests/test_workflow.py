@@ -338,6 +338,10 @@ def test_the_whole_pipeline_and_its_report(repo_copy):
     from analysis.fixed_points import Criterion
     criterion = yaml.safe_load((repo_copy / "config/config.yaml").read_text())["fixed_points"]  # SMALL's is empty
     assert "\n".join(markdown(sensitivity, Criterion(**criterion))) in summary
+    # what each seed did: 15 runs, and their captures add up to the fixed-point table's
+    seeds = pd.read_csv(results / "aggregate/seeds.csv")
+    assert len(seeds) == 15 and (seeds.groupby("beta")["captured"].sum() == table["captured"]).all()
+    assert "## Every seed" in summary and summary.count("\n| 4 | ") == 5  # five seeds of beta = 4
     _, output = run("--report", results / "report.html", "--configfile", config)
     report = (results / "report.html").read_text()
     assert "fig7_squirmer_types.png" in report and "Fig. 7 of the paper" in report

@@ -22,6 +22,7 @@ rule fixed_points:
     output:
         csv=f"{AGGREGATE_DIR}/fixed_points.csv",
         nc=f"{AGGREGATE_DIR}/fixed_points.nc",
+        seeds=f"{AGGREGATE_DIR}/seeds.csv",  # what each seed did: the verdicts read back to their runs
     params:
         criterion=config["fixed_points"],
     resources:

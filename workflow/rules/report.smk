@@ -8,6 +8,7 @@ rule summary:
     localrule: True
     input:
         fixed_points=f"{AGGREGATE_DIR}/fixed_points.csv",
+        seeds=f"{AGGREGATE_DIR}/seeds.csv",
         sensitivity=f"{AGGREGATE_DIR}/capture_sensitivity.csv",
         costs=expand(run_file("{run}", "run.cost.json"), run=RUNS),  # which engine made the runs
     output:
@@ -46,6 +47,7 @@ PIPELINE_TARGETS = [
     f"{AGGREGATE_DIR}/timeseries.nc",
     f"{AGGREGATE_DIR}/fixed_points.csv",
     f"{AGGREGATE_DIR}/fixed_points.nc",
+    f"{AGGREGATE_DIR}/seeds.csv",
     f"{AGGREGATE_DIR}/capture_sensitivity.csv",
     *FIGURE_FILES,
     SUMMARY,

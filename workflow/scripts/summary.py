@@ -7,7 +7,8 @@ import pandas as pd
 from engine.io import read_cost
 from analysis import capture_sensitivity
 from analysis.aggregate import engines_of_runs
-from analysis.fixed_points import Criterion, critical_beta_scans, grid_point_markdown, paper_comparison
+from analysis.fixed_points import (PARTING_FACTOR, Criterion, critical_beta_scans, grid_point_markdown,
+                                   paper_comparison, seed_markdown)
 
 p = snakemake.params  # noqa: F821 - set by Snakemake
 table = pd.read_csv(snakemake.input.fixed_points)  # noqa: F821
@@ -72,6 +73,17 @@ lines += [
     "",
 ]
 lines += grid_point_markdown(table)
+lines += [
+    "",
+    "## Every seed",
+    "",
+    "What each run did (aggregate/seeds.csv): captured as above, and over the late window its largest d_s / bx, "
+    "<cos theta> and speed / U0; over the whole run its contacts (d_s below the capture distance), the partings "
+    f"among them (d_s then above {PARTING_FACTOR:g} x the capture distance), where the first began and how long "
+    "the longest lasted, in sigma/U0 (to its parting or the end of the run).",
+    "",
+]
+lines += seed_markdown(pd.read_csv(snakemake.input.seeds))  # noqa: F821
 
 with open(snakemake.output[0], "w") as f:  # noqa: F821
     f.write("\n".join(lines) + "\n")
