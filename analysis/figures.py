@@ -400,10 +400,15 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
     return figure
 
 
+SEED_LINE = {"linewidth": 0.5, "alpha": 0.35}  # one seed's series, faint behind the mean
+COMPARISON_NOTE = "lines: mean over seeds; faint: each seed"
+
+
 def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labels: tuple[str, str]):
     """The base point (solid) against its variant `parameter` = `variant` (dashed), for every
-    beta: <d_s> (top) and <cos theta> (bottom), means over seeds (two bands per beta would
-    hide each other)."""
+    beta: <d_s> (top) and <cos theta> (bottom), means over seeds with each seed's series faint
+    behind them (two bands per beta would hide each other, and a mean over pairs that lock and
+    pairs that part is neither: the seeds show which)."""
     use_style()
     figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 5.0))
     _panel_labels(top, bottom)
@@ -428,14 +433,15 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
             if seeds == 0:
                 continue
             text = _beta_label(beta) + f", {label}, {seeds} seeds"
-            _band(top, tau, point["surface_distance_mean"], point["surface_distance_std"], color, linestyle, text, shade=False)
-            _band(bottom, tau, point["cos_theta_mean"], point["cos_theta_std"], color, linestyle, text, shade=False)
+            for ax, name in ((top, "surface_distance"), (bottom, "cos_theta")):
+                ax.plot(tau, point[name].transpose("tau", "seed").values, color=color, linestyle=linestyle, **SEED_LINE)
+                _band(ax, tau, point[f"{name}_mean"], point[f"{name}_std"], color, linestyle, text, shade=False)
     top.set_ylabel(DS_LABEL)
     top.set_ylim(bottom=0)
     bottom.set_ylabel(COS_LABEL)
     bottom.set_xlabel(TAU_LABEL)
     bottom.set_xlim(tau[0], tau[-1])
-    top.legend(loc="upper left", fontsize=6.5, title="lines: mean over seeds", title_fontsize=6)
+    top.legend(loc="upper left", fontsize=6.5, title=COMPARISON_NOTE, title_fontsize=6)
     top.set_title(_base_title(base, exclude=("beta", parameter)))
     return figure
 

@@ -412,8 +412,17 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
     lonely = figures.comparison(walls_only, base, "walls", "none", ("walls", "periodic y")).axes[0]
     assert not lonely.lines and any("nothing to compare" in t.get_text() for t in lonely.texts)  # a note only
     legend = made["walls"].axes[0].get_legend()  # the comparisons say what their lines average
-    assert legend.get_title().get_text() == "lines: mean over seeds"
+    assert legend.get_title().get_text() == "lines: mean over seeds; faint: each seed"
     assert legend.get_texts() and all(re.search(r", \d+ seeds$", t.get_text()) for t in legend.get_texts())
+    # behind each mean its seeds, faint and unlabelled: as many lines as seeds with data, plus the mean
+    walls_top = made["walls"].axes[0]
+    faint = [line for line in walls_top.lines if line.get_alpha() == figures.SEED_LINE["alpha"]]
+    means = [line for line in walls_top.lines if line.get_alpha() is None]
+    around = figures.around_base(timeseries, base, ("beta", "walls"))
+    seeds_drawn = int(around["surface_distance"].notnull().any("tau").sum())
+    assert seeds_drawn == 4 * 5  # three beta with walls, the base's beta without
+    assert len(faint) == seeds_drawn and len(means) == len(legend.get_texts())
+    assert all(line.get_label().startswith("_") for line in faint)
     phase = made["phase_aspect"].axes[0]
     found, missing = phase.collections[0], phase.collections[1]
     assert len(found.get_offsets()) == 2 and len(missing.get_offsets()) == 4  # fixed points: beta 4 at bz/bx 2, 3
