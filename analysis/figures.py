@@ -408,9 +408,10 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
     """The base point (solid) against its variant `parameter` = `variant` (dashed), for every
     beta: <d_s> (top) and <cos theta> (bottom), means over seeds with each seed's series faint
     behind them (two bands per beta would hide each other, and a mean over pairs that lock and
-    pairs that part is neither: the seeds show which)."""
+    pairs that part is neither: the seeds show which). The legend sits below the axes: the
+    seeds' lines leave no corner free."""
     use_style()
-    figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 5.0))
+    figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 6.2))
     _panel_labels(top, bottom)
     data = around_base(timeseries, base, ("beta", parameter))
     if data is None:
@@ -441,7 +442,8 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
     bottom.set_ylabel(COS_LABEL)
     bottom.set_xlabel(TAU_LABEL)
     bottom.set_xlim(tau[0], tau[-1])
-    top.legend(loc="upper left", fontsize=6.5, title=COMPARISON_NOTE, title_fontsize=6)
+    bottom.legend(*top.get_legend_handles_labels(), loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=2,
+                  fontsize=6.5, title=COMPARISON_NOTE, title_fontsize=6)
     top.set_title(_base_title(base, exclude=("beta", parameter)))
     return figure
 

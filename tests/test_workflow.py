@@ -411,7 +411,7 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
     walls_only = timeseries.sel(walls=["slit"])
     lonely = figures.comparison(walls_only, base, "walls", "none", ("walls", "periodic y")).axes[0]
     assert not lonely.lines and any("nothing to compare" in t.get_text() for t in lonely.texts)  # a note only
-    legend = made["walls"].axes[0].get_legend()  # the comparisons say what their lines average
+    legend = made["walls"].axes[1].get_legend()  # the comparisons say what their lines average, below the axes
     assert legend.get_title().get_text() == "lines: mean over seeds; faint: each seed"
     assert legend.get_texts() and all(re.search(r", \d+ seeds$", t.get_text()) for t in legend.get_texts())
     # behind each mean its seeds, faint and unlabelled: as many lines as seeds with data, plus the mean
@@ -423,6 +423,8 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
     assert seeds_drawn == 4 * 5  # three beta with walls, the base's beta without
     assert len(faint) == seeds_drawn and len(means) == len(legend.get_texts())
     assert all(line.get_label().startswith("_") for line in faint)
+    made["walls"].canvas.draw()
+    assert legend.get_window_extent().y1 < made["walls"].axes[1].get_window_extent().y0
     phase = made["phase_aspect"].axes[0]
     found, missing = phase.collections[0], phase.collections[1]
     assert len(found.get_offsets()) == 2 and len(missing.get_offsets()) == 4  # fixed points: beta 4 at bz/bx 2, 3
