@@ -153,7 +153,9 @@ def study_points(base: dict, study: dict) -> list[dict]:
 
 
 def expand_points(config: dict) -> dict[str, dict]:
-    """All grid points of a config, keyed by their path; each knows the studies it belongs to."""
+    """All grid points of a config, keyed by their path; each knows the studies it belongs to
+    and its number of seeds: the config's `seeds`, or a study's own where it asks for them (a
+    point in several studies gets the most of theirs)."""
     grid: dict[str, dict] = {}
     for study_name, study in config["studies"].items():
         for params in study_points(config["base"], study):
@@ -162,9 +164,10 @@ def expand_points(config: dict) -> dict[str, dict]:
             except SweepError as error:
                 raise SweepError(f"study {study_name!r}: {error}") from None
             path = point_path(point)
-            entry = grid.setdefault(path, {**point, "studies": []})
+            entry = grid.setdefault(path, {**point, "studies": [], "seeds": 0})
             if study_name not in entry["studies"]:
                 entry["studies"].append(study_name)
+            entry["seeds"] = max(entry["seeds"], study.get("seeds", config["seeds"]))
     return grid
 
 
@@ -308,7 +311,7 @@ def expand_sweep(config: dict, template: dict) -> pd.DataFrame:
             point_warnings = check_scene(build_scene(point, 0, template, samples))
         except ValueError as error:  # SweepError, the engine's SceneError, a bad U0
             raise SweepError(f"grid point {path} (studies {entry['studies']}): {error}") from None
-        for seed_index in range(config["seeds"]):
+        for seed_index in range(entry["seeds"]):
             seed = engine_seed(point, seed_index)
             scene = build_scene(point, seed, template, samples) | {"labels": run_labels(point, seed_index)}
             Lx, Ly, Lz = scene["box"]
@@ -374,14 +377,20 @@ def wall_minutes(core_hours_, cores: int, threads: int) -> float:
     return 60.0 * max(slots)
 
 
+def seeds_text(table: pd.DataFrame) -> str:
+    """The seeds per grid point of a sweep table: "5 seeds", or "5 to 10 seeds" where a study
+    asks for more than the others."""
+    per_point = table.groupby("point").size()
+    low, high = int(per_point.min()), int(per_point.max())
+    return f"{low} seeds" if low == high else f"{low} to {high} seeds"
+
+
 def describe(table: pd.DataFrame, existing=frozenset(), cores: int | None = None, threads: int = 1) -> str:
     """The line printed before any job starts: runs, points, seeds, cost; with ``existing``
     (the runs whose run.nc this engine has made already) also what is left to make; with
     ``cores`` the estimated wall time of what is left on that many cores."""
-    points = table["point"].nunique()
-    seeds = table["seed_index"].nunique()
     text = (
-        f"Sweep: {len(table)} runs ({points} grid points x {seeds} seeds), "
+        f"Sweep: {len(table)} runs ({table['point'].nunique()} grid points x {seeds_text(table)}), "
         f"estimated {table['core_hours'].sum():.3g} core-hours in all"
     )
     todo = table.loc[~table.index.isin(list(existing))]

@@ -107,6 +107,23 @@ def test_a_point_shared_by_two_studies_is_one_run(default_config):
     assert shared["studies"] == ["squirmer_type", "puller_strength_and_aspect_ratio", "more"]
 
 
+def test_a_study_may_ask_for_more_seeds_and_keeps_the_runs_made_with_fewer(default_config, template):
+    config = copy.deepcopy(default_config)
+    before = sweep.expand_sweep(config, template)
+    validate(config | {"studies": {"more": {"points": [{"beta": 4}], "seeds": 8}}}, SCHEMA)
+    config["studies"]["more"] = {"points": [{"beta": 4}], "seeds": 8}  # beta = 4 is in two studies already
+    after = sweep.expand_sweep(config, template)
+    base = sweep.point_path(base_point(beta=4))
+    assert len(after) == len(before) + 3 and (after["point"] == base).sum() == 8  # the most of its studies'
+    assert after.loc[before.index, "seed"].equals(before["seed"])  # seeds 0-4: the same runs, kept
+    assert "(14 grid points x 5 to 8 seeds)" in sweep.describe(after) and sweep.seeds_text(before) == "5 seeds"
+    fewer = copy.deepcopy(default_config)
+    fewer["studies"]["squirmer_type"]["seeds"] = 2  # its points are all in the phase diagram's study too
+    fewer["studies"]["lonely"] = {"points": [{"beta": 5}], "seeds": 2}  # in no other study
+    counts = sweep.expand_sweep(fewer, template).groupby("beta").size()
+    assert counts[5.0] == 2 and counts[4.0] == counts[-4.0] == 10  # 5 seeds at each of the two aspect ratios
+
+
 # --- the initial state and the run length ---------------------------------------------------------
 
 

@@ -19,7 +19,7 @@ rule summary:
         reduced=config["reduced"],
         runs=len(RUNS),
         points=SWEEP["point"].nunique(),
-        seeds=config["seeds"],
+        seeds=sweep.seeds_text(SWEEP),
         core_hours=float(SWEEP["core_hours"].sum()),
         cost_ns=config["engine"]["cost_ns_per_particle_step"],
         criterion=config["fixed_points"],

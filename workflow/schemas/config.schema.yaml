@@ -127,6 +127,13 @@ properties:
           minItems: 1
           items:
             $ref: "#/$defs/grid_point"
+        seeds:
+          description: >
+            Realisations per grid point of this study, where it needs other than the config's
+            `seeds` (more, where a verdict was undecided); a point in several studies gets the
+            most of theirs. Seeds 0 to seeds-1, so the runs made with fewer are kept.
+          type: integer
+          minimum: 1
   fixed_points:
     description: The criterion of a stable cooperative state (docs/pipeline.md).
     type: object

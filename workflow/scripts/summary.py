@@ -19,7 +19,7 @@ lines = [f"# Two squirmers in a slit: {p.name}", ""]
 if p.reduced:
     lines += [f"**This is a reduced sweep, not the paper's study.** {p.reduced.strip()}", ""]
 lines += [
-    f"{p.runs} runs: {p.points} grid points x {p.seeds} seeds; estimated {p.core_hours:.3g} core-hours "
+    f"{p.runs} runs: {p.points} grid points x {p.seeds}; estimated {p.core_hours:.3g} core-hours "
     f"at {p.cost_ns} ns per particle-step. Engine that made the runs: {made_with}.",
     "",
     "Reference: Theers, Westphal, Gompper, Winkler, Soft Matter 12, 7372 (2016), Sec. VI. Each entry is taken "
