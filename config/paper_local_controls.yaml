@@ -2,10 +2,11 @@
 # other in the slit (beta = 4, bz/bx = 2: 5 of 5 pairs captured in
 # config/paper_local_beta_scan.yaml) lose their fixed point, as the paper finds (Sec. VI), when
 # the walls are removed (periodic y, the wall potential kept), when the bodies are spheres
-# (bz = bx = 3) or when the slit is widened to Ly = 2 bz = 12? The paper's bodies, slit and run length
-# tU0/sigma = 6 in a box of Lx = Lz = 8 bz (the smallest the box-size study trusts for
-# <cos theta> within 0.02), 5 seeds each, the base point included so that the figures compare
-# each control with it (config/paper_local.yaml: all the paper's studies).
+# (bz = bx = 3) or when the slit is widened to Ly = 2 bz = 12? The paper's bodies, slit and run
+# length tU0/sigma = 6 in a box of Lx = Lz = 8 bz (the smallest the box-size study trusts for
+# <cos theta> within 0.02), 5 seeds each (10 for periodic y, where 5 left the verdict
+# undecided), the base point included so that the figures compare each control with it
+# (config/paper_local.yaml: all the paper's studies).
 #   python -m snakemake -n --cores 2 --configfile config/paper_local_controls.yaml   # its cost
 #   python -m snakemake --cores 2 --configfile config/paper_local_controls.yaml
 name: paper controls (local, 8 bz box)
@@ -37,9 +38,12 @@ base:
   duration: 6
 studies:
   periodic_y:
-    description: Walls against periodic y (the wall potential kept), pullers
-    product:
-      walls: [slit, none]
+    description: >
+      Periodic y (the wall potential kept) against the walls of the base point, pullers; 10 seeds,
+      where 5 left the verdict undecided (2 of 5 pairs locked in a slow state)
+    points:
+      - {walls: none}
+    seeds: 10
   spheres:
     description: Spheres (bz = bx = 3) against spheroids (bz/bx = 2), pullers
     product:
