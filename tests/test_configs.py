@@ -30,8 +30,10 @@ def test_sweep_config_validates_and_every_grid_point_is_an_engine_scene(name):
     validate(config, str(SCHEMA))  # also fills the schema's defaults, as the workflow does
     template = yaml.safe_load((REPO / config["scene_template"]).read_text())
     table = sweep.expand_sweep(config, template)  # raises SweepError naming a bad point
-    points = table["point"].unique()
-    assert len(table) == len(points) * config["seeds"]
+    # each point's seeds: the config's, or the most its studies ask for
+    seeds = {path: max(s.get("seeds", config["seeds"]) for name, s in config["studies"].items() if name in entry["studies"])
+             for path, entry in sweep.expand_points(config).items()}
+    assert table.groupby("point").size().to_dict() == seeds
     assert (table["steps"] > 0).all() and (table["core_hours"] > 0).all()
 
 
