@@ -24,6 +24,11 @@ over the captured seeds of their late-window mean, with a Student-t interval ove
 resamples at a handful of seeds); its swimming speed the same for e.U/U0 averaged over both
 bodies. Both are reported whatever the verdict (NaN without two captured seeds for the
 intervals), so a table shows how close a point came.
+
+What each seed did (`seed_table`, one row per run) reads a verdict back to its runs: captured or
+not, the late window's largest d_s, <cos theta> and speed, and over the whole run its contacts,
+partings and longest contact (a locked pair has one contact and no parting; a pair that
+collides, parts and meets again has several).
 """
 
 from __future__ import annotations
@@ -316,6 +321,7 @@ def _grid_points(timeseries: xr.Dataset):
 
 
 def _typed(table: pd.DataFrame) -> pd.DataFrame:
+    """The boolean grid parameters as booleans, and bz beside the aspect ratio and bx."""
     for name in BOOLEAN_PARAMETERS:
         table[name] = table[name].astype(bool)
     table["bz"] = table["aspect"] * table["bx"]
