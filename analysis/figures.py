@@ -282,7 +282,8 @@ def _evenly_spaced(ax, which, values):
             "function", functions=(lambda x: _extended_interp(x, values, index), lambda i: _extended_interp(i, index, values)))
     axis = getattr(ax, f"{which}axis")
     axis.set_major_locator(mticker.FixedLocator(values))
-    axis.set_major_formatter(mticker.FuncFormatter(lambda value, _: f"{value:g}".replace("-", "\N{MINUS SIGN}")))
+    # three decimals at most: a slit of 7 around bz = 6 reads 1.167, not 1.16667
+    axis.set_major_formatter(mticker.FuncFormatter(lambda value, _: f"{round(value, 3):g}".replace("-", "\N{MINUS SIGN}")))
     axis.set_minor_locator(mticker.NullLocator())
     return uneven
 

@@ -341,7 +341,8 @@ def test_the_whole_pipeline_and_its_report(repo_copy):
     # what each seed did: 15 runs, and their captures add up to the fixed-point table's
     seeds = pd.read_csv(results / "aggregate/seeds.csv")
     assert len(seeds) == 15 and (seeds.groupby("beta")["captured"].sum() == table["captured"]).all()
-    assert "## Every seed" in summary and summary.count("\n| 4 | ") == 5  # five seeds of beta = 4
+    every_seed = summary.split("## Every seed")[1]
+    assert len(re.findall(r"^\| 4 \| \d \| yes \| ", every_seed, flags=re.M)) == 5  # beta = 4's five seeds, captured
     _, output = run("--report", results / "report.html", "--configfile", config)
     report = (results / "report.html").read_text()
     assert "fig7_squirmer_types.png" in report and "Fig. 7 of the paper" in report
@@ -425,6 +426,13 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
     assert all(line.get_label().startswith("_") for line in faint)
     made["walls"].canvas.draw()
     assert legend.get_window_extent().y1 < made["walls"].axes[1].get_window_extent().y0
+    import matplotlib.pyplot as plt
+    ticks_figure, ticks = plt.subplots()
+    ticks.set_ylim(1, 2.5)
+    figures._evenly_spaced(ticks, "y", np.array([7 / 6, 2.0]))  # Ly = 7 at bz = 6, and Ly = 12
+    ticks_figure.canvas.draw()
+    assert [t.get_text() for t in ticks.get_yticklabels()] == ["1.167", "2"]  # three decimals at most
+    plt.close(ticks_figure)
     phase = made["phase_aspect"].axes[0]
     found, missing = phase.collections[0], phase.collections[1]
     assert len(found.get_offsets()) == 2 and len(missing.get_offsets()) == 4  # fixed points: beta 4 at bz/bx 2, 3
