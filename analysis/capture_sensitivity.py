@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from analysis.fixed_points import (PAPER_CRITICAL_BETA, Criterion, critical_betas, fixed_point_table, late_max,
+from analysis.fixed_points import (PAPER_CRITICAL_BETA, Criterion, critical_betas, fixed_point_table, late_max, window_means,
                                    late_window, matching_rows)
 from analysis.sweep import canonical_point
 
@@ -52,9 +52,7 @@ def seed_distances(timeseries: xr.Dataset, base: dict, late_fraction: float) -> 
             if not has_data.any():
                 continue
             late, _, _ = late_window(tau, d[has_data], late_fraction)
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)
-                means = np.nanmean(np.where(late, d[has_data], np.nan), axis=1)
+            means = window_means(d[has_data], late)
             for seed, d_max, d_mean in zip(selected["seed"].values[has_data], late_max(d[has_data], late), means):
                 rows.append({"aspect": float(aspect), "beta": float(beta), "seed": int(seed),
                              "late_max_over_bx": float(d_max), "late_mean_over_bx": float(d_mean)})

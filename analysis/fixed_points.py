@@ -161,6 +161,12 @@ def late_max(series, late):
         return np.nanmax(np.where(late, series, np.nan), axis=1)
 
 
+def captured_seeds(surface_distance, late, bx: float, criterion: Criterion):
+    """Per seed, whether it is captured: its d_s (seed, tau) stays below the capture distance
+    throughout the late window `late` (a seed without late data is not)."""
+    return late_max(surface_distance, late) < criterion.capture_distance_over_bx * bx
+
+
 def seeds_with_data(cos_theta, surface_distance, speed):
     """(mask over seeds, the three arrays of those seeds): the seeds of a grid point that have
     data, from arrays of shape (seed, tau) with NaN where a seed has none (a missing run)."""
@@ -169,11 +175,12 @@ def seeds_with_data(cos_theta, surface_distance, speed):
     return has_data, cos_theta[has_data], surface_distance[has_data], speed[has_data]
 
 
-def late_means(series, late):
-    """Per seed, the mean of `series` (seed, tau) over the late window `late` (NaN without data)."""
+def window_means(series, window):
+    """Per seed, the mean of `series` (seed, tau) over the mask `window` of tau (the late
+    window, or a half of it); NaN for a seed without data there."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN rows stay NaN, on purpose
-        return np.nanmean(np.where(late, series, np.nan), axis=1)
+        return np.nanmean(np.where(window, series, np.nan), axis=1)
 
 
 def classify(tau, cos_theta, surface_distance, speed, bx: float, criterion: Criterion) -> FixedPoint:
@@ -191,14 +198,10 @@ def classify(tau, cos_theta, surface_distance, speed, bx: float, criterion: Crit
     middle = late_start + (end - late_start) / 2.0
     first, second = late & (tau < middle), late & (tau >= middle)
 
-    captured = late_max(surface_distance, late) < criterion.capture_distance_over_bx * bx
-    cos_late, d_late, speed_late = (late_means(a, late) for a in (cos_theta, surface_distance, speed))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN rows stay NaN, on purpose
-        halves = {
-            name: (np.nanmean(np.where(first, a, np.nan), axis=1)[captured], np.nanmean(np.where(second, a, np.nan), axis=1)[captured])
-            for name, a in (("cos", cos_theta), ("d", surface_distance))
-        }
+    captured = captured_seeds(surface_distance, late, bx, criterion)
+    cos_late, d_late, speed_late = (window_means(a, late) for a in (cos_theta, surface_distance, speed))
+    halves = {name: (window_means(a, first)[captured], window_means(a, second)[captured])
+              for name, a in (("cos", cos_theta), ("d", surface_distance))}
 
     n_captured = int(captured.sum())
     capture, capture_low, capture_high = capture_verdict(n_captured, seeds, criterion.min_captured_fraction,
@@ -285,13 +288,14 @@ def seed_histories(tau, cos_theta, surface_distance, speed, bx: float, criterion
         return {}
     late, _, _ = late_window(tau, cos_theta, criterion.late_fraction)
     capture = criterion.capture_distance_over_bx * bx
+    captured = captured_seeds(surface_distance, late, bx, criterion)
     largest = late_max(surface_distance, late)
-    cos_late, speed_late = late_means(cos_theta, late), late_means(speed, late)
+    cos_late, speed_late = window_means(cos_theta, late), window_means(speed, late)
     out = {}
     for row, seed in enumerate(np.flatnonzero(has_data)):
         episodes = contact_episodes(tau, surface_distance[row], capture, PARTING_FACTOR * capture)
         out[int(seed)] = SeedHistory(
-            captured=bool(largest[row] < capture),
+            captured=bool(captured[row]),
             late_max_surface_distance_over_bx=float(largest[row] / bx),
             cos_theta=float(cos_late[row]),
             speed=float(speed_late[row]),
