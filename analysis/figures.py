@@ -2,7 +2,7 @@
 
 - ``figure_7``: <d_s> and <cos theta> against tU0/sigma for pushers, neutral squirmers and
   pullers at the base point, the seed spread (+- one standard deviation) shaded.
-- ``figure_9``: <cos theta> of pullers for several initial angles theta0.
+- ``figure_9``: <d_s> and <cos theta> of pullers for several initial angles theta0.
 - ``phase_diagram``: the fixed-point <cos theta> over (beta, bz/bx) or (beta, Ly/bz), a cross
   where no fixed point exists.
 - ``comparison``: walls against periodic y, or spheres against spheroids: the time series of
@@ -129,6 +129,31 @@ def _beta_label(beta):
     return rf"$\beta = {beta:g}$ ({kind})"
 
 
+SEED_LINE = {"linewidth": 0.5, "alpha": 0.35}  # one seed's series, faint behind the mean
+COMPARISON_NOTE = "lines: mean over seeds; faint: each seed"
+
+
+def _seeds_and_mean(axes, tau, point, color, linestyle, label):
+    """On (top, bottom): each seed's d_s and cos theta, faint and unlabelled, and their means."""
+    for ax, name in zip(axes, ("surface_distance", "cos_theta")):
+        ax.plot(tau, point[name].transpose("tau", "seed").values, color=color, linestyle=linestyle, **SEED_LINE)
+        _band(ax, tau, point[f"{name}_mean"], point[f"{name}_std"], color, linestyle, label, shade=False)
+
+
+def _pair_axes(top, bottom, tau):
+    """Labels and limits of a (d_s, cos theta) pair of panels, and the legend below them, off
+    the seeds' lines."""
+    top.set_ylabel(DS_LABEL)
+    top.set_ylim(bottom=0)
+    bottom.set_ylabel(COS_LABEL)
+    bottom.set_xlabel(TAU_LABEL)
+    bottom.set_xlim(tau[0], tau[-1])
+    handles, labels = top.get_legend_handles_labels()
+    if handles:
+        bottom.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=2, fontsize=6.5,
+                      title=COMPARISON_NOTE, title_fontsize=6)
+
+
 # --------------------------------------------------------------------------------------------
 # Figures
 
@@ -171,32 +196,32 @@ def figure_7(timeseries: xr.Dataset, base: dict):
 
 
 def figure_9(timeseries: xr.Dataset, base: dict):
-    """<cos theta> at the base point for every initial angle theta0."""
+    """<d_s> (top) and <cos theta> (bottom) at the base point for every initial angle theta0,
+    one colour per theta0: means over seeds with each seed's series faint behind them (whether
+    each pair reaches the fixed point is the figure's question, and a mean over pairs that do
+    and pairs that do not is neither). The legend sits below the axes."""
     use_style()
-    figure, ax = plt.subplots()
+    figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(4.8, 6.2))
+    _panel_labels(top, bottom)
     data = around_base(timeseries, base, ("theta0_over_pi",))
     if data is None:
-        _note(ax, "the base point is not in this sweep")
+        _note(top, "the base point is not in this sweep")
         return figure
     tau = data["tau"].values
     angles = data["theta0_over_pi"].values
     cmap = plt.get_cmap("viridis")
     for i, angle in enumerate(angles):
         point = data.sel(theta0_over_pi=angle)
-        color = cmap(i / max(len(angles) - 1, 1))
+        seeds = int(point["cos_theta_count"].max())
+        if seeds == 0:
+            continue
         sixteenths = angle * 16
-        label = rf"$\theta_0 = {sixteenths:g}\pi/16$" if abs(sixteenths - round(sixteenths)) < 1e-9 else rf"$\theta_0 = {angle:g}\pi$"
-        _band(ax, tau, point["cos_theta_mean"], point["cos_theta_std"], color, "-", label, shade=len(angles) <= 3,
-              limits=COS_LIMITS)
+        name = rf"$\theta_0 = {sixteenths:g}\pi/16$" if abs(sixteenths - round(sixteenths)) < 1e-9 else rf"$\theta_0 = {angle:g}\pi$"
+        _seeds_and_mean((top, bottom), tau, point, cmap(i / max(len(angles) - 1, 1)), "-", f"{name}, {seeds} seeds")
     if len(angles) == 1:
-        _note(ax, "one theta0 in this sweep")
-    ax.set_xlabel(TAU_LABEL)
-    ax.set_ylabel(COS_LABEL)
-    ax.set_xlim(tau[0], tau[-1])
-    ax.set_ylim(0, 1.02)
-    ax.legend(loc="lower right", ncol=2, title=BAND_NOTE if len(angles) <= 3 else "lines: mean over seeds",
-              title_fontsize=6)
-    ax.set_title(_base_title(base, exclude=("theta0_over_pi",)))
+        _note(top, "one theta0 in this sweep")
+    _pair_axes(top, bottom, tau)
+    top.set_title(_base_title(base, exclude=("theta0_over_pi",)))
     return figure
 
 
@@ -401,10 +426,6 @@ def capture_sensitivity(distances: pd.DataFrame, sensitivity: pd.DataFrame, crit
     return figure
 
 
-SEED_LINE = {"linewidth": 0.5, "alpha": 0.35}  # one seed's series, faint behind the mean
-COMPARISON_NOTE = "lines: mean over seeds; faint: each seed"
-
-
 def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labels: tuple[str, str]):
     """The base point (solid) against its variant `parameter` = `variant` (dashed), for every
     beta: <d_s> (top) and <cos theta> (bottom), means over seeds with each seed's series faint
@@ -434,17 +455,8 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
             seeds = int(point["cos_theta_count"].max())
             if seeds == 0:
                 continue
-            text = _beta_label(beta) + f", {label}, {seeds} seeds"
-            for ax, name in ((top, "surface_distance"), (bottom, "cos_theta")):
-                ax.plot(tau, point[name].transpose("tau", "seed").values, color=color, linestyle=linestyle, **SEED_LINE)
-                _band(ax, tau, point[f"{name}_mean"], point[f"{name}_std"], color, linestyle, text, shade=False)
-    top.set_ylabel(DS_LABEL)
-    top.set_ylim(bottom=0)
-    bottom.set_ylabel(COS_LABEL)
-    bottom.set_xlabel(TAU_LABEL)
-    bottom.set_xlim(tau[0], tau[-1])
-    bottom.legend(*top.get_legend_handles_labels(), loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=2,
-                  fontsize=6.5, title=COMPARISON_NOTE, title_fontsize=6)
+            _seeds_and_mean((top, bottom), tau, point, color, linestyle, _beta_label(beta) + f", {label}, {seeds} seeds")
+    _pair_axes(top, bottom, tau)
     top.set_title(_base_title(base, exclude=("beta", parameter)))
     return figure
 

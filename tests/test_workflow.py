@@ -408,7 +408,15 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
     }
     fig7 = made["fig7"]
     assert len(fig7.axes[0].lines) == 3 and len(fig7.axes[1].collections) == 3  # three beta, shaded
-    assert len(made["fig9"].axes[0].lines) == 3  # theta0 = 1/8, 1/4, 3/8
+    fig9_top, fig9_bottom = made["fig9"].axes  # (a) d_s, (b) cos theta; theta0 = 1/8, 1/4, 3/8
+    for ax in (fig9_top, fig9_bottom):  # each theta0's mean, and its 5 seeds faint behind it
+        assert sum(line.get_alpha() is None for line in ax.lines) == 3
+        assert sum(line.get_alpha() == figures.SEED_LINE["alpha"] for line in ax.lines) == 3 * 5
+    fig9_legend = fig9_bottom.get_legend()
+    assert [t.get_text() for t in fig9_legend.get_texts()] == [
+        rf"$\theta_0 = {n}\pi/16$, 5 seeds" for n in (2, 4, 6)]
+    made["fig9"].canvas.draw()
+    assert fig9_legend.get_window_extent().y1 < fig9_bottom.get_window_extent().y0  # below the data
     walls_only = timeseries.sel(walls=["slit"])
     lonely = figures.comparison(walls_only, base, "walls", "none", ("walls", "periodic y")).axes[0]
     assert not lonely.lines and any("nothing to compare" in t.get_text() for t in lonely.texts)  # a note only
