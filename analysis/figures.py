@@ -39,7 +39,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from analysis.fixed_points import PAPER_CRITICAL_BETA, PAPER_NO_FIXED_POINT_LY_OVER_BZ, Criterion, critical_betas, matching_rows  # noqa: E402
+from analysis.fixed_points import PAPER_CRITICAL_BETA, PAPER_NO_FIXED_POINT_LY_OVER_BZ, Criterion, angle_text, critical_betas, matching_rows  # noqa: E402
 from analysis.sweep import GRID_PARAMETERS, canonical_point  # noqa: E402
 
 STYLE = Path(__file__).with_name("style.mplstyle")
@@ -215,8 +215,7 @@ def figure_9(timeseries: xr.Dataset, base: dict):
         seeds = int(point["cos_theta_count"].max())
         if seeds == 0:
             continue
-        sixteenths = angle * 16
-        name = rf"$\theta_0 = {sixteenths:g}\pi/16$" if abs(sixteenths - round(sixteenths)) < 1e-9 else rf"$\theta_0 = {angle:g}\pi$"
+        name = rf"$\theta_0 = {angle_text(angle)}$".replace("pi", r"\pi")
         _seeds_and_mean((top, bottom), tau, point, cmap(i / max(len(angles) - 1, 1)), "-", f"{name}, {seeds} seeds")
     if len(angles) == 1:
         _note(top, "one theta0 in this sweep")

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import asdict, dataclass
+from fractions import Fraction
 
 import numpy as np
 import pandas as pd
@@ -437,6 +438,7 @@ def seed_markdown(seeds: pd.DataFrame) -> list[str]:
 # The paper's numbers (Theers et al. 2016, Sec. VI and Figs. 7-11) beside ours
 
 PAPER_COS_THETA = {2.0: 0.77, 3.0: 0.84, 4.0: 0.88}  # fixed point at beta = 4, by bz/bx
+PAPER_REPELLING_THETA0_OVER_PI = 0.125  # Sec. VI: pullers from theta0 = pi/8, nearly parallel, repel
 PAPER_CRITICAL_BETA = {2.0: 3.7, 3.0: 3.6, 4.0: 3.4}  # by bz/bx
 PAPER_SPEED = 0.8  # cooperative swimming speed / U0, pullers at the base point
 PAPER_NO_FIXED_POINT_LY_OVER_BZ = 2.0  # "For Ly/bz = 2 and higher, the fixed point disappears"
@@ -460,6 +462,16 @@ def matching_rows(table: pd.DataFrame, point: dict) -> pd.DataFrame:
 
 
 VERDICT_TEXT = {YES: "fixed point", NO: "none", UNDECIDED: "undecided"}
+
+
+def angle_text(theta0_over_pi: float) -> str:
+    """An angle in units of pi as a fraction of pi, "3pi/8"; a decimal where none with a
+    denominator up to 64 is within 1e-9."""
+    fraction = Fraction(float(theta0_over_pi)).limit_denominator(64)
+    if abs(float(fraction) - theta0_over_pi) > 1e-9:
+        return f"{theta0_over_pi:g}pi"
+    top = "" if fraction.numerator == 1 else f"{fraction.numerator}"
+    return f"{top}pi" if fraction.denominator == 1 else f"{top}pi/{fraction.denominator}"
 
 
 def _exists_text(rows: pd.DataFrame) -> str:
@@ -550,17 +562,18 @@ def paper_comparison(table: pd.DataFrame, base: dict, criterion: Criterion = Cri
         out.append(Comparison(quantity, "none", text, agrees))
 
     angles = matching_rows(table, {k: v for k, v in base.items() if k != "theta0_over_pi"})
+    angles = angles.sort_values("theta0_over_pi")
     quantity = "initial angles theta0 in (0, pi/2), beta = 4"
+    paper = "fixed point for all but theta0 = pi/8"
     if angles["theta0_over_pi"].nunique() < 2:
-        out.append(Comparison(quantity, "fixed point for all but theta0 = pi/8", "one theta0 only", ""))
+        out.append(Comparison(quantity, paper, "one theta0 only", ""))
     else:
-        named = {v: [f"{a * 16:g}pi/16" for a, w in zip(angles["theta0_over_pi"], angles["verdict"]) if w == v]
-                 for v in (NO, UNDECIDED)}
-        text = "; ".join(f"{'no fixed point' if v == NO else 'undecided'} for {', '.join(a)}"
-                         for v, a in named.items() if a) or "fixed point for all"
-        if named[UNDECIDED]:
+        text = "; ".join(f"{angle_text(r.theta0_over_pi)}: {VERDICT_TEXT[r.verdict]} ({r.captured}/{r.seeds})"
+                         for r in angles.itertuples())
+        if UNDECIDED in set(angles["verdict"]):
             agrees = ""
-        else:
-            agrees = "yes" if named[NO] in ([], ["2pi/16"]) else "no"
-        out.append(Comparison(quantity, "fixed point for all but theta0 = pi/8", text, agrees))
+        else:  # the paper's verdict at each angle the sweep has: none at pi/8, a fixed point elsewhere
+            repels = np.isclose(angles["theta0_over_pi"], PAPER_REPELLING_THETA0_OVER_PI)
+            agrees = "yes" if ((angles["verdict"] == NO) == repels).all() else "no"
+        out.append(Comparison(quantity, paper, text, agrees))
     return out

@@ -223,6 +223,32 @@ def test_paper_comparison_reads_the_table_at_the_base_point():
     assert "undecided" in comparison["neutral squirmers (beta = 0)"].reproduced
 
 
+@pytest.mark.parametrize(
+    "captured_at, agrees",
+    [({0.125: False, 0.25: True, 0.4375: True}, "yes"),  # the paper's: none at pi/8 only
+     ({0.125: True, 0.25: True, 0.4375: True}, "no"),  # pi/8 captured, where the paper's repel
+     ({0.125: False, 0.25: False, 0.4375: True}, "no"),  # none at pi/4 as well
+     ({0.125: False, 0.25: "undecided", 0.4375: True}, ""),  # an undecided angle decides nothing
+     ({0.25: True, 0.4375: True}, "yes")],  # without pi/8: a fixed point everywhere
+)
+def test_paper_comparison_of_the_initial_angles(captured_at, agrees):
+    """Fig. 9: a fixed point from every theta0 but pi/8, each angle beside the base point."""
+    rows = [({"theta0_over_pi": t}, has, 0.77) for t, has in captured_at.items()] + [({}, True, 0.77)]
+    comparison = {c.quantity: c for c in fp.paper_comparison(table_of(rows), BASE)}
+    row = comparison["initial angles theta0 in (0, pi/2), beta = 4"]
+    assert row.agrees == agrees
+    named = dict(part.split(": ") for part in row.reproduced.split("; "))
+    expected = {fp.angle_text(t): {True: "fixed point", False: "none"}.get(has, has) for t, has in captured_at.items()}
+    assert {a: v.split(" (")[0] for a, v in named.items()} == {**expected, "3pi/8": "fixed point"}
+    assert list(named) == [fp.angle_text(t) for t in sorted([*captured_at, BASE["theta0_over_pi"]])]
+
+
+def test_angle_text_reduces_the_fraction_of_pi():
+    assert [fp.angle_text(t) for t in (0.125, 0.25, 0.375, 0.4375, 0.5, 1.0, 0.3)] == [
+        "pi/8", "pi/4", "3pi/8", "7pi/16", "pi/2", "pi", "3pi/10"]
+    assert fp.angle_text(0.123456789) == "0.123457pi"
+
+
 def test_fixed_point_table_and_dataset_from_an_aggregate(tmp_path):
     import xarray as xr
 

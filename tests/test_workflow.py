@@ -414,7 +414,7 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
         assert sum(line.get_alpha() == figures.SEED_LINE["alpha"] for line in ax.lines) == 3 * 5
     fig9_legend = fig9_bottom.get_legend()
     assert [t.get_text() for t in fig9_legend.get_texts()] == [
-        rf"$\theta_0 = {n}\pi/16$, 5 seeds" for n in (2, 4, 6)]
+        rf"$\theta_0 = {a}\pi{b}$, 5 seeds" for a, b in (("", "/8"), ("", "/4"), ("3", "/8"))]
     made["fig9"].canvas.draw()
     assert fig9_legend.get_window_extent().y1 < fig9_bottom.get_window_extent().y0  # below the data
     walls_only = timeseries.sel(walls=["slit"])
