@@ -209,14 +209,14 @@ def figure_9(timeseries: xr.Dataset, base: dict):
         return figure
     tau = data["tau"].values
     angles = data["theta0_over_pi"].values
-    cmap = plt.get_cmap("viridis")
+    cmap = plt.get_cmap("viridis")  # up to 0.85 of it: its last yellows fade on white
     for i, angle in enumerate(angles):
         point = data.sel(theta0_over_pi=angle)
         seeds = int(point["cos_theta_count"].max())
         if seeds == 0:
             continue
         name = rf"$\theta_0 = {angle_text(angle)}$".replace("pi", r"\pi")
-        _seeds_and_mean((top, bottom), tau, point, cmap(i / max(len(angles) - 1, 1)), "-", f"{name}, {seeds} seeds")
+        _seeds_and_mean((top, bottom), tau, point, cmap(0.85 * i / max(len(angles) - 1, 1)), "-", f"{name}, {seeds} seeds")
     if len(angles) == 1:
         _note(top, "one theta0 in this sweep")
     _pair_axes(top, bottom, tau)
