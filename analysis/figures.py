@@ -133,11 +133,16 @@ SEED_LINE = {"linewidth": 0.5, "alpha": 0.35}  # one seed's series, faint behind
 COMPARISON_NOTE = "lines: mean over seeds; faint: each seed"
 
 
-def _seeds_and_mean(axes, tau, point, color, linestyle, label):
-    """On (top, bottom): each seed's d_s and cos theta, faint and unlabelled, and their means."""
-    for ax, name in zip(axes, ("surface_distance", "cos_theta")):
-        ax.plot(tau, point[name].transpose("tau", "seed").values, color=color, linestyle=linestyle, **SEED_LINE)
-        _band(ax, tau, point[f"{name}_mean"], point[f"{name}_std"], color, linestyle, label, shade=False)
+def _seeds_and_mean(axes, tau, point, color, linestyle, name):
+    """On (top, bottom): each seed's d_s and cos theta, faint and unlabelled, and their means,
+    labelled `name` and the count of seeds; nothing for a point without runs."""
+    seeds = int(point["cos_theta_count"].max())
+    if seeds == 0:
+        return
+    label = f"{name}, {seeds} seeds"
+    for ax, variable in zip(axes, ("surface_distance", "cos_theta")):
+        ax.plot(tau, point[variable].transpose("tau", "seed").values, color=color, linestyle=linestyle, **SEED_LINE)
+        _band(ax, tau, point[f"{variable}_mean"], point[f"{variable}_std"], color, linestyle, label, shade=False)
 
 
 def _pair_axes(top, bottom, tau):
@@ -211,12 +216,9 @@ def figure_9(timeseries: xr.Dataset, base: dict):
     angles = data["theta0_over_pi"].values
     cmap = plt.get_cmap("viridis")  # up to 0.85 of it: its last yellows fade on white
     for i, angle in enumerate(angles):
-        point = data.sel(theta0_over_pi=angle)
-        seeds = int(point["cos_theta_count"].max())
-        if seeds == 0:
-            continue
         name = rf"$\theta_0 = {angle_text(angle)}$".replace("pi", r"\pi")
-        _seeds_and_mean((top, bottom), tau, point, cmap(0.85 * i / max(len(angles) - 1, 1)), "-", f"{name}, {seeds} seeds")
+        _seeds_and_mean((top, bottom), tau, data.sel(theta0_over_pi=angle), cmap(0.85 * i / max(len(angles) - 1, 1)), "-",
+                        name)
     if len(angles) == 1:
         _note(top, "one theta0 in this sweep")
     _pair_axes(top, bottom, tau)
@@ -451,10 +453,7 @@ def comparison(timeseries: xr.Dataset, base: dict, parameter: str, variant, labe
             if value not in present:
                 continue
             point = data.sel(beta=beta, **{parameter: value})
-            seeds = int(point["cos_theta_count"].max())
-            if seeds == 0:
-                continue
-            _seeds_and_mean((top, bottom), tau, point, color, linestyle, _beta_label(beta) + f", {label}, {seeds} seeds")
+            _seeds_and_mean((top, bottom), tau, point, color, linestyle, _beta_label(beta) + f", {label}")
     _pair_axes(top, bottom, tau)
     top.set_title(_base_title(base, exclude=("beta", parameter)))
     return figure
