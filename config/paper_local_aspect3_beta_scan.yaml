@@ -38,7 +38,7 @@ base:
 studies:
   puller_strength:
     description: >
-      The beta scan at bz/bx = 3 around the paper's critical beta 3.6 (Fig. 11), from beta = 2
+      The beta scan at bz/bx = 3 around the paper's critical beta 3.6 (Sec. VI), from beta = 2
       (no fixed point at bz/bx = 2) to the fixed point at beta = 4
     product:
       beta: [2, 3, 3.5, 4]

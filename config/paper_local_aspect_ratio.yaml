@@ -38,7 +38,7 @@ studies:
   aspect_ratio:
     description: >
       The fixed point of pullers at bz/bx = 3 against bz/bx = 2 (paper <cos theta>* 0.84 and
-      0.77, Fig. 11)
+      0.77, Sec. VI)
     product:
       aspect: [2, 3]
 fixed_points:
