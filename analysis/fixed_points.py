@@ -440,7 +440,8 @@ def seed_markdown(seeds: pd.DataFrame) -> list[str]:
 PAPER_COS_THETA = {2.0: 0.77, 3.0: 0.84, 4.0: 0.88}  # fixed point at beta = 4, by bz/bx
 PAPER_REPELLING_THETA0_OVER_PI = 0.125  # Sec. VI: pullers from theta0 = pi/8, nearly parallel, repel
 PAPER_CRITICAL_BETA = {2.0: 3.7, 3.0: 3.6, 4.0: 3.4}  # by bz/bx
-PAPER_SPEED = 0.8  # cooperative swimming speed / U0, pullers at the base point
+PAPER_SPEED = 0.8  # cooperative swimming speed / U0 of the pullers at <cos theta> ~ 0.77 (Sec. VI)
+PAPER_SPEED_ASPECT = 2.0  # ... which is the paper's base point: bz/bx = 2
 PAPER_NO_FIXED_POINT_LY_OVER_BZ = 2.0  # "For Ly/bz = 2 and higher, the fixed point disappears"
 
 
@@ -523,10 +524,10 @@ def paper_comparison(table: pd.DataFrame, base: dict, criterion: Criterion = Cri
         agrees = ("yes" if fit.contains(paper) else "no") if np.isfinite(fit.low) and np.isfinite(fit.high) else ""
         out.append(Comparison(quantity, f"{paper}", fit.text(), agrees))
 
-    rows = at(beta=4.0)
+    rows = at(beta=4.0, aspect=PAPER_SPEED_ASPECT)  # the paper gives it at bz/bx = 2 only
     quantity = "cooperative speed / U0, pullers (beta = 4)"
     if rows.empty:
-        out.append(Comparison(quantity, f"{PAPER_SPEED}", missing, ""))
+        out.append(Comparison(quantity, f"{PAPER_SPEED}", f"{missing} (the paper's is at bz/bx = {PAPER_SPEED_ASPECT:g})", ""))
     else:
         r = rows.iloc[0]
         found = r["verdict"] == YES

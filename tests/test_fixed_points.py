@@ -223,6 +223,19 @@ def test_paper_comparison_reads_the_table_at_the_base_point():
     assert "undecided" in comparison["neutral squirmers (beta = 0)"].reproduced
 
 
+def test_paper_comparison_takes_the_cooperative_speed_at_bz_bx_2_whatever_the_base_aspect():
+    """The paper's 0.8 U0 is the speed of its base point's pullers (bz/bx = 2): a sweep based at
+    bz/bx = 3 compares its bz/bx = 2 row, or says it has none."""
+    base = {**BASE, "aspect": 3.0}
+    table = table_of([({"aspect": 3.0}, True, 0.85)])
+    table.loc[0, ["speed", "speed_low", "speed_high"]] = (0.95, 0.93, 0.97)  # too fast for the paper's 0.8
+    speed = {c.quantity: c for c in fp.paper_comparison(table, base)}["cooperative speed / U0, pullers (beta = 4)"]
+    assert (speed.reproduced, speed.agrees) == ("not in this sweep (the paper's is at bz/bx = 2)", "")
+    with_base = pd.concat([table, table_of([({}, True, 0.78)])], ignore_index=True)  # bz/bx = 2 at 0.8 U0
+    speed = {c.quantity: c for c in fp.paper_comparison(with_base, base)}["cooperative speed / U0, pullers (beta = 4)"]
+    assert speed.reproduced == "0.800 [0.780, 0.820]" and speed.agrees == "yes"
+
+
 @pytest.mark.parametrize(
     "captured_at, agrees",
     [({0.125: False, 0.25: True, 0.4375: True}, "yes"),  # the paper's: none at pi/8 only
