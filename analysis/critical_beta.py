@@ -1,7 +1,7 @@
 """The critical puller strength beta_c, with an interval, from a beta scan.
 
 Below beta_c colliding pullers part again; above it they are captured into the cooperative
-state (the paper's Figs. 10 and 11: beta_c = 3.7, 3.6, 3.4 for bz/bx = 2, 3, 4). Every seed
+state (the paper, Sec. VI, in words: beta_c = 3.7, 3.6, 3.4 for bz/bx = 2, 3, 4). Every seed
 of every beta is one trial, captured or not (analysis.fixed_points: d_s below the capture
 distance throughout the late window). The capture probability is modelled as a logistic
 curve in beta,

@@ -435,7 +435,7 @@ def seed_markdown(seeds: pd.DataFrame) -> list[str]:
 
 
 # --------------------------------------------------------------------------------------------
-# The paper's numbers (Theers et al. 2016, Sec. VI and Figs. 7-11) beside ours
+# The paper's numbers (Theers et al. 2016, Sec. VI and Figs. 7-9) beside ours
 
 PAPER_COS_THETA = {2.0: 0.77, 3.0: 0.84, 4.0: 0.88}  # fixed point at beta = 4, by bz/bx
 PAPER_REPELLING_THETA0_OVER_PI = 0.125  # Sec. VI: pullers from theta0 = pi/8, nearly parallel, repel

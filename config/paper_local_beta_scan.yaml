@@ -33,7 +33,7 @@ base:
   duration: 6
 studies:
   critical_beta:
-    description: The beta scan of bz/bx = 2 around the paper's critical beta 3.7 (Figs. 10-11), with pushers and neutral squirmers (Fig. 7)
+    description: The beta scan of bz/bx = 2 around the paper's critical beta 3.7 (Sec. VI), with pushers and neutral squirmers (Fig. 7)
     product:
       beta: [-4, 0, 2, 3, 3.25, 3.5, 3.75, 4, 5]
 fixed_points:
