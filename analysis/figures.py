@@ -216,7 +216,7 @@ def figure_9(timeseries: xr.Dataset, base: dict):
     angles = data["theta0_over_pi"].values
     cmap = plt.get_cmap("viridis")  # up to 0.85 of it: its last yellows fade on white
     for i, angle in enumerate(angles):
-        name = rf"$\theta_0 = {angle_text(angle)}$".replace("pi", r"\pi")
+        name = _theta0_label(angle)
         _seeds_and_mean((top, bottom), tau, data.sel(theta0_over_pi=angle), cmap(0.85 * i / max(len(angles) - 1, 1)), "-",
                         name)
     if len(angles) == 1:
@@ -597,6 +597,11 @@ def _base_title(base: dict, exclude=()) -> str:
         "beta": rf"$\beta = {base['beta']:g}$",
         "Ly": rf"$L_y = {base['Ly']}$",
         "walls": "walls" if base["walls"] == "slit" else "periodic y",
-        "theta0_over_pi": rf"$\theta_0 = {base['theta0_over_pi']:g}\pi$",
+        "theta0_over_pi": _theta0_label(base["theta0_over_pi"]),
     }
     return ", ".join(text for name, text in parts.items() if name not in exclude)
+
+
+def _theta0_label(theta0_over_pi: float) -> str:
+    """theta0 as a fraction of pi in mathtext, "$\\theta_0 = 3\\pi/8$"."""
+    return rf"$\theta_0 = {angle_text(theta0_over_pi)}$".replace("pi", r"\pi")

@@ -408,6 +408,7 @@ def test_figures_from_a_synthetic_aggregate(tmp_path):
     }
     fig7 = made["fig7"]
     assert len(fig7.axes[0].lines) == 3 and len(fig7.axes[1].collections) == 3  # three beta, shaded
+    assert fig7.axes[0].get_title().endswith(r"$\theta_0 = 3\pi/8$")  # the base's theta0 as a fraction of pi
     fig9_top, fig9_bottom = made["fig9"].axes  # (a) d_s, (b) cos theta; theta0 = 1/8, 1/4, 3/8
     for ax in (fig9_top, fig9_bottom):  # each theta0's mean, and its 5 seeds faint behind it
         assert sum(line.get_alpha() is None for line in ax.lines) == 3
