@@ -4,7 +4,7 @@
 # 0.02), 5 seeds, against the same pullers at bz/bx = 2 (the base point of
 # config/paper_local_beta_scan.yaml, whose runs are kept). The paper: <cos theta>* = 0.77 and
 # 0.84 for bz/bx = 2 and 3. A bz/bx = 3 run costs about 3 bz/bx = 2 runs (a box 1.5^2 as
-# large, 1.4 times the steps); bz/bx = 4 (7.6 times) is left to config/paper_local.yaml.
+# large, 1.4 times the steps); bz/bx = 4 (7.1 times) is config/paper_local_aspect4.yaml's.
 #   python -m snakemake -n --cores 2 --configfile config/paper_local_aspect_ratio.yaml   # its cost
 #   python -m snakemake --cores 2 --configfile config/paper_local_aspect_ratio.yaml
 name: paper aspect ratios at beta = 4 (local, 8 bz box)
